@@ -1,0 +1,514 @@
+"""The simulation: a :class:`System` of bonded disks, walls and contacts.
+
+Build one from arrays, install flat joints, run steps, read the state::
+
+    sim = System(pos, radius, density=2400.0, lin_emod=20e9, lin_kratio=2.0, lin_fric=0.5)
+    sim.add_wall((0, 0), (0.05, 0), velocity=(0, 0.005))
+    sim.add_flat_joints(pairs, fj_emod=20e9, fj_kratio=2.0, fj_ten=4e6, fj_coh=10e6)
+    sim.run(1000)
+
+One step, in order (see :mod:`rockdem.kernels.loop`): flat-joint forces and
+breakage -> linear forces -> wall forces and reactions -> crack records ->
+gather, damping, centred-difference integration -> walls move -> blow-up
+check -> neighbour rebuild when anything moved more than half the skin.
+"""
+
+import math
+
+import numpy as np
+
+from . import state as S
+from .kernels import loop
+from .kernels.neighbors import candidate_pairs, find_in_rows, wall_candidates
+from .kernels.timestep import critical_step
+from .model.params import positive_array, validate_flat_joint_params
+from .model.units import parse_quantity
+
+
+class SimulationBlowup(RuntimeError):
+    """The integration became unstable (NaN, or a ball moving too far in one step)."""
+
+
+def _check_points(name, value, n=None):
+    arr = np.ascontiguousarray(value, dtype=np.float64)
+    if arr.ndim != 2 or arr.shape[1] != 2 or (n is not None and arr.shape[0] != n):
+        want = f"({n}, 2)" if n is not None else "(N, 2)"
+        raise ValueError(f"{name}: expected shape {want}, got {arr.shape}")
+    bad = ~np.isfinite(arr)
+    if bad.any():
+        i = int(np.argwhere(bad)[0, 0])
+        raise ValueError(f"{name}: row {i} is not finite: {arr[i].tolist()}")
+    return arr
+
+
+def _empty_fj(n, nrmax=1):
+    z = np.zeros(0)
+    zi = np.zeros(0, np.int64)
+    row, tstart, tidx = S.csr_transpose(zi, zi, n)
+    return S.FlatJoints(
+        zi,
+        zi.copy(),
+        z,
+        z.copy(),
+        z.copy(),
+        z.copy(),
+        z.copy(),
+        z.copy(),
+        z.copy(),
+        zi.copy(),
+        z.copy(),
+        z.copy(),
+        np.zeros(0, np.uint8),
+        np.zeros((0, nrmax), np.uint8),
+        np.zeros((0, nrmax)),
+        np.zeros((0, nrmax), np.int8),
+        np.zeros(0, np.uint8),
+        np.zeros((0, 4)),
+        z.copy(),
+        z.copy(),
+        z.copy(),
+        row,
+        tstart,
+        tidx,
+    )
+
+
+class System:
+    """Disks of unit thickness with linear and flat-joint contacts and wall segments.
+
+    Parameters (SI units):
+        positions: (N, 2) ball centres [m].
+        radius: (N,) or scalar radii [m], > 0.
+        density: (N,) or scalar ball density rho [kg/m^3], > 0; m = rho pi R^2 t, t = 1 m.
+        lin_emod, lin_kratio, lin_fric: per-ball (or scalar) linear-model E* [Pa],
+            kappa* [-] and friction [-]; a ball pair uses the mean E* and kappa*
+            and the smaller friction (*decision*).
+        damping: local damping coefficient alpha [-] (default 0.7).
+        gravity: (g_x, g_y) [m/s^2], default off.
+        skin: neighbour-list skin [m] (default 0.25 * smallest radius).
+        timestep: "auto" (safety * critical step, recomputed when contacts change)
+            or a fixed dt [s].
+        safety: factor on the critical step (default 0.8).
+    """
+
+    def __init__(
+        self,
+        positions,
+        radius,
+        density,
+        *,
+        lin_emod=1e9,
+        lin_kratio=1.0,
+        lin_fric=0.5,
+        damping=0.7,
+        gravity=(0.0, 0.0),
+        skin=None,
+        timestep="auto",
+        safety=0.8,
+        blow_frac=0.25,
+    ):
+        pos = _check_points("positions", positions)
+        n = pos.shape[0]
+        if n == 0:
+            raise ValueError("positions: a system needs at least one ball")
+        radius = positive_array("radius", radius, n, "length")
+        density = positive_array("density", density, n, "density")
+        mass = density * np.pi * radius**2
+        self.density = density
+        if not (0.0 <= float(damping) < 1.0):
+            raise ValueError(f"damping: {damping!r} is outside [0, 1)")
+        if not (0.0 < float(safety) <= 1.0):
+            raise ValueError(f"safety: {safety!r} is outside (0, 1]")
+        skin = 0.25 * float(radius.min()) if skin is None else parse_quantity(skin, "length", "skin")
+        if not (skin > 0 and math.isfinite(skin)):
+            raise ValueError(f"skin: {skin!r} must be > 0")
+        self.balls = S.Balls(
+            pos=pos.copy(),
+            vel=np.zeros((n, 2)),
+            theta=np.zeros(n),
+            omega=np.zeros(n),
+            radius=radius,
+            mass=mass,
+            inertia=0.5 * mass * radius**2,
+            fix=np.zeros(n, np.uint8),
+            ext_force=np.zeros((n, 2)),
+            ext_moment=np.zeros(n),
+            force=np.zeros((n, 2)),
+            moment=np.zeros(n),
+            pos_build=pos.copy(),
+            lin_emod=positive_array("lin_emod", lin_emod, n, "pressure"),
+            lin_kratio=positive_array("lin_kratio", lin_kratio, n),
+            lin_fric=positive_array("lin_fric", lin_fric, n, allow_zero=True),
+        )
+        self.walls = S.Walls(
+            np.zeros((0, 2)),
+            np.zeros((0, 2)),
+            np.zeros((0, 2)),
+            np.zeros((0, 2)),
+            np.zeros(0),
+            np.zeros(0),
+            np.zeros(0),
+        )
+        self.fj = _empty_fj(n)
+        self.fj_params = {}
+        self.sim = np.zeros(S.SIM_SIZE)
+        self.sim[S.SIM_ALPHA] = damping
+        self.sim[S.SIM_SKIN] = skin
+        self.sim[S.SIM_GX], self.sim[S.SIM_GY] = gravity
+        self.sim[S.SIM_SAFETY] = safety
+        self.istate = np.zeros(2, np.int64)  # step, crack count
+        if timestep == "auto":
+            self.auto_dt = True
+        else:
+            dt = parse_quantity(timestep, "time", "timestep")
+            if not (dt > 0 and math.isfinite(dt)):
+                raise ValueError(f"timestep: {timestep!r} must be 'auto' or a time > 0")
+            self.auto_dt = False
+            self.sim[S.SIM_DT] = dt
+        self.blow_frac = float(blow_frac)
+        self._crack_int = np.zeros((0, len(S.CRACK_INT_FIELDS)), np.int64)
+        self._crack_float = np.zeros((0, len(S.CRACK_FLOAT_FIELDS)))
+        self.lin = None
+        self.wc = None
+        self._stale = True
+
+    # ------------------------------------------------------------------ setup
+    @property
+    def n(self):
+        """Number of balls."""
+        return self.balls.pos.shape[0]
+
+    def add_wall(self, p0, p1, *, velocity=(0.0, 0.0), emod=None, kratio=1.0, fric=0.0):
+        """Add a wall segment p0-p1 [m]; returns its index.
+
+        emod: E*_wall [Pa] (default: the mean ball lin_emod); ball-wall k_n = E* 2R t / R
+        = 2 E* t. kratio [-], fric [-] (default 0: frictionless platens).
+        """
+        pts = _check_points("wall ends", [p0, p1])
+        vel = _check_points("wall velocity", [velocity])[0]
+        emod = float(np.mean(self.balls.lin_emod)) if emod is None else parse_quantity(emod, "pressure", "emod")
+        emod = positive_array("wall emod", emod, 1, "pressure")[0]
+        kratio = positive_array("wall kratio", kratio, 1)[0]
+        fric = positive_array("wall fric", fric, 1, allow_zero=True)[0]
+        w = self.walls
+        self.walls = S.Walls(
+            np.vstack([w.p0, pts[:1]]),
+            np.vstack([w.p1, pts[1:]]),
+            np.vstack([w.vel, [vel]]),
+            np.vstack([w.force, [[0.0, 0.0]]]),
+            np.append(w.emod, emod),
+            np.append(w.kratio, kratio),
+            np.append(w.fric, fric),
+        )
+        self._stale = True
+        return self.walls.p0.shape[0] - 1
+
+    def remove_walls(self, indices=None):
+        """Remove the given walls (default: all)."""
+        keep = np.ones(self.walls.p0.shape[0], bool)
+        keep[slice(None) if indices is None else list(indices)] = False
+        self.walls = S.Walls(*(np.ascontiguousarray(a[keep]) for a in self.walls))
+        self.wc = None
+        self._stale = True
+
+    def set_wall_velocity(self, index, velocity):
+        """Prescribed wall velocity [m/s]."""
+        self.walls.vel[index] = _check_points("wall velocity", [velocity])[0]
+
+    def fix_balls(self, ids, velocity=None, omega=0.0, fix_rotation=True):
+        """Prescribe the velocity [m/s] (and rotation rate [rad/s]) of balls ``ids``."""
+        ids = np.asarray(ids, np.int64)
+        if velocity is not None:
+            self.balls.vel[ids] = velocity
+        self.balls.fix[ids] |= 1
+        if fix_rotation:
+            self.balls.fix[ids] |= 2
+            self.balls.omega[ids] = omega
+
+    def free_balls(self, ids=None):
+        """Release prescribed velocities (default: all balls)."""
+        self.balls.fix[slice(None) if ids is None else np.asarray(ids, np.int64)] = 0
+
+    def add_flat_joints(self, pairs, **params):
+        """Install flat joints between ball pairs (k, 2), all elements bonded.
+
+        ``params``: the fj_* parameters (scalars, unit strings or one value per
+        pair; see rockdem.model.params.FLAT_JOINT_PARAMS). Installation records
+        the current gap g_c0 and relative rotation, so a new joint carries no force.
+        A pair that already has a joint raises ValueError.
+        """
+        pairs = np.asarray(pairs, np.int64).reshape(-1, 2)
+        k = pairs.shape[0]
+        if k and (pairs.min() < 0 or pairs.max() >= self.n or (pairs[:, 0] == pairs[:, 1]).any()):
+            raise ValueError("pairs: ball ids out of range or a ball paired with itself")
+        p = validate_flat_joint_params(params, k)
+        a = pairs.min(axis=1)
+        b = pairs.max(axis=1)
+        old = self.fj
+        cat = lambda name, new: np.concatenate([self.fj_params.get(name, np.zeros(0, new.dtype)), new])
+        allp = {name: cat(name, arr) for name, arr in p.items()}
+        all_a = np.concatenate([old.a, a])
+        all_b = np.concatenate([old.b, b])
+        key = all_a * self.n + all_b
+        if np.unique(key).size != key.size:
+            raise ValueError("pairs: a pair is given twice or already has a flat joint")
+        order = np.lexsort((all_b, all_a))
+        nrmax = int(max(old.bonded.shape[1] if old.a.size else 1, p["fj_nr"].max() if k else 1))
+        f = len(order)
+        bonded = np.zeros((f, nrmax), np.uint8)
+        fse = np.zeros((f, nrmax))
+        nold = old.a.size
+        bonded[:nold, : old.bonded.shape[1]] = old.bonded
+        fse[:nold, : old.fse.shape[1]] = old.fse
+        for j in range(k):
+            bonded[nold + j, : p["fj_nr"][j]] = 1
+        pos, rad, th = self.balls.pos, self.balls.radius, self.balls.theta
+        gc0 = np.linalg.norm(pos[b] - pos[a], axis=1) - rad[a] - rad[b]
+        dth0 = th[b] - th[a]
+        gc0 = np.concatenate([old.gc0, gc0])[order]
+        dth0 = np.concatenate([old.dth0, dth0])[order]
+        active = np.concatenate([old.active, np.ones(k, np.uint8)])[order]
+        self.fj_params = {name: arr[order] for name, arr in allp.items()}
+        all_a, all_b = all_a[order], all_b[order]
+        row, tstart, tidx = S.csr_transpose(all_a, all_b, self.n)
+        z = lambda: np.zeros(f)
+        self.fj = S.FlatJoints(
+            all_a,
+            all_b,
+            z(),
+            z(),
+            z(),
+            z(),
+            z(),
+            z(),
+            z(),
+            np.zeros(f, np.int64),
+            gc0,
+            dth0,
+            active,
+            bonded[order],
+            fse[order],
+            np.zeros((f, nrmax), np.int8),
+            np.zeros(f, np.uint8),
+            np.zeros((f, 4)),
+            z(),
+            z(),
+            z(),
+            row,
+            tstart,
+            tidx,
+        )
+        self._apply_fj_params()
+        self._stale = True
+
+    def set_flat_joint_params(self, **params):
+        """Change the parameters of the installed joints (scalars or one value per joint).
+
+        Geometry (fj_nr, fj_rmul) may change only while every element is bonded.
+        """
+        f = self.fj.a.size
+        p = validate_flat_joint_params(params, f, require_all=False)
+        if ("fj_nr" in p or "fj_rmul" in p) and (self.fj.bonded.sum() != self.fj_params["fj_nr"].sum()):
+            raise ValueError("fj_nr and fj_rmul can change only on an undamaged specimen")
+        if "fj_nr" in p and f:
+            nrmax = int(p["fj_nr"].max())
+            bonded = np.zeros((f, nrmax), np.uint8)
+            for j in range(f):
+                bonded[j, : p["fj_nr"][j]] = 1
+            self.fj = self.fj._replace(bonded=bonded, fse=np.zeros((f, nrmax)), event=np.zeros((f, nrmax), np.int8))
+        self.fj_params.update(p)
+        self._apply_fj_params()
+        self._stale = True
+
+    def _apply_fj_params(self):
+        fj, p = self.fj, self.fj_params
+        if fj.a.size == 0:
+            return
+        r = self.balls.radius
+        fj.kn[:] = p["fj_emod"] / (r[fj.a] + r[fj.b])
+        fj.ks[:] = fj.kn / p["fj_kratio"]
+        fj.ten[:] = p["fj_ten"]
+        fj.coh[:] = p["fj_coh"]
+        fj.tanfa[:] = np.tan(np.radians(p["fj_fa"]))
+        fj.fric[:] = p["fj_fric"]
+        fj.nr[:] = p["fj_nr"]
+        fj.rbar[:] = p["fj_rmul"] * np.minimum(r[fj.a], r[fj.b])
+        self._crack_capacity()
+
+    def _crack_capacity(self):
+        cap = int(self.fj.nr.sum()) + 1
+        if self._crack_int.shape[0] < cap:
+            ci = np.zeros((cap, len(S.CRACK_INT_FIELDS)), np.int64)
+            cf = np.zeros((cap, len(S.CRACK_FLOAT_FIELDS)))
+            m = self._crack_int.shape[0]
+            ci[:m], cf[:m] = self._crack_int, self._crack_float
+            self._crack_int, self._crack_float = ci, cf
+
+    # ------------------------------------------------------------ neighbours
+    def rebuild(self):
+        """Rebuild the neighbour lists, carry shear forces over, recompute dt."""
+        b = self.balls
+        skin = self.sim[S.SIM_SKIN]
+        a_, b_, row = candidate_pairs(b.pos, b.radius, skin)
+        old = self.lin
+        fs = np.zeros(a_.size)
+        if old is not None and old.a.size and a_.size:
+            idx = find_in_rows(old.row_start, old.b, a_, b_)
+            hit = idx >= 0
+            fs[hit] = old.fs[idx[hit]]
+        fj_idx = find_in_rows(self.fj.row_start, self.fj.b, a_, b_) if self.fj.a.size else np.full(a_.size, -1)
+        covered = fj_idx >= 0
+        fs[covered & (self.fj.active[np.maximum(fj_idx, 0)] != 0)] = 0.0
+        ra, rb = b.radius[a_], b.radius[b_]
+        kn = 0.5 * (b.lin_emod[a_] + b.lin_emod[b_]) * 2.0 * np.minimum(ra, rb) / (ra + rb)
+        mu = np.minimum(b.lin_fric[a_], b.lin_fric[b_])
+        ks = np.where(mu > 0, kn / (0.5 * (b.lin_kratio[a_] + b.lin_kratio[b_])), 0.0)
+        _, tstart, tidx = S.csr_transpose(a_, b_, self.n)
+        self.lin = S.Linear(
+            a_,
+            b_,
+            kn,
+            ks,
+            mu,
+            fs,
+            fj_idx.astype(np.int64),
+            np.zeros((a_.size, 4)),
+            np.zeros(a_.size),
+            row,
+            tstart,
+            tidx,
+        )
+        self._rebuild_walls(skin)
+        b.pos_build[:] = b.pos
+        self.sim[S.SIM_WALLDISP] = 0.0
+        if self.auto_dt:
+            dt = critical_step(b, self.fj, self.lin, self.wc, self.sim[S.SIM_SAFETY])
+            if not math.isfinite(dt):
+                if self.sim[S.SIM_DT] > 0:
+                    dt = self.sim[S.SIM_DT]  # nothing touches now: keep the last step
+                else:
+                    raise ValueError(
+                        "timestep: cannot be computed (no ball has a contact); "
+                        "give timestep=<seconds> or bring balls into contact"
+                    )
+            self.sim[S.SIM_DT] = dt
+        self._stale = False
+
+    def _rebuild_walls(self, skin):
+        b, w = self.balls, self.walls
+        ball, wall, start = wall_candidates(b.pos, b.radius, w.p0, w.p1, skin)
+        fs = np.zeros(ball.size)
+        old = self.wc
+        if old is not None and old.ball.size and ball.size:
+            idx = find_in_rows(old.start, old.wall, ball, wall)
+            hit = idx >= 0
+            fs[hit] = old.fs[idx[hit]]
+        kn = 2.0 * w.emod[wall]
+        mu = w.fric[wall]
+        ks = np.where(mu > 0, kn / w.kratio[wall], 0.0)
+        self.wc = S.WallContacts(ball, wall, kn, ks, mu, fs, np.zeros((ball.size, 3)), start)
+
+    # ------------------------------------------------------------------- run
+    def run(self, nsteps):
+        """Advance ``nsteps`` steps; raises SimulationBlowup on instability."""
+        nsteps = int(nsteps)
+        if nsteps < 0:
+            raise ValueError(f"nsteps: {nsteps} must be >= 0")
+        done = 0
+        while done < nsteps:
+            if self._stale:
+                self.rebuild()
+            k, status, bad = loop.run_steps(
+                nsteps - done,
+                self.balls,
+                self.walls,
+                self.fj,
+                self.lin,
+                self.wc,
+                self.sim,
+                self.istate,
+                self._crack_int,
+                self._crack_float,
+                self.auto_dt,
+                self.blow_frac,
+            )
+            done += k
+            if status == loop.BLOWUP:
+                b = self.balls
+                raise SimulationBlowup(
+                    f"simulation blew up at step {self.step}: ball {bad} at {b.pos[bad].tolist()} has velocity "
+                    f"{b.vel[bad].tolist()} m/s (moves more than {self.blow_frac} of its radius per step, or "
+                    f"is not finite); reduce the time step (safety) or the loading speed"
+                )
+            if status == loop.REBUILD:
+                self._stale = True
+
+    def set_context(self, stress, strain):
+        """Axial stress [Pa] and strain [-] of the test, stored with the next crack records."""
+        self.sim[S.SIM_STRESS] = stress
+        self.sim[S.SIM_STRAIN] = strain
+
+    # ------------------------------------------------------------- reading
+    @property
+    def dt(self):
+        """Current time step [s] (computes it if needed)."""
+        if self._stale:
+            self.rebuild()
+        return float(self.sim[S.SIM_DT])
+
+    @property
+    def time(self):
+        """Simulated time [s]."""
+        return float(self.sim[S.SIM_TIME])
+
+    @property
+    def step(self):
+        """Steps done."""
+        return int(self.istate[0])
+
+    @property
+    def wall_forces(self):
+        """(W, 2) force the balls exert on each wall in the last step [N]."""
+        return self.walls.force.copy()
+
+    @property
+    def n_cracks(self):
+        return int(self.istate[1])
+
+    @property
+    def cracks(self):
+        """Crack records as a dict of arrays (physics.md 5); mode 1 tension, 2 shear."""
+        n = self.n_cracks
+        out = {k: self._crack_int[:n, j].copy() for j, k in enumerate(S.CRACK_INT_FIELDS)}
+        out.update({k: self._crack_float[:n, j].copy() for j, k in enumerate(S.CRACK_FLOAT_FIELDS)})
+        return out
+
+    def kinetic_energy(self):
+        """Translational plus rotational kinetic energy [J] (velocities at t - dt/2)."""
+        b = self.balls
+        return float(0.5 * np.sum(b.mass * np.sum(b.vel**2, axis=1)) + 0.5 * np.sum(b.inertia * b.omega**2))
+
+    def contacts(self):
+        """Contacts carrying load now, as a dict of arrays.
+
+        kind 0 flat joint, 1 linear ball-ball; a, b ball ids; fx, fy force on b [N];
+        branch vector from a to b [m]; bonded elements (flat joints).
+        """
+        if self._stale:
+            self.rebuild()
+        fj, lin, pos = self.fj, self.lin, self.balls.pos
+        af = np.flatnonzero(fj.active)
+        covered = (lin.fj >= 0) & (fj.active[np.maximum(lin.fj, 0)] != 0) if fj.a.size else np.zeros(lin.a.size, bool)
+        al = np.flatnonzero(~covered & (np.abs(lin.fn) > 0))
+        a = np.concatenate([fj.a[af], lin.a[al]])
+        b = np.concatenate([fj.b[af], lin.b[al]])
+        return {
+            "kind": np.concatenate([np.zeros(af.size, np.int8), np.ones(al.size, np.int8)]),
+            "a": a,
+            "b": b,
+            "index": np.concatenate([af, al]),
+            "fx": np.concatenate([fj.out[af, 0], lin.out[al, 0]]),
+            "fy": np.concatenate([fj.out[af, 1], lin.out[al, 1]]),
+            "branch": pos[b] - pos[a],
+            "bonded": np.concatenate([fj.bonded[af].sum(axis=1), np.zeros(al.size, np.int64)]).astype(np.int64),
+        }

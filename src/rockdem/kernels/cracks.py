@@ -1,0 +1,65 @@
+"""Crack records (physics.md section 5), gathered serially after the force loop.
+
+The force loop only flags broken elements; this pass turns flags into records
+in a fixed order (joint index, then element), so the record list does not
+depend on the thread count. The buffers hold one row per element of the
+specimen: an element breaks at most once, so they never overflow.
+"""
+
+import math
+
+from .jit import njit
+
+
+@njit
+def collect_cracks(balls, fj, step, time, stress, strain, ci, cf, n):
+    """Append one record per flagged element to (ci, cf) from row n; returns the new n.
+
+    ci columns: step, mode (1 tension, 2 shear), ball a, ball b, contact, element.
+    cf columns: time [s], x, y (element centroid) [m], orientation of the
+    interface direction t in [0, 180) [deg], element length [m], axial stress [Pa]
+    and strain [-] of the test at that step.
+    """
+    pos = balls.pos
+    for c in range(fj.a.shape[0]):
+        if fj.flag[c] == 0:
+            continue
+        fj.flag[c] = 0
+        ia = fj.a[c]
+        ib = fj.b[c]
+        dx = pos[ib, 0] - pos[ia, 0]
+        dy = pos[ib, 1] - pos[ia, 1]
+        d = math.sqrt(dx * dx + dy * dy)
+        nx = dx / d
+        ny = dy / d
+        tx = -ny
+        ty = nx
+        gc = d - balls.radius[ia] - balls.radius[ib]
+        cx = pos[ia, 0] + (balls.radius[ia] + 0.5 * gc) * nx
+        cy = pos[ia, 1] + (balls.radius[ia] + 0.5 * gc) * ny
+        ang = math.degrees(math.atan2(ty, tx)) % 180.0
+        if ang >= 180.0:
+            ang = 0.0
+        nr = fj.nr[c]
+        le = 2.0 * fj.rbar[c] / nr
+        for e in range(nr):
+            mode = fj.event[c, e]
+            if mode == 0:
+                continue
+            fj.event[c, e] = 0
+            xi = -fj.rbar[c] + (e + 0.5) * le
+            ci[n, 0] = step
+            ci[n, 1] = mode
+            ci[n, 2] = ia
+            ci[n, 3] = ib
+            ci[n, 4] = c
+            ci[n, 5] = e
+            cf[n, 0] = time
+            cf[n, 1] = cx + xi * tx
+            cf[n, 2] = cy + xi * ty
+            cf[n, 3] = ang
+            cf[n, 4] = le
+            cf[n, 5] = stress
+            cf[n, 6] = strain
+            n += 1
+    return n

@@ -1,0 +1,199 @@
+"""Gather contact forces per ball and integrate (physics.md section 3)."""
+
+import math
+
+from .jit import njit, pjit, prange
+
+
+@njit(inline="always")
+def _damp(f, v, alpha):
+    """Local non-viscous damping: F - alpha |F| sign(v)."""
+    if v > 0.0:
+        return f - alpha * abs(f)
+    if v < 0.0:
+        return f + alpha * abs(f)
+    return f
+
+
+@njit
+def gather_and_integrate(balls, fj, lin, wc, dt, alpha, gx, gy, half_skin, blow_frac):
+    """Sum the contact slots of every ball, then one centred-difference step.
+
+    v(t + dt/2) = v(t - dt/2) + F_damped / m dt, x(t + dt) = x(t) + v(t + dt/2) dt
+    (same for theta with I and the moment). Balls with prescribed velocity
+    (fix bit 0) or rotation (bit 1) keep it. The gather order per ball is fixed
+    (flat joints as a, as b; linear as a, as b; walls), so results do not depend
+    on the thread count.
+
+    Returns (balls moved more than half the skin since the last build,
+    index of a bad ball or -1). A ball is bad when its state is not finite or
+    it moves more than ``blow_frac`` of its radius in one step (a blow-up).
+    """
+    nmoved, nbad = _gather_and_integrate(
+        balls.pos,
+        balls.vel,
+        balls.theta,
+        balls.omega,
+        balls.radius,
+        balls.mass,
+        balls.inertia,
+        balls.fix,
+        balls.ext_force,
+        balls.ext_moment,
+        balls.force,
+        balls.moment,
+        balls.pos_build,
+        fj.out,
+        fj.row_start,
+        fj.trans_start,
+        fj.trans_idx,
+        lin.out,
+        lin.row_start,
+        lin.trans_start,
+        lin.trans_idx,
+        wc.out,
+        wc.start,
+        dt,
+        alpha,
+        gx,
+        gy,
+        half_skin,
+        blow_frac,
+    )
+    return nmoved, (find_bad_ball(balls, dt, blow_frac) if nbad > 0 else -1)
+
+
+@pjit
+def _gather_and_integrate(
+    pos,
+    vel,
+    theta,
+    omega,
+    radius,
+    bmass,
+    binertia,
+    bfix,
+    ext_force,
+    ext_moment,
+    bforce,
+    bmoment,
+    pos_build,
+    fout,
+    frow,
+    ftstart,
+    ftidx,
+    lout,
+    lrow,
+    ltstart,
+    ltidx,
+    wout,
+    wstart,
+    dt,
+    alpha,
+    gx,
+    gy,
+    half_skin,
+    blow_frac,
+):
+    # Arrays, not tuples: a Numba parfor can lose writes made through tuple members.
+    n = pos.shape[0]
+    nmoved = 0
+    nbad = 0
+    for i in prange(n):
+        fx = 0.0
+        fy = 0.0
+        m = 0.0
+        for c in range(frow[i], frow[i + 1]):
+            fx -= fout[c, 0]
+            fy -= fout[c, 1]
+            m += fout[c, 2]
+        for k in range(ftstart[i], ftstart[i + 1]):
+            c = ftidx[k]
+            fx += fout[c, 0]
+            fy += fout[c, 1]
+            m += fout[c, 3]
+        for c in range(lrow[i], lrow[i + 1]):
+            fx -= lout[c, 0]
+            fy -= lout[c, 1]
+            m += lout[c, 2]
+        for k in range(ltstart[i], ltstart[i + 1]):
+            c = ltidx[k]
+            fx += lout[c, 0]
+            fy += lout[c, 1]
+            m += lout[c, 3]
+        for k in range(wstart[i], wstart[i + 1]):
+            fx += wout[k, 0]
+            fy += wout[k, 1]
+            m += wout[k, 2]
+        bforce[i, 0] = fx
+        bforce[i, 1] = fy
+        bmoment[i] = m
+        mass = bmass[i]
+        fx += ext_force[i, 0] + mass * gx
+        fy += ext_force[i, 1] + mass * gy
+        m += ext_moment[i]
+        fix = bfix[i]
+        vx = vel[i, 0]
+        vy = vel[i, 1]
+        w = omega[i]
+        if fix & 1 == 0:
+            vx += _damp(fx, vx, alpha) / mass * dt
+            vy += _damp(fy, vy, alpha) / mass * dt
+            vel[i, 0] = vx
+            vel[i, 1] = vy
+        if fix & 2 == 0:
+            w += _damp(m, w, alpha) / binertia[i] * dt
+            omega[i] = w
+        x = pos[i, 0] + vx * dt
+        y = pos[i, 1] + vy * dt
+        pos[i, 0] = x
+        pos[i, 1] = y
+        theta[i] += w * dt
+        ddx = x - pos_build[i, 0]
+        ddy = y - pos_build[i, 1]
+        if ddx * ddx + ddy * ddy > half_skin * half_skin:
+            nmoved += 1
+        step = math.sqrt(vx * vx + vy * vy) * dt
+        if not (step <= blow_frac * radius[i]) or not math.isfinite(w):
+            if fix & 1 == 0:
+                nbad += 1
+    return nmoved, nbad
+
+
+@njit
+def find_bad_ball(balls, dt, blow_frac):
+    """Index of the first ball that is not finite or moves too far in one step."""
+    for i in range(balls.pos.shape[0]):
+        if balls.fix[i] & 1:
+            continue
+        vx = balls.vel[i, 0]
+        vy = balls.vel[i, 1]
+        step = math.sqrt(vx * vx + vy * vy) * dt
+        if not (step <= blow_frac * balls.radius[i]) or not math.isfinite(balls.omega[i]):
+            return i
+    return -1
+
+
+@njit
+def wall_reactions(walls, wc):
+    """Force the balls exert on each wall [N] (serial: a fixed summation order)."""
+    walls.force[:, :] = 0.0
+    for k in range(wc.ball.shape[0]):
+        w = wc.wall[k]
+        walls.force[w, 0] -= wc.out[k, 0]
+        walls.force[w, 1] -= wc.out[k, 1]
+
+
+@njit
+def move_walls(walls, dt):
+    """Translate every wall by its prescribed velocity; returns the largest move [m]."""
+    dmax = 0.0
+    for w in range(walls.p0.shape[0]):
+        vx = walls.vel[w, 0]
+        vy = walls.vel[w, 1]
+        walls.p0[w, 0] += vx * dt
+        walls.p0[w, 1] += vy * dt
+        walls.p1[w, 0] += vx * dt
+        walls.p1[w, 1] += vy * dt
+        dmax = max(dmax, math.sqrt(vx * vx + vy * vy) * dt)
+    return dmax

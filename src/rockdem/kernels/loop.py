@@ -1,0 +1,68 @@
+"""The step loop, compiled as a whole so Python is entered only between chunks.
+
+Order of operations in one step (positions at t, velocities at t - dt/2):
+
+1. flat-joint forces, element breakage and joint deletion;
+2. linear ball-ball forces (pairs under an active flat joint skipped);
+3. ball-wall forces, then the wall reaction forces;
+4. crack records for the elements that broke in 1;
+5. gather per ball, damping, centred-difference update of v, x, omega, theta;
+6. walls move by their prescribed velocity; time and step advance;
+7. blow-up check; time step recomputed if joints were deleted;
+8. return to Python for a neighbour rebuild if anything moved more than skin/2.
+"""
+
+from ..state import (
+    SIM_ALPHA,
+    SIM_DT,
+    SIM_GX,
+    SIM_GY,
+    SIM_SAFETY,
+    SIM_SKIN,
+    SIM_STRAIN,
+    SIM_STRESS,
+    SIM_TIME,
+    SIM_WALLDISP,
+)
+from .cracks import collect_cracks
+from .forces import flat_joint_forces, linear_forces, wall_forces
+from .integrate import gather_and_integrate, move_walls, wall_reactions
+from .jit import njit
+from .timestep import critical_step
+
+DONE, REBUILD, BLOWUP = 0, 1, 2
+
+
+@njit
+def run_steps(nsteps, balls, walls, fj, lin, wc, sim, istate, ci, cf, auto_dt, blow_frac):
+    """Advance up to ``nsteps`` steps.
+
+    ``sim``: float parameters/state (see rockdem.state.SIM_*); ``istate``:
+    [step, crack count]. Returns (steps done, status, bad ball or -1), status
+    DONE, REBUILD (neighbour lists are stale) or BLOWUP.
+    """
+    dt = sim[SIM_DT]
+    half_skin = 0.5 * sim[SIM_SKIN]
+    for s in range(nsteps):
+        nbreak, ndel = flat_joint_forces(balls, fj, dt)
+        linear_forces(balls, lin, fj.active, dt)
+        wall_forces(balls, walls, wc, dt)
+        wall_reactions(walls, wc)
+        if nbreak > 0:
+            istate[1] = collect_cracks(
+                balls, fj, istate[0], sim[SIM_TIME], sim[SIM_STRESS], sim[SIM_STRAIN], ci, cf, istate[1]
+            )
+        nmoved, bad = gather_and_integrate(
+            balls, fj, lin, wc, dt, sim[SIM_ALPHA], sim[SIM_GX], sim[SIM_GY], half_skin, blow_frac
+        )
+        sim[SIM_WALLDISP] += move_walls(walls, dt)
+        sim[SIM_TIME] += dt
+        istate[0] += 1
+        if bad >= 0:
+            return s + 1, BLOWUP, bad
+        if ndel > 0 and auto_dt:
+            dt = critical_step(balls, fj, lin, wc, sim[SIM_SAFETY])
+            sim[SIM_DT] = dt
+        if nmoved > 0 or sim[SIM_WALLDISP] > half_skin:
+            return s + 1, REBUILD, -1
+    return nsteps, DONE, -1

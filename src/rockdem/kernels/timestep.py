@@ -1,0 +1,109 @@
+"""Critical time step per ball (physics.md section 4).
+
+dt_i = min(sqrt(m / K_t), sqrt(I / K_r)), dt = safety * min_i dt_i.
+
+*Decision* (documented in docs/physics-decisions.md): besides the normal
+stiffnesses of the spec, K_t adds each contact's shear stiffness and K_r adds
+k_s r^2 of each contact (shear acting at lever arm r), so that rotation driven
+by shear stays stable for fj_kratio as low as 1. A flat joint contributes
+k_n 2Rbar t + k_s 2Rbar t to K_t and k_n t (2Rbar)^3/12 + k_s 2Rbar t r^2 to K_r.
+Linear candidates count whether or not they touch at the moment (they may
+touch before the next rebuild).
+"""
+
+import math
+
+import numpy as np
+
+from .jit import njit, pjit, prange
+
+
+@njit
+def ball_critical_steps(balls, fj, lin, wc, out):
+    """Write each ball's critical step [s] into ``out`` (inf for a free ball)."""
+    return _ball_critical_steps(
+        balls.radius,
+        balls.mass,
+        balls.inertia,
+        fj.active,
+        fj.kn,
+        fj.ks,
+        fj.rbar,
+        fj.row_start,
+        fj.trans_start,
+        fj.trans_idx,
+        lin.fj,
+        lin.kn,
+        lin.ks,
+        lin.row_start,
+        lin.trans_start,
+        lin.trans_idx,
+        wc.kn,
+        wc.ks,
+        wc.start,
+        out,
+    )
+
+
+@pjit
+def _ball_critical_steps(
+    radius,
+    mass,
+    inertia,
+    factive,
+    fkn,
+    fks,
+    frbar,
+    frow,
+    ftstart,
+    ftidx,
+    lfj,
+    lkn,
+    lks,
+    lrow,
+    ltstart,
+    ltidx,
+    wkn,
+    wks,
+    wstart,
+    out,
+):
+    # Arrays, not tuples: a Numba parfor can lose writes made through tuple members.
+    for i in prange(radius.shape[0]):
+        kt = 0.0
+        kr = 0.0
+        r = radius[i]
+        for k in range(frow[i], ftstart[i + 1] - ftstart[i] + frow[i + 1]):
+            # first the joints where i is a, then those where i is b
+            c = k if k < frow[i + 1] else ftidx[ftstart[i] + k - frow[i + 1]]
+            if factive[c]:
+                w = 2.0 * frbar[c]
+                ks = fks[c] * w
+                kt += fkn[c] * w + ks
+                kr += fkn[c] * w * w * w / 12.0 + ks * r * r
+        for k in range(lrow[i], ltstart[i + 1] - ltstart[i] + lrow[i + 1]):
+            c = k if k < lrow[i + 1] else ltidx[ltstart[i] + k - lrow[i + 1]]
+            j = lfj[c]
+            if j < 0 or factive[j] == 0:
+                kt += lkn[c] + lks[c]
+                kr += lks[c] * r * r
+        for k in range(wstart[i], wstart[i + 1]):
+            kt += wkn[k] + wks[k]
+            kr += wks[k] * r * r
+        dt = np.inf
+        if kt > 0.0:
+            dt = math.sqrt(mass[i] / kt)
+        if kr > 0.0:
+            dt = min(dt, math.sqrt(inertia[i] / kr))
+        out[i] = dt
+
+
+@njit
+def critical_step(balls, fj, lin, wc, safety):
+    """safety * min over balls of the critical step [s]; inf if nothing touches."""
+    out = np.empty(balls.pos.shape[0])
+    ball_critical_steps(balls, fj, lin, wc, out)
+    dt = np.inf
+    for i in range(out.shape[0]):
+        dt = min(dt, out[i])
+    return safety * dt

@@ -1,0 +1,132 @@
+"""The simulation state: structure of arrays, grouped in named tuples.
+
+Kernels take these tuples directly (Numba treats them as tuples of arrays).
+Shapes: N balls, W walls, F flat joints (with up to R elements each), C linear
+ball-ball candidate pairs, K ball-wall candidate pairs. SI units, unit
+thickness t = 1 m (a disk's "volume" is its area times 1 m).
+"""
+
+from collections import namedtuple
+
+import numpy as np
+
+Balls = namedtuple(
+    "Balls",
+    [
+        "pos",  # (N, 2) centre [m]
+        "vel",  # (N, 2) velocity at t - dt/2 [m/s]; prescribed where fixed
+        "theta",  # (N,) rotation, counter-clockwise [rad]
+        "omega",  # (N,) angular velocity [rad/s]
+        "radius",  # (N,) [m]
+        "mass",  # (N,) rho * pi R^2 * t [kg]
+        "inertia",  # (N,) m R^2 / 2 [kg m^2]
+        "fix",  # (N,) uint8: bit 0 velocity prescribed, bit 1 rotation prescribed
+        "ext_force",  # (N, 2) applied force [N]
+        "ext_moment",  # (N,) applied moment [N m]
+        "force",  # (N, 2) sum of contact forces of the last step [N]
+        "moment",  # (N,) sum of contact moments of the last step [N m]
+        "pos_build",  # (N, 2) centre at the last neighbour build [m]
+        "lin_emod",  # (N,) effective modulus of linear contacts [Pa]
+        "lin_kratio",  # (N,) normal/shear stiffness ratio of linear contacts [-]
+        "lin_fric",  # (N,) friction coefficient of linear contacts [-]
+    ],
+)
+
+Walls = namedtuple(
+    "Walls",
+    [
+        "p0",  # (W, 2) first end [m]
+        "p1",  # (W, 2) second end [m]
+        "vel",  # (W, 2) prescribed velocity [m/s]
+        "force",  # (W, 2) force the balls exert on the wall, last step [N]
+        "emod",  # (W,) effective modulus E*_wall [Pa]
+        "kratio",  # (W,) stiffness ratio [-]
+        "fric",  # (W,) friction coefficient [-]
+    ],
+)
+
+FlatJoints = namedtuple(
+    "FlatJoints",
+    [
+        "a",  # (F,) int64 first ball (a < b)
+        "b",  # (F,) int64 second ball
+        "kn",  # (F,) normal stiffness E*/L [Pa/m]
+        "ks",  # (F,) shear stiffness kn/kappa* [Pa/m]
+        "ten",  # (F,) tensile strength sigma_c [Pa]
+        "coh",  # (F,) cohesion c [Pa]
+        "tanfa",  # (F,) tan(phi_b) [-]
+        "fric",  # (F,) friction after breakage [-]
+        "rbar",  # (F,) half-length of the interface [m]
+        "nr",  # (F,) int64 elements
+        "gc0",  # (F,) surface gap at installation [m]
+        "dth0",  # (F,) theta_b - theta_a at installation [rad]
+        "active",  # (F,) uint8, 0 once deleted (all elements broken and open)
+        "bonded",  # (F, R) uint8 per element
+        "fse",  # (F, R) element shear force (on b, along t) [N]
+        "event",  # (F, R) int8 break this step: 1 tension, 2 shear (cleared when recorded)
+        "flag",  # (F,) uint8 any event this step
+        "out",  # (F, 4) force on b (x, y) [N], moment on a, on b [N m]
+        "fn",  # (F,) resultant normal force, tension positive [N]
+        "fs",  # (F,) resultant shear force on b along t [N]
+        "mc",  # (F,) moment on b about the contact point [N m]
+        "row_start",  # (N+1,) joints with a == i are row_start[i]:row_start[i+1]
+        "trans_start",  # (N+1,) joints with b == i are trans_idx[trans_start[i]:...]
+        "trans_idx",  # (F,) int64
+    ],
+)
+
+Linear = namedtuple(
+    "Linear",
+    [
+        "a",  # (C,) int64 (a < b), sorted by (a, b)
+        "b",  # (C,) int64
+        "kn",  # (C,) normal stiffness [N/m]
+        "ks",  # (C,) shear stiffness [N/m]
+        "mu",  # (C,) friction coefficient [-]
+        "fs",  # (C,) shear force on b along t [N]
+        "fj",  # (C,) int64 flat joint of this pair or -1 (pair skipped while it is active)
+        "out",  # (C, 4) like FlatJoints.out
+        "fn",  # (C,) normal force, compression positive [N]
+        "row_start",  # (N+1,)
+        "trans_start",  # (N+1,)
+        "trans_idx",  # (C,)
+    ],
+)
+
+WallContacts = namedtuple(
+    "WallContacts",
+    [
+        "ball",  # (K,) int64, sorted by (ball, wall)
+        "wall",  # (K,) int64
+        "kn",  # (K,) [N/m]
+        "ks",  # (K,) [N/m]
+        "mu",  # (K,) [-]
+        "fs",  # (K,) shear force on the wall along t [N]
+        "out",  # (K, 3) force on the ball (x, y) [N], moment on the ball [N m]
+        "start",  # (N+1,) candidates of ball i: start[i]:start[i+1]
+    ],
+)
+
+# Indices into the float array ``sim`` shared by the step loop.
+SIM_DT, SIM_TIME, SIM_ALPHA, SIM_SKIN, SIM_GX, SIM_GY, SIM_STRESS, SIM_STRAIN, SIM_WALLDISP, SIM_SAFETY = range(10)
+SIM_SIZE = 10
+
+# Crack record columns (physics.md 5): integer and float parts.
+CRACK_INT_FIELDS = ("step", "mode", "ball_a", "ball_b", "contact", "element")
+CRACK_FLOAT_FIELDS = ("time", "x", "y", "angle_deg", "length", "stress", "strain")
+MODE_TENSION, MODE_SHEAR = 1, 2
+
+
+def csr_transpose(first, second, n):
+    """Row starts of ``first`` (sorted) and a transposed index by ``second``.
+
+    Returns (row_start (n+1,), trans_start (n+1,), trans_idx): the pairs with
+    second == i are trans_idx[trans_start[i]:trans_start[i+1]], in increasing
+    pair order (stable sort), so the gather order is fixed.
+    """
+    row_start = np.zeros(n + 1, np.int64)
+    np.cumsum(np.bincount(first, minlength=n), out=row_start[1:])
+    trans_start = np.zeros(n + 1, np.int64)
+    np.cumsum(np.bincount(second, minlength=n), out=trans_start[1:])
+    trans_idx = np.argsort(second, kind="stable").astype(np.int64)
+    return row_start, trans_start, trans_idx

@@ -41,36 +41,56 @@ def _check_points(name, value, n=None):
     return arr
 
 
-def _empty_fj(n, nrmax=1):
-    z = np.zeros(0)
-    zi = np.zeros(0, np.int64)
-    row, tstart, tidx = S.csr_transpose(zi, zi, n)
+def _empty_fj(n):
+    return _make_fj(np.zeros(0, np.int64), np.zeros(0, np.int64), n, 1)
+
+
+def _make_fj(a, b, n, nrmax):
+    """Flat-joint arrays for sorted pairs (a, b), parameters zero, all elements unbonded."""
+    f = a.size
+    z = lambda: np.zeros(f)  # noqa: E731
+    row, tstart, tidx = S.csr_transpose(a, b, n)
     return S.FlatJoints(
-        zi,
-        zi.copy(),
-        z,
-        z.copy(),
-        z.copy(),
-        z.copy(),
-        z.copy(),
-        z.copy(),
-        z.copy(),
-        zi.copy(),
-        z.copy(),
-        z.copy(),
-        np.zeros(0, np.uint8),
-        np.zeros((0, nrmax), np.uint8),
-        np.zeros((0, nrmax)),
-        np.zeros((0, nrmax), np.int8),
-        np.zeros(0, np.uint8),
-        np.zeros((0, 4)),
-        z.copy(),
-        z.copy(),
-        z.copy(),
-        row,
-        tstart,
-        tidx,
+        a=a,
+        b=b,
+        kn=z(),
+        ks=z(),
+        ten=z(),
+        coh=z(),
+        tanfa=z(),
+        fric=z(),
+        rbar=z(),
+        le=z(),
+        nr=np.zeros(f, np.int64),
+        gc0=z(),
+        dth0=z(),
+        active=np.ones(f, np.uint8),
+        lkn=z(),
+        lks=z(),
+        lmu=z(),
+        bonded=np.zeros((f, nrmax), np.uint8),
+        fse=np.zeros((f, nrmax)),
+        event=np.zeros((f, nrmax), np.int8),
+        flag=np.zeros(f, np.uint8),
+        out=np.zeros((f, 4)),
+        row_start=row,
+        trans_start=tstart,
+        trans_idx=tidx,
     )
+
+
+def linear_pair_law(balls, a, b):
+    """(k_n [N/m], k_s [N/m], mu) of linear contacts between balls a and b (arrays).
+
+    k_n = E* A / L with A = 2 min(R_a, R_b) t, L = R_a + R_b; E* and kappa* the
+    means of the two balls' values, mu the smaller friction (*decision*). k_s is
+    0 when mu = 0 (it could never act).
+    """
+    ra, rb = balls.radius[a], balls.radius[b]
+    kn = 0.5 * (balls.lin_emod[a] + balls.lin_emod[b]) * 2.0 * np.minimum(ra, rb) / (ra + rb)
+    mu = np.minimum(balls.lin_fric[a], balls.lin_fric[b])
+    ks = np.where(mu > 0, kn / (0.5 * (balls.lin_kratio[a] + balls.lin_kratio[b])), 0.0)
+    return kn, ks, mu
 
 
 class System:
@@ -245,59 +265,32 @@ class System:
         a = pairs.min(axis=1)
         b = pairs.max(axis=1)
         old = self.fj
-        cat = lambda name, new: np.concatenate([self.fj_params.get(name, np.zeros(0, new.dtype)), new])
-        allp = {name: cat(name, arr) for name, arr in p.items()}
         all_a = np.concatenate([old.a, a])
         all_b = np.concatenate([old.b, b])
         key = all_a * self.n + all_b
         if np.unique(key).size != key.size:
             raise ValueError("pairs: a pair is given twice or already has a flat joint")
         order = np.lexsort((all_b, all_a))
-        nrmax = int(max(old.bonded.shape[1] if old.a.size else 1, p["fj_nr"].max() if k else 1))
-        f = len(order)
-        bonded = np.zeros((f, nrmax), np.uint8)
-        fse = np.zeros((f, nrmax))
+        nrmax = int(max(old.bonded.shape[1], p["fj_nr"].max() if k else 1))
+        fj = _make_fj(all_a[order], all_b[order], self.n, nrmax)
         nold = old.a.size
+        bonded = np.zeros((nold + k, nrmax), np.uint8)
+        fse = np.zeros((nold + k, nrmax))
         bonded[:nold, : old.bonded.shape[1]] = old.bonded
         fse[:nold, : old.fse.shape[1]] = old.fse
-        for j in range(k):
-            bonded[nold + j, : p["fj_nr"][j]] = 1
+        bonded[nold:] = np.arange(nrmax)[None, :] < p["fj_nr"][:, None]
         pos, rad, th = self.balls.pos, self.balls.radius, self.balls.theta
         gc0 = np.linalg.norm(pos[b] - pos[a], axis=1) - rad[a] - rad[b]
-        dth0 = th[b] - th[a]
-        gc0 = np.concatenate([old.gc0, gc0])[order]
-        dth0 = np.concatenate([old.dth0, dth0])[order]
-        active = np.concatenate([old.active, np.ones(k, np.uint8)])[order]
-        self.fj_params = {name: arr[order] for name, arr in allp.items()}
-        all_a, all_b = all_a[order], all_b[order]
-        row, tstart, tidx = S.csr_transpose(all_a, all_b, self.n)
-        z = lambda: np.zeros(f)
-        self.fj = S.FlatJoints(
-            all_a,
-            all_b,
-            z(),
-            z(),
-            z(),
-            z(),
-            z(),
-            z(),
-            z(),
-            np.zeros(f, np.int64),
-            gc0,
-            dth0,
-            active,
-            bonded[order],
-            fse[order],
-            np.zeros((f, nrmax), np.int8),
-            np.zeros(f, np.uint8),
-            np.zeros((f, 4)),
-            z(),
-            z(),
-            z(),
-            row,
-            tstart,
-            tidx,
-        )
+        fj.bonded[:] = bonded[order]
+        fj.fse[:] = fse[order]
+        fj.gc0[:] = np.concatenate([old.gc0, gc0])[order]
+        fj.dth0[:] = np.concatenate([old.dth0, th[b] - th[a]])[order]
+        fj.active[:] = np.concatenate([old.active, np.ones(k, np.uint8)])[order]
+        self.fj_params = {
+            name: np.concatenate([self.fj_params.get(name, np.zeros(0, arr.dtype)), arr])[order]
+            for name, arr in p.items()
+        }
+        self.fj = fj
         self._apply_fj_params()
         self._stale = True
 
@@ -316,6 +309,7 @@ class System:
             for j in range(f):
                 bonded[j, : p["fj_nr"][j]] = 1
             self.fj = self.fj._replace(bonded=bonded, fse=np.zeros((f, nrmax)), event=np.zeros((f, nrmax), np.int8))
+            self.fj.flag[:] = 0
         self.fj_params.update(p)
         self._apply_fj_params()
         self._stale = True
@@ -333,6 +327,8 @@ class System:
         fj.fric[:] = p["fj_fric"]
         fj.nr[:] = p["fj_nr"]
         fj.rbar[:] = p["fj_rmul"] * np.minimum(r[fj.a], r[fj.b])
+        fj.le[:] = 2.0 * fj.rbar / fj.nr
+        fj.lkn[:], fj.lks[:], fj.lmu[:] = linear_pair_law(self.balls, fj.a, fj.b)
         self._crack_capacity()
 
     def _crack_capacity(self):
@@ -350,34 +346,18 @@ class System:
         b = self.balls
         skin = self.sim[S.SIM_SKIN]
         a_, b_, row = candidate_pairs(b.pos, b.radius, skin)
+        if self.fj.a.size:  # pairs with a flat-joint slot are handled there
+            keep = find_in_rows(self.fj.row_start, self.fj.b, a_, b_) < 0
+            a_, b_ = a_[keep], b_[keep]
+        row, tstart, tidx = S.csr_transpose(a_, b_, self.n)
         old = self.lin
         fs = np.zeros(a_.size)
         if old is not None and old.a.size and a_.size:
             idx = find_in_rows(old.row_start, old.b, a_, b_)
             hit = idx >= 0
             fs[hit] = old.fs[idx[hit]]
-        fj_idx = find_in_rows(self.fj.row_start, self.fj.b, a_, b_) if self.fj.a.size else np.full(a_.size, -1)
-        covered = fj_idx >= 0
-        fs[covered & (self.fj.active[np.maximum(fj_idx, 0)] != 0)] = 0.0
-        ra, rb = b.radius[a_], b.radius[b_]
-        kn = 0.5 * (b.lin_emod[a_] + b.lin_emod[b_]) * 2.0 * np.minimum(ra, rb) / (ra + rb)
-        mu = np.minimum(b.lin_fric[a_], b.lin_fric[b_])
-        ks = np.where(mu > 0, kn / (0.5 * (b.lin_kratio[a_] + b.lin_kratio[b_])), 0.0)
-        _, tstart, tidx = S.csr_transpose(a_, b_, self.n)
-        self.lin = S.Linear(
-            a_,
-            b_,
-            kn,
-            ks,
-            mu,
-            fs,
-            fj_idx.astype(np.int64),
-            np.zeros((a_.size, 4)),
-            np.zeros(a_.size),
-            row,
-            tstart,
-            tidx,
-        )
+        kn, ks, mu = linear_pair_law(b, a_, b_)
+        self.lin = S.Linear(a_, b_, kn, ks, mu, fs, np.zeros((a_.size, 4)), row, tstart, tidx)
         self._rebuild_walls(skin)
         b.pos_build[:] = b.pos
         self.sim[S.SIM_WALLDISP] = 0.0
@@ -489,21 +469,22 @@ class System:
         return float(0.5 * np.sum(b.mass * np.sum(b.vel**2, axis=1)) + 0.5 * np.sum(b.inertia * b.omega**2))
 
     def contacts(self):
-        """Contacts carrying load now, as a dict of arrays.
+        """Contacts that carry load or a bond now, as a dict of arrays.
 
-        kind 0 flat joint, 1 linear ball-ball; a, b ball ids; fx, fy force on b [N];
-        branch vector from a to b [m]; bonded elements (flat joints).
+        kind 0 flat joint, 1 linear ball-ball; index: slot in fj or lin; a, b ball ids;
+        fx, fy force on b [N] (last step); branch vector from a to b [m];
+        bonded: number of bonded elements (0 for linear contacts).
         """
         if self._stale:
             self.rebuild()
         fj, lin, pos = self.fj, self.lin, self.balls.pos
-        af = np.flatnonzero(fj.active)
-        covered = (lin.fj >= 0) & (fj.active[np.maximum(lin.fj, 0)] != 0) if fj.a.size else np.zeros(lin.a.size, bool)
-        al = np.flatnonzero(~covered & (np.abs(lin.fn) > 0))
+        live_fj = (fj.active != 0) | np.any(fj.out[:, :2] != 0, axis=1)
+        af = np.flatnonzero(live_fj)
+        al = np.flatnonzero(np.any(lin.out[:, :2] != 0, axis=1))
         a = np.concatenate([fj.a[af], lin.a[al]])
         b = np.concatenate([fj.b[af], lin.b[al]])
         return {
-            "kind": np.concatenate([np.zeros(af.size, np.int8), np.ones(al.size, np.int8)]),
+            "kind": np.concatenate([1 - fj.active[af].astype(np.int8), np.ones(al.size, np.int8)]),
             "a": a,
             "b": b,
             "index": np.concatenate([af, al]),

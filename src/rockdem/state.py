@@ -57,18 +57,19 @@ FlatJoints = namedtuple(
         "tanfa",  # (F,) tan(phi_b) [-]
         "fric",  # (F,) friction after breakage [-]
         "rbar",  # (F,) half-length of the interface [m]
+        "le",  # (F,) element length 2 Rbar / N_r [m]
         "nr",  # (F,) int64 elements
         "gc0",  # (F,) surface gap at installation [m]
         "dth0",  # (F,) theta_b - theta_a at installation [rad]
-        "active",  # (F,) uint8, 0 once deleted (all elements broken and open)
+        "active",  # (F,) uint8, 0 once deleted (all elements broken and open): the slot is then linear
+        "lkn",  # (F,) normal stiffness of the pair's linear contact after deletion [N/m]
+        "lks",  # (F,) its shear stiffness [N/m]
+        "lmu",  # (F,) its friction coefficient [-]
         "bonded",  # (F, R) uint8 per element
-        "fse",  # (F, R) element shear force (on b, along t) [N]
+        "fse",  # (F, R) element shear force (on b, along t) [N]; after deletion [:, 0] is the linear one
         "event",  # (F, R) int8 break this step: 1 tension, 2 shear (cleared when recorded)
         "flag",  # (F,) uint8 any event this step
         "out",  # (F, 4) force on b (x, y) [N], moment on a, on b [N m]
-        "fn",  # (F,) resultant normal force, tension positive [N]
-        "fs",  # (F,) resultant shear force on b along t [N]
-        "mc",  # (F,) moment on b about the contact point [N m]
         "row_start",  # (N+1,) joints with a == i are row_start[i]:row_start[i+1]
         "trans_start",  # (N+1,) joints with b == i are trans_idx[trans_start[i]:...]
         "trans_idx",  # (F,) int64
@@ -78,15 +79,13 @@ FlatJoints = namedtuple(
 Linear = namedtuple(
     "Linear",
     [
-        "a",  # (C,) int64 (a < b), sorted by (a, b)
+        "a",  # (C,) int64 (a < b), sorted by (a, b); never a pair that has a flat-joint slot
         "b",  # (C,) int64
         "kn",  # (C,) normal stiffness [N/m]
         "ks",  # (C,) shear stiffness [N/m]
         "mu",  # (C,) friction coefficient [-]
         "fs",  # (C,) shear force on b along t [N]
-        "fj",  # (C,) int64 flat joint of this pair or -1 (pair skipped while it is active)
         "out",  # (C, 4) like FlatJoints.out
-        "fn",  # (C,) normal force, compression positive [N]
         "row_start",  # (N+1,)
         "trans_start",  # (N+1,)
         "trans_idx",  # (C,)

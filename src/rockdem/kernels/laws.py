@@ -62,16 +62,15 @@ def unbonded_element(kn, ge, th, le):
 
 
 @njit(inline="always")
-def bonded_breaks(fne, fse, ae, ten, coh, tanfa):
+def bonded_breaks(sig, tau, ten, coh, tanfa):
     """Strength check of a bonded element (physics.md 2.2).
 
-    sigma = F_n,e / A_e (tension positive), tau = |F_s,e| / A_e.
-    Returns 1 for a tension break (sigma > ten), 2 for a shear break
-    (tau > coh - sigma tan(phi_b)), 0 if the element holds.
+    sig = F_n,e / A_e (tension positive) [Pa], tau = |F_s,e| / A_e [Pa].
+    Returns 1 for a tension break (sig > ten), 2 for a shear break
+    (tau > coh - sig tan(phi_b)), 0 if the element holds.
     """
-    sig = fne / ae
     if sig > ten:
         return 1
-    if abs(fse) / ae > coh - sig * tanfa:
+    if tau > coh - sig * tanfa:
         return 2
     return 0

@@ -3,7 +3,7 @@
 Order of operations in one step (positions at t, velocities at t - dt/2):
 
 1. flat-joint forces, element breakage and joint deletion;
-2. linear ball-ball forces (pairs under an active flat joint skipped);
+2. linear ball-ball forces (pairs without a flat-joint slot);
 3. ball-wall forces, then the wall reaction forces;
 4. crack records for the elements that broke in 1;
 5. gather per ball, damping, centred-difference update of v, x, omega, theta;
@@ -11,6 +11,8 @@ Order of operations in one step (positions at t, velocities at t - dt/2):
 7. blow-up check; time step recomputed if joints were deleted;
 8. return to Python for a neighbour rebuild if anything moved more than skin/2.
 """
+
+import numpy as np
 
 from ..state import (
     SIM_ALPHA,
@@ -45,7 +47,7 @@ def run_steps(nsteps, balls, walls, fj, lin, wc, sim, istate, ci, cf, auto_dt, b
     half_skin = 0.5 * sim[SIM_SKIN]
     for s in range(nsteps):
         nbreak, ndel = flat_joint_forces(balls, fj, dt)
-        linear_forces(balls, lin, fj.active, dt)
+        linear_forces(balls, lin, dt)
         wall_forces(balls, walls, wc, dt)
         wall_reactions(walls, wc)
         if nbreak > 0:
@@ -61,8 +63,10 @@ def run_steps(nsteps, balls, walls, fj, lin, wc, sim, istate, ci, cf, auto_dt, b
         if bad >= 0:
             return s + 1, BLOWUP, bad
         if ndel > 0 and auto_dt:
-            dt = critical_step(balls, fj, lin, wc, sim[SIM_SAFETY])
-            sim[SIM_DT] = dt
+            new_dt = critical_step(balls, fj, lin, wc, sim[SIM_SAFETY])
+            if new_dt < np.inf:
+                dt = new_dt
+                sim[SIM_DT] = dt
         if nmoved > 0 or sim[SIM_WALLDISP] > half_skin:
             return s + 1, REBUILD, -1
     return nsteps, DONE, -1

@@ -21,75 +21,38 @@ from .jit import njit, pjit, prange
 @njit
 def ball_critical_steps(balls, fj, lin, wc, out):
     """Write each ball's critical step [s] into ``out`` (inf for a free ball)."""
-    return _ball_critical_steps(
-        balls.radius,
-        balls.mass,
-        balls.inertia,
-        fj.active,
-        fj.kn,
-        fj.ks,
-        fj.rbar,
-        fj.row_start,
-        fj.trans_start,
-        fj.trans_idx,
-        lin.fj,
-        lin.kn,
-        lin.ks,
-        lin.row_start,
-        lin.trans_start,
-        lin.trans_idx,
-        wc.kn,
-        wc.ks,
-        wc.start,
-        out,
-    )
+    _ball_critical_steps(balls.radius, balls.mass, balls.inertia, fj.active, fj.kn, fj.ks, fj.rbar, fj.lkn, fj.lks,
+                         fj.row_start, fj.trans_start, fj.trans_idx, lin.kn, lin.ks, lin.row_start, lin.trans_start,
+                         lin.trans_idx, wc.kn, wc.ks, wc.start, out)  # fmt: skip
 
 
 @pjit
-def _ball_critical_steps(
-    radius,
-    mass,
-    inertia,
-    factive,
-    fkn,
-    fks,
-    frbar,
-    frow,
-    ftstart,
-    ftidx,
-    lfj,
-    lkn,
-    lks,
-    lrow,
-    ltstart,
-    ltidx,
-    wkn,
-    wks,
-    wstart,
-    out,
-):
-    # Arrays, not tuples: a Numba parfor can lose writes made through tuple members.
+def _ball_critical_steps(radius, mass, inertia, factive, fkn, fks, frbar, flkn, flks, frow, ftstart, ftidx, lkn, lks,
+                         lrow, ltstart, ltidx, wkn, wks, wstart, out):  # fmt: skip
     for i in prange(radius.shape[0]):
         kt = 0.0
         kr = 0.0
-        r = radius[i]
-        for k in range(frow[i], ftstart[i + 1] - ftstart[i] + frow[i + 1]):
-            # first the joints where i is a, then those where i is b
-            c = k if k < frow[i + 1] else ftidx[ftstart[i] + k - frow[i + 1]]
+        r2 = radius[i] * radius[i]
+        nf = frow[i + 1] - frow[i]
+        for k in range(nf + ftstart[i + 1] - ftstart[i]):
+            # the joints where i is a, then those where i is b
+            c = frow[i] + k if k < nf else ftidx[ftstart[i] + k - nf]
             if factive[c]:
                 w = 2.0 * frbar[c]
                 ks = fks[c] * w
                 kt += fkn[c] * w + ks
-                kr += fkn[c] * w * w * w / 12.0 + ks * r * r
-        for k in range(lrow[i], ltstart[i + 1] - ltstart[i] + lrow[i + 1]):
-            c = k if k < lrow[i + 1] else ltidx[ltstart[i] + k - lrow[i + 1]]
-            j = lfj[c]
-            if j < 0 or factive[j] == 0:
-                kt += lkn[c] + lks[c]
-                kr += lks[c] * r * r
+                kr += fkn[c] * w * w * w / 12.0 + ks * r2
+            else:
+                kt += flkn[c] + flks[c]
+                kr += flks[c] * r2
+        nl = lrow[i + 1] - lrow[i]
+        for k in range(nl + ltstart[i + 1] - ltstart[i]):
+            c = lrow[i] + k if k < nl else ltidx[ltstart[i] + k - nl]
+            kt += lkn[c] + lks[c]
+            kr += lks[c] * r2
         for k in range(wstart[i], wstart[i + 1]):
             kt += wkn[k] + wks[k]
-            kr += wks[k] * r * r
+            kr += wks[k] * r2
         dt = np.inf
         if kt > 0.0:
             dt = math.sqrt(mass[i] / kt)

@@ -1,0 +1,71 @@
+"""Engine throughput benchmark (issue 2): a bonded ~11,600-disk specimen between platens.
+
+Prints one JSON object per thread count with balls, contacts, bonds, threads,
+steps, seconds, steps_per_s, ball_steps_per_s and compile_seconds.
+"""
+
+import json
+import time
+
+import numba
+import numpy as np
+
+from .engine import System
+from .genesis.lattice import jittered_lattice, lattice_pairs
+
+MATERIAL = dict(fj_emod=20e9, fj_kratio=2.0, fj_ten=4e6, fj_coh=10e6, fj_fa=30.0, fj_fric=0.5, fj_nr=4)
+
+
+def bonded_specimen(width=0.05, height=0.10, rmin=0.3e-3, rmax=0.4e-3, gap=0.2e-3, seed=0, speed=5e-3):
+    """A jittered-lattice specimen, flat joints on every gap <= ``gap``, two platens closing at ``speed`` each."""
+    pos, radius = jittered_lattice(width, height, rmin, rmax, seed=seed)
+    sim = System(pos, radius, 2400.0, lin_emod=MATERIAL["fj_emod"], lin_kratio=MATERIAL["fj_kratio"], lin_fric=0.5)
+    sim.add_flat_joints(lattice_pairs(pos, radius, gap), **MATERIAL)
+    lo = pos[:, 1].min() - radius.max()
+    hi = pos[:, 1].max() + radius.max()
+    x0, x1 = pos[:, 0].min() - width, pos[:, 0].max() + width
+    sim.add_wall((x0, lo), (x1, lo), velocity=(0.0, speed))
+    sim.add_wall((x1, hi), (x0, hi), velocity=(0.0, -speed))
+    return sim
+
+
+def engine_benchmark(threads=(1, 2), steps=2000, seed=0, repeats=3):
+    """Yield one result dict per thread count (same specimen and steps each time).
+
+    The timed block of ``steps`` steps is repeated ``repeats`` times and the
+    fastest is reported (as timeit does): shared machines are noisy.
+    """
+    for nt in threads:
+        numba.set_num_threads(nt)
+        sim = bonded_specimen(seed=seed)
+        t0 = time.perf_counter()
+        sim.run(1)  # compile or load the cache; never timed below
+        compile_s = time.perf_counter() - t0
+        sim.run(50)
+        sec = np.inf
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            sim.run(steps)
+            sec = min(sec, time.perf_counter() - t0)
+        active = int(sim.fj.active.sum())
+        contacts = sim.contacts()["a"].size + int(np.count_nonzero(sim.wc.out[:, 1]))
+        yield {
+            "balls": sim.n,
+            "contacts": contacts,
+            "bonds": active,
+            "threads": nt,
+            "steps": steps,
+            "seconds": round(sec, 4),
+            "steps_per_s": round(steps / sec, 1),
+            "ball_steps_per_s": round(sim.n * steps / sec, 0),
+            "compile_seconds": round(compile_s, 3),
+        }
+
+
+def main(threads=(1, 2), steps=2000):
+    for row in engine_benchmark(threads, steps):
+        print(json.dumps(row), flush=True)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,1 @@
+"""Making specimens: packings, grain scaling, bonding, phases."""

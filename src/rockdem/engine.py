@@ -493,3 +493,52 @@ class System:
             "branch": pos[b] - pos[a],
             "bonded": np.concatenate([fj.bonded[af].sum(axis=1), np.zeros(al.size, np.int64)]).astype(np.int64),
         }
+
+    # ------------------------------------------------------------ checkpoint
+    def state_dict(self):
+        """Everything needed to continue bit-identically, as {name: numpy array}.
+
+        Keys are "balls/pos", "fj/fse", ..., "sim", "istate", "cracks/int",
+        "cracks/float", "fj_params/<name>" and "flags" (auto_dt, stale, blow_frac).
+        """
+        if self.lin is None:
+            self.rebuild()
+        out = {}
+        for group, tup in (("balls", self.balls), ("walls", self.walls), ("fj", self.fj), ("lin", self.lin),
+                           ("wc", self.wc)):  # fmt: skip
+            for name, arr in tup._asdict().items():
+                out[f"{group}/{name}"] = arr.copy()
+        for name, arr in self.fj_params.items():
+            out[f"fj_params/{name}"] = arr.copy()
+        n = self.n_cracks
+        out["cracks/int"] = self._crack_int[:n].copy()
+        out["cracks/float"] = self._crack_float[:n].copy()
+        out["sim"] = self.sim.copy()
+        out["istate"] = self.istate.copy()
+        out["density"] = self.density.copy()
+        out["flags"] = np.array([float(self.auto_dt), float(self._stale), self.blow_frac])
+        return out
+
+    @classmethod
+    def from_state_dict(cls, state):
+        """Rebuild a System saved by :meth:`state_dict` (continues bit-identically)."""
+        self = cls.__new__(cls)
+        get = lambda group, typ: typ(**{f: np.array(state[f"{group}/{f}"]) for f in typ._fields})  # noqa: E731
+        self.balls = get("balls", S.Balls)
+        self.walls = get("walls", S.Walls)
+        self.fj = get("fj", S.FlatJoints)
+        self.lin = get("lin", S.Linear)
+        self.wc = get("wc", S.WallContacts)
+        self.fj_params = {k.split("/", 1)[1]: np.array(v) for k, v in state.items() if k.startswith("fj_params/")}
+        self.sim = np.array(state["sim"], np.float64)
+        self.istate = np.array(state["istate"], np.int64)
+        self.density = np.array(state["density"])
+        flags = np.asarray(state["flags"])
+        self.auto_dt, self._stale, self.blow_frac = bool(flags[0]), bool(flags[1]), float(flags[2])
+        self._crack_int = np.zeros((0, len(S.CRACK_INT_FIELDS)), np.int64)
+        self._crack_float = np.zeros((0, len(S.CRACK_FLOAT_FIELDS)))
+        self._crack_capacity()
+        n = int(self.istate[1])
+        self._crack_int[:n] = state["cracks/int"]
+        self._crack_float[:n] = state["cracks/float"]
+        return self

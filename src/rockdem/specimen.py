@@ -1,0 +1,139 @@
+"""A specimen: a bonded packing ready for laboratory tests.
+
+Made by :mod:`rockdem.genesis`, saved and loaded by :mod:`rockdem.io.specimen_file`,
+turned into a :class:`~rockdem.engine.System` by :meth:`Specimen.to_system`,
+optionally with other flat-joint parameters (one packing, many materials).
+"""
+
+import hashlib
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .engine import System
+from .model.params import FLAT_JOINT_PARAMS, validate_flat_joint_params
+
+
+@dataclass
+class Specimen:
+    """Geometry and bonds of a specimen (SI units, unit thickness).
+
+    Attributes:
+        positions: (N, 2) ball centres [m].
+        radius: (N,) [m].
+        density: (N,) ball density [kg/m^3].
+        theta: (N,) rotations [rad].
+        phase: (N,) int phase index into ``phases``.
+        pairs: (F, 2) flat-joint ball pairs (a < b), sorted.
+        fj_params: {fj_* name: (F,) array} per-joint parameters (fj_fa in degrees).
+        gc0: (F,) joint gaps at installation [m]; dth0: (F,) relative rotations at installation [rad].
+        bonded: (F, R) uint8 element states; fse: (F, R) element shear forces [N]
+            (the locked-in state after relaxation).
+        lin_emod, lin_kratio, lin_fric: (N,) linear-contact parameters per ball.
+        shape: "rectangle" (width x height) or "disk" (diameter = width = height).
+        width, height: outer size [m].
+        phases: list of dicts, one per phase (name and its parameters).
+        meta: generator parameters, seed, statistics, code version.
+    """
+
+    positions: np.ndarray
+    radius: np.ndarray
+    density: np.ndarray
+    theta: np.ndarray
+    phase: np.ndarray
+    pairs: np.ndarray
+    fj_params: dict
+    gc0: np.ndarray
+    dth0: np.ndarray
+    bonded: np.ndarray
+    fse: np.ndarray
+    lin_emod: np.ndarray
+    lin_kratio: np.ndarray
+    lin_fric: np.ndarray
+    shape: str = "rectangle"
+    width: float = 0.0
+    height: float = 0.0
+    phases: list = field(default_factory=list)
+    meta: dict = field(default_factory=dict)
+
+    @property
+    def n_balls(self):
+        return int(self.positions.shape[0])
+
+    @property
+    def n_bonds(self):
+        return int(self.pairs.shape[0])
+
+    def bounds(self):
+        """(xmin, ymin, xmax, ymax) of the ball outlines [m]."""
+        p, r = self.positions, self.radius
+        return (float((p[:, 0] - r).min()), float((p[:, 1] - r).min()), float((p[:, 0] + r).max()),
+                float((p[:, 1] + r).max()))  # fmt: skip
+
+    @classmethod
+    def from_system(cls, sim, **kw):
+        """Capture the balls and flat joints of a System (velocities are not kept)."""
+        b, fj = sim.balls, sim.fj
+        keep = np.flatnonzero(fj.active)
+        return cls(
+            positions=b.pos.copy(), radius=b.radius.copy(), density=sim.density.copy(), theta=b.theta.copy(),
+            phase=kw.pop("phase", np.zeros(sim.n, np.int64)), pairs=np.column_stack([fj.a[keep], fj.b[keep]]),
+            fj_params={k: v[keep].copy() for k, v in sim.fj_params.items()}, gc0=fj.gc0[keep].copy(),
+            dth0=fj.dth0[keep].copy(), bonded=fj.bonded[keep].copy(), fse=fj.fse[keep].copy(),
+            lin_emod=b.lin_emod.copy(), lin_kratio=b.lin_kratio.copy(), lin_fric=b.lin_fric.copy(), **kw,
+        )  # fmt: skip
+
+    def with_params(self, **overrides):
+        """A copy whose flat joints take new parameters (scalars or per-joint arrays).
+
+        Unknown names raise ValueError. Changing fj_emod or fj_kratio also sets the
+        linear-contact modulus or ratio of every ball (physics.md 2.1 defaults);
+        fj_fric sets the linear friction. Changing fj_nr resets the element
+        state to all bonded with zero shear.
+        """
+        p = validate_flat_joint_params(overrides, self.n_bonds, require_all=False)
+        new = {k: v.copy() for k, v in self.fj_params.items()}
+        new.update(p)
+        out = Specimen(**{**self.__dict__, "fj_params": new, "meta": dict(self.meta)})
+        n = self.n_balls
+        if "fj_emod" in overrides and np.ndim(overrides["fj_emod"]) == 0:
+            out.lin_emod = np.full(n, p["fj_emod"][0]) if p["fj_emod"].size else out.lin_emod
+        if "fj_kratio" in overrides and np.ndim(overrides["fj_kratio"]) == 0:
+            out.lin_kratio = np.full(n, p["fj_kratio"][0]) if p["fj_kratio"].size else out.lin_kratio
+        if "fj_fric" in overrides and np.ndim(overrides["fj_fric"]) == 0:
+            out.lin_fric = np.full(n, p["fj_fric"][0]) if p["fj_fric"].size else out.lin_fric
+        if "fj_nr" in p:
+            nrmax = int(p["fj_nr"].max()) if self.n_bonds else 1
+            out.bonded = (np.arange(nrmax)[None, :] < p["fj_nr"][:, None]).astype(np.uint8)
+            out.fse = np.zeros(out.bonded.shape)
+        return out
+
+    def to_system(self, **system_kwargs):
+        """A System with these balls and joints, in the saved (relaxed) state."""
+        sim = System(self.positions, self.radius, self.density, lin_emod=self.lin_emod, lin_kratio=self.lin_kratio,
+                     lin_fric=self.lin_fric, **system_kwargs)  # fmt: skip
+        sim.balls.theta[:] = self.theta
+        sim.add_flat_joints(self.pairs, **{k: v for k, v in self.fj_params.items() if k in FLAT_JOINT_PARAMS})
+        fj = sim.fj  # pairs are sorted (a < b), as stored
+        fj.gc0[:] = self.gc0
+        fj.dth0[:] = self.dth0
+        r = min(fj.bonded.shape[1], self.bonded.shape[1])
+        fj.bonded[:] = 0
+        fj.bonded[:, :r] = self.bonded[:, :r]
+        fj.fse[:] = 0.0
+        fj.fse[:, :r] = self.fse[:, :r]
+        return sim
+
+    def content_hash(self):
+        """sha256 of the geometry, bonds and parameters (hex)."""
+        h = hashlib.sha256()
+        for arr in (self.positions, self.radius, self.density, self.theta, self.phase, self.pairs, self.gc0,
+                    self.dth0, self.bonded, self.fse, self.lin_emod, self.lin_kratio, self.lin_fric):  # fmt: skip
+            a = np.ascontiguousarray(arr)
+            h.update(str(a.dtype).encode() + str(a.shape).encode())
+            h.update(a.tobytes())
+        for k in sorted(self.fj_params):
+            h.update(k.encode())
+            h.update(np.ascontiguousarray(self.fj_params[k]).tobytes())
+        h.update(f"{self.shape}:{self.width!r}:{self.height!r}".encode())
+        return h.hexdigest()

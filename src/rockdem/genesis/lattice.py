@@ -37,7 +37,9 @@ def jittered_lattice(width, height, rmin, rmax, seed=0, jitter=0.05):
 
     A triangular lattice with the spacing that gives the ball count of a
     porosity-0.1 cloud of radii uniform in [rmin, rmax], radii drawn at random,
-    centres moved by ``jitter`` * spacing at random. Returns (pos (N, 2), radius (N,)).
+    centres moved by ``jitter`` * spacing at random; then all radii are scaled by
+    one factor so that no two disks overlap (a lattice this dense cannot hold the
+    nominal radii). Returns (pos (N, 2), radius (N,)).
     """
     rng = np.random.default_rng(seed)
     rmean2 = (rmin**2 + rmin * rmax + rmax**2) / 3.0
@@ -48,4 +50,9 @@ def jittered_lattice(width, height, rmin, rmax, seed=0, jitter=0.05):
     pos = hex_lattice(nx, ny, 0.5 * s, spacing=s)
     pos += rng.uniform(-jitter * s, jitter * s, pos.shape)
     radius = rng.uniform(rmin, rmax, pos.shape[0])
+    pairs = lattice_pairs(pos, radius, 0.0)
+    if pairs.size:
+        a, b = pairs[:, 0], pairs[:, 1]
+        ratio = np.linalg.norm(pos[b] - pos[a], axis=1) / (radius[a] + radius[b])
+        radius *= min(1.0, float(ratio.min()) * (1.0 - 1e-9))
     return pos, radius

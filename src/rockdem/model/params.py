@@ -34,7 +34,7 @@ def _finite_array(name, value, n, dimension):
         raise ValueError(f"{name}: expected a scalar or {n} values, got shape {arr.shape}")
     bad = ~np.isfinite(arr)
     if bad.any():
-        raise ValueError(f"{name}: value {arr[bad][0]!r} is not finite")
+        raise ValueError(f"{name}: value {float(arr[bad][0])!r} is not finite")
     return arr
 
 
@@ -44,7 +44,7 @@ def positive_array(name, value, n, dimension="dimensionless", allow_zero=False):
     bad = arr < 0 if allow_zero else arr <= 0
     if bad.any():
         word = "negative" if allow_zero else "zero or negative"
-        raise ValueError(f"{name}: {word} value {arr[bad][0]!r} (must be {'>= 0' if allow_zero else '> 0'})")
+        raise ValueError(f"{name}: {word} value {float(arr[bad][0])!r} (must be {'>= 0' if allow_zero else '> 0'})")
     return arr
 
 
@@ -75,12 +75,12 @@ def validate_flat_joint_params(params, n, require_all=True):
             arr = _finite_array(name, value, n, dim)
             bad = (arr < 0) | (arr >= 90)
             if bad.any():
-                raise ValueError(f"fj_fa: {arr[bad][0]!r} degrees is outside [0, 90)")
+                raise ValueError(f"fj_fa: {float(arr[bad][0])!r} degrees is outside [0, 90)")
         else:  # fj_nr
             arr = _finite_array(name, value, n, dim)
             if (arr < 1).any() or (arr != np.round(arr)).any():
                 bad = arr[(arr < 1) | (arr != np.round(arr))][0]
-                raise ValueError(f"fj_nr: {bad!r} is not an integer >= 1")
+                raise ValueError(f"fj_nr: {float(bad)!r} is not an integer >= 1")
             arr = arr.astype(np.int64)
         out[name] = arr
     return out

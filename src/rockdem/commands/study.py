@@ -1,0 +1,75 @@
+"""``rockdem study parametric``: a grid of materials on one packing, resumable."""
+
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from .common import emit_json, fail
+
+
+def register(app):
+    study_app = typer.Typer(no_args_is_help=True, help="Studies: parametric grids (and calibration).")
+    app.add_typer(study_app, name="study")
+
+    @study_app.command("parametric")
+    def parametric(
+        out: Path = typer.Option(..., "-o", "--out", help="Study directory (created, or resumed if it exists)."),
+        specimen: Optional[Path] = typer.Option(None, "--specimen", help="Saved specimen (HDF5) shared by all runs."),
+        preset: Optional[str] = typer.Option(None, "--preset", help="Make the specimen from a preset instead."),
+        seed: int = typer.Option(1, "--seed", help="Packing seed with --preset."),
+        grid: Optional[Path] = typer.Option(None, "--grid", help="Grid TOML (default: thesis Table 3.1, 108 materials)."),
+        tests: str = typer.Option("ucs,tension", "--tests", help="Comma-separated: ucs, tension."),
+        executor: str = typer.Option("local", "--executor", help="local (process pool) or dask."),
+        workers: Optional[int] = typer.Option(None, "--workers", help="Worker processes (default: cores)."),
+        scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address (tcp://host:8786)."),
+        quick: bool = typer.Option(False, "--quick", help="Small specimen and a 2x2x2x2 grid (smoke test)."),
+        json_out: bool = typer.Option(False, "--json", help="Print a JSON summary only."),
+    ):
+        """Run (or resume) a parametric study; writes run files, results table, figures and a report."""
+        from ..studies import grid as G
+        from ..studies.executors import make_executor, warm_jit_cache
+        from ..studies.parametric import Study, parse_tests, print_progress
+        from ..studies.report import write_study_outputs
+
+        try:
+            test_list = parse_tests(tests)
+            if grid is not None:
+                the_grid = G.Grid.from_toml(grid)
+            else:
+                the_grid = G.Grid(G.QUICK_GRID if quick else G.THESIS_GRID)
+            if specimen is not None and preset is not None:
+                raise ValueError("give --specimen or --preset, not both")
+            spec_path = specimen
+            if spec_path is None:
+                spec_path = _preset_specimen(out, preset or ("small" if quick else "thesis-parametric"), seed)
+            study = Study(out, the_grid, test_list, spec_path)
+            ex = make_executor(executor, workers, scheduler)
+        except ValueError as e:
+            fail(str(e))
+        try:
+            warm_jit_cache()
+            summary = study.run(ex, progress=None if json_out else print_progress)
+        finally:
+            if hasattr(ex, "close"):
+                ex.close()
+        outputs = write_study_outputs(study)
+        summary.update({k: str(v) for k, v in outputs.items()})
+        if json_out:
+            emit_json(summary)
+        else:
+            typer.echo(f"{summary['done']}/{summary['total']} runs done, {summary['failed']} failed; "
+                       f"table {outputs['csv']}, report {outputs['html']}")  # fmt: skip
+
+
+def _preset_specimen(out, preset, seed):
+    """Generate the preset specimen into OUT/specimen.h5 once (reused on resume)."""
+    from ..genesis.presets import make_preset_specimen
+    from ..io.specimen_file import save_specimen
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / "specimen.h5"
+    if not path.exists():
+        save_specimen(make_preset_specimen(preset, seed=seed), path)
+    return path

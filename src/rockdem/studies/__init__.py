@@ -1,0 +1,1 @@
+"""Studies: parametric grids, calibration, and the executors that run them."""

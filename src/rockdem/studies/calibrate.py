@@ -1,0 +1,264 @@
+"""Automatic calibration of flat-joint parameters to lab targets (studies.md section 2).
+
+Targets (SI): any of ``young`` (E), ``ucs``, ``tensile`` (sigma_t), ``poisson`` (nu).
+Parameters adjusted: fj_emod (for E), fj_coh (for UCS), fj_ten (for sigma_t),
+fj_kratio (for nu, only when a nu target is given).
+
+Two modes:
+
+- ``sequential``: the thesis's order, automated. fj_kratio for nu, then fj_ten for
+  sigma_t (tension tests), fj_emod for E and fj_coh for UCS (compression tests), each a
+  one-dimensional root search (a proportional first step, then secant steps), then a
+  check of everything together; repeated until all errors are within ``tol`` or the
+  budget is spent.
+- ``joint``: all parameters at once by a Broyden method in log space: log(property)
+  ~ J log(parameter), J starting diagonal (the near-proportional relations E ~ fj_emod,
+  UCS ~ fj_coh, sigma_t ~ fj_ten) or fitted to a parametric-study table, and updated
+  from every new simulation.
+
+Both go through :class:`Evaluations`, which caches every simulation by (test,
+parameters): a compression test yields E, nu and UCS at once and is never run twice
+for the same parameters.
+"""
+
+import math
+
+import numpy as np
+
+# property -> (test that measures it, parameter that moves it, first-guess exponent)
+PROPERTIES = {
+    "poisson": ("ucs", "fj_kratio", None),
+    "tensile": ("tension", "fj_ten", 1.0),
+    "young": ("ucs", "fj_emod", 1.0),
+    "ucs": ("ucs", "fj_coh", 1.0),
+}
+ORDER = ("poisson", "tensile", "young", "ucs")
+RESULT_KEY = {"young": "young_pa", "ucs": "ucs_pa", "tensile": "tensile_pa", "poisson": "poisson"}
+PARAM_BOUNDS = {"fj_emod": (1e6, 1e13), "fj_coh": (1e3, 1e10), "fj_ten": (1e3, 1e10), "fj_kratio": (1.0, 10.0)}
+
+
+class BudgetSpent(Exception):
+    pass
+
+
+class Evaluations:
+    """Runs simulations through ``evaluate(test, params) -> properties`` and caches them.
+
+    ``records`` lists every simulation in order: {"iteration", "test", "params", "properties"}.
+    """
+
+    def __init__(self, evaluate, max_sims, base_params):
+        self.evaluate = evaluate
+        self.max_sims = max_sims
+        self.base = dict(base_params)
+        self.cache = {}
+        self.records = []
+
+    def _key(self, test, params):
+        return (test,) + tuple(sorted((k, float(f"{v:.12g}")) for k, v in params.items()))
+
+    def run(self, test, params):
+        p = {**self.base, **params}
+        key = self._key(test, p)
+        if key not in self.cache:
+            if len(self.records) >= self.max_sims:
+                raise BudgetSpent()
+            props = self.evaluate(test, p)
+            self.cache[key] = props
+            self.records.append({"iteration": len(self.records) + 1, "test": test, "params": p, "properties": props})
+        return self.cache[key]
+
+    @property
+    def count(self):
+        return len(self.records)
+
+
+def _value(props, prop):
+    v = props.get(RESULT_KEY[prop])
+    if v is None or not math.isfinite(v):
+        raise ValueError(f"the simulation gave no {prop} ({RESULT_KEY[prop]} = {v})")
+    return float(v)
+
+
+class Calibration:
+    """Calibrate ``params`` (fj_* in SI) so the simulated properties meet ``targets`` within ``tol``.
+
+    ``evaluate(test, params) -> dict`` runs one simulation ("ucs" gives ucs_pa,
+    young_pa, poisson; "tension" gives tensile_pa).
+    """
+
+    def __init__(self, evaluate, targets, params, tol=0.01, max_sims=30, progress=None):
+        if not targets:
+            raise ValueError("calibration: give at least one target (--ucs, --young, --tensile, --poisson)")
+        for k, v in targets.items():
+            if k not in PROPERTIES:
+                raise ValueError(f"calibration: unknown target {k!r}; known: {sorted(PROPERTIES)}")
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise ValueError(f"calibration: target {k} = {v!r} must be a positive number")
+        if not (0 < tol < 0.5):
+            raise ValueError(f"--tol: {tol!r} is outside (0, 0.5)")
+        if max_sims < 1:
+            raise ValueError(f"--max-sims: {max_sims!r} must be >= 1")
+        self.targets = dict(targets)
+        self.tol = tol
+        self.params = dict(params)
+        for prop in self.targets:
+            name = PROPERTIES[prop][1]
+            if name not in self.params:
+                raise ValueError(f"calibration: no starting value for {name}")
+        self.ev = Evaluations(evaluate, max_sims, self.params)
+        self.progress = progress
+
+    # ----------------------------------------------------------- helpers
+    def starting_values(self):
+        """The thesis's start: fj_emod = E, fj_ten = sigma_t, fj_coh = UCS / 2.5 (fj_kratio as given)."""
+        t = self.targets
+        if "young" in t:
+            self.params["fj_emod"] = t["young"]
+        if "tensile" in t:
+            self.params["fj_ten"] = t["tensile"]
+        if "ucs" in t:
+            self.params["fj_coh"] = t["ucs"] / 2.5
+        return dict(self.params)
+
+    def _props_at(self, params):
+        """Every targeted property at ``params`` (runs the tests needed)."""
+        out = {}
+        for test in sorted({PROPERTIES[p][0] for p in self.targets}):
+            props = self.ev.run(test, params)
+            for prop in self.targets:
+                if PROPERTIES[prop][0] == test:
+                    out[prop] = _value(props, prop)
+        return out
+
+    def errors(self, values):
+        return {k: (values[k] - self.targets[k]) / self.targets[k] for k in self.targets}
+
+    def _ok(self, values):
+        return all(abs(e) <= self.tol for e in self.errors(values).values())
+
+    def _report(self, mode, values):
+        if self.progress:
+            self.progress(mode, self.ev.count, dict(self.params), values, self.errors(values))
+
+    # ------------------------------------------------------- sequential
+    def _search(self, prop, max_iter=8):
+        """1-D root search of PROPERTIES[prop][1] so that prop hits its target (others fixed)."""
+        test, name, expo = PROPERTIES[prop]
+        lo, hi = PARAM_BOUNDS[name]
+        target = self.targets[prop]
+        xs, ys = [], []
+        x = self.params[name]
+        for _ in range(max_iter):
+            y = _value(self.ev.run(test, {**self.params, name: x}), prop)
+            xs.append(x)
+            ys.append(y)
+            self.params[name] = x
+            if abs(y - target) <= self.tol * target:
+                return True
+            if len(xs) >= 2 and ys[-1] != ys[-2]:
+                # secant on (parameter, property); in log space for the proportional ones
+                f = np.log if expo else (lambda v: v)
+                finv = np.exp if expo else (lambda v: v)
+                x0, x1 = f(xs[-2]), f(xs[-1])
+                y0, y1 = f(ys[-2]), f(ys[-1])
+                slope = (y1 - y0) / (x1 - x0) if x1 != x0 else 0.0
+                x = finv(x1 + (f(target) - y1) / slope) if slope != 0 else xs[-1] * 1.1
+            elif expo:
+                x = x * (target / y) ** (1.0 / expo)  # near-proportional first guess
+            else:
+                # nu falls as kratio falls (nu ~ (1 - 1/k) / (3 + 1/k) for a lattice): local slope guess
+                x = x * (1.0 + 2.0 * (target - y) / max(y, 1e-3))
+            if not (lo <= x <= hi):
+                x = min(max(x, lo), hi)
+                if x == xs[-1]:
+                    return False  # stuck on a bound: target out of reach
+        return False
+
+    def run_sequential(self):
+        """The thesis's procedure; returns the result dict (see :meth:`result`)."""
+        self.starting_values()
+        values = None
+        try:
+            while True:
+                for prop in ORDER:
+                    if prop in self.targets:
+                        self._search(prop)
+                values = self._props_at(self.params)
+                self._report("sequential", values)
+                if self._ok(values):
+                    break
+        except BudgetSpent:
+            pass
+        return self.result("sequential")
+
+    # ------------------------------------------------------------ joint
+    def run_joint(self, jacobian=None):
+        """Broyden iterations in log space; ``jacobian``: optional {(prop, param): d log prop / d log param}."""
+        self.starting_values()
+        props = [p for p in ORDER if p in self.targets]
+        names = [PROPERTIES[p][1] for p in props]
+        J = np.eye(len(props))
+        for i, p in enumerate(props):
+            for j, n in enumerate(names):
+                if jacobian and (p, n) in jacobian:
+                    J[i, j] = jacobian[(p, n)]
+            if p == "poisson" and not (jacobian and (p, names[i]) in jacobian):
+                J[i, i] = 0.5  # nu grows slower than kratio
+        logt = np.log([self.targets[p] for p in props])
+        x = np.log([self.params[n] for n in names])
+        prev = None
+        try:
+            for _ in range(50):
+                self.params.update({n: float(np.exp(v)) for n, v in zip(names, x)})
+                values = self._props_at(self.params)
+                self._report("joint", values)
+                if self._ok(values):
+                    break
+                y = np.log([values[p] for p in props])
+                if prev is not None:
+                    dx, dy = x - prev[0], y - prev[1]
+                    if dx @ dx > 0:
+                        J += np.outer(dy - J @ dx, dx) / (dx @ dx)  # Broyden's good update
+                prev = (x.copy(), y.copy())
+                step = np.linalg.lstsq(J, logt - y, rcond=None)[0]
+                x = x + np.clip(step, -1.0, 1.0)
+                lo = np.log([PARAM_BOUNDS[n][0] for n in names])
+                hi = np.log([PARAM_BOUNDS[n][1] for n in names])
+                x = np.clip(x, lo, hi)
+        except BudgetSpent:
+            pass
+        return self.result("joint")
+
+    # ----------------------------------------------------------- result
+    def best(self):
+        """(params, values) of the evaluated parameter set with the smallest max |error|."""
+        by_params = {}
+        for r in self.ev.records:
+            key = tuple(sorted(r["params"].items()))
+            by_params.setdefault(key, {}).update(r["properties"])
+        best, best_err = None, math.inf
+        for key, props in by_params.items():
+            try:
+                values = {p: _value(props, p) for p in self.targets}
+            except (ValueError, TypeError):
+                continue
+            err = max(abs(e) for e in self.errors(values).values())
+            if err < best_err:
+                best, best_err = (dict(key), values), err
+        return best
+
+    def result(self, mode):
+        best = self.best()
+        if best is None:
+            return {"converged": False, "mode": mode, "simulations": self.ev.count, "parameters": self.params,
+                    "properties": {}, "errors": {}, "message": "no simulation gave all targeted properties"}  # fmt: skip
+        params, values = best
+        errs = self.errors(values)
+        ok = all(abs(e) <= self.tol for e in errs.values())
+        msg = "converged" if ok else (
+            f"not converged within {self.ev.max_sims} simulations (or a target is out of reach within the "
+            f"parameter bounds); best result so far reported"
+        )
+        return {"converged": ok, "mode": mode, "simulations": self.ev.count, "parameters": params,
+                "properties": values, "errors": errs, "message": msg}  # fmt: skip

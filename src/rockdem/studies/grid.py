@@ -1,0 +1,118 @@
+"""Parameter grids for parametric studies (studies.md section 1).
+
+A grid maps parameter names to lists of values; the study runs the full
+factorial, in a fixed order (the last name varies fastest). A grid file is
+TOML::
+
+    [grid]
+    fj_emod = ["10GPa", "20GPa"]
+    fj_kratio = [1, 2, 3]
+    speed = ["5mm/s"]          # test parameters may vary too
+
+    [fixed]                    # optional: values shared by every material
+    fj_fa = "30deg"
+
+Names are flat-joint parameters (rockdem.model.params.FLAT_JOINT_PARAMS) or test
+parameters (TEST_PARAMS below). Values accept units.
+"""
+
+import itertools
+import tomllib
+from pathlib import Path
+
+from ..model.params import FLAT_JOINT_PARAMS, validate_flat_joint_params
+from ..model.units import parse_quantity
+
+# test parameter: (dimension, check, description)
+TEST_PARAMS = {
+    "speed": ("speed", lambda v: v > 0, "loading speed of each platen or grip [m/s], > 0"),
+    "stop_fraction": ("dimensionless", lambda v: 0 < v < 1, "post-peak stop fraction, in (0, 1)"),
+    "grip_fraction": ("dimensionless", lambda v: 0 < v < 0.5, "grip thickness / H (tension), in (0, 0.5)"),
+    "circle_fraction": ("dimensionless", lambda v: 0 < v <= 1, "measurement circle diameter / W, in (0, 1]"),
+}
+
+# Thesis Table 3.1: 4 x 3 x 3 x 3 = 108 materials.
+THESIS_GRID = {
+    "fj_emod": ["10GPa", "20GPa", "30GPa", "40GPa"],
+    "fj_kratio": [1, 2, 3],
+    "fj_coh": ["5MPa", "10MPa", "15MPa"],
+    "fj_ten": ["2MPa", "4MPa", "6MPa"],
+}
+QUICK_GRID = {
+    "fj_emod": ["10GPa", "30GPa"],
+    "fj_kratio": [1, 3],
+    "fj_coh": ["5MPa", "15MPa"],
+    "fj_ten": ["2MPa", "6MPa"],
+}
+
+
+def _si(name, value):
+    """One value of parameter ``name`` in SI (degrees for fj_fa), validated."""
+    if name in FLAT_JOINT_PARAMS:
+        arr = validate_flat_joint_params({name: value}, 1, require_all=False)[name]
+        return arr[0].item()
+    if name in TEST_PARAMS:
+        dim, ok, desc = TEST_PARAMS[name]
+        v = parse_quantity(value, dim, name)
+        if not ok(v):
+            raise ValueError(f"{name}: {value!r} is invalid ({desc})")
+        return v
+    known = sorted(FLAT_JOINT_PARAMS) + sorted(TEST_PARAMS)
+    raise ValueError(f"unknown parameter {name!r} in the grid; known: {known}")
+
+
+class Grid:
+    """A validated full-factorial grid: ``axes`` {name: [SI values]} plus ``fixed`` {name: SI value}."""
+
+    def __init__(self, axes, fixed=None):
+        if not axes:
+            raise ValueError("grid: no parameters to vary")
+        self.axes = {}
+        for name, values in axes.items():
+            if not isinstance(values, (list, tuple)):
+                raise ValueError(f"grid: {name} must be a list of values, got {values!r}")
+            if len(values) == 0:
+                raise ValueError(f"grid: {name} has an empty list of values")
+            si = [_si(name, v) for v in values]
+            if len(set(si)) != len(si):
+                raise ValueError(f"grid: {name} lists a value twice: {values!r}")
+            self.axes[name] = si
+        self.fixed = {name: _si(name, v) for name, v in (fixed or {}).items()}
+        both = set(self.axes) & set(self.fixed)
+        if both:
+            raise ValueError(f"grid: {sorted(both)} both varied and fixed")
+
+    @classmethod
+    def from_toml(cls, path):
+        path = Path(path)
+        try:
+            data = tomllib.loads(path.read_text())
+        except FileNotFoundError:
+            raise ValueError(f"grid file {str(path)!r} does not exist") from None
+        except tomllib.TOMLDecodeError as e:
+            raise ValueError(f"grid file {str(path)!r} is not valid TOML: {e}") from None
+        unknown = set(data) - {"grid", "fixed"}
+        if unknown or "grid" not in data:
+            raise ValueError(f"grid file {str(path)!r}: expected a [grid] table and optionally [fixed], got {sorted(data)}")
+        return cls(data["grid"], data.get("fixed"))
+
+    def __len__(self):
+        n = 1
+        for v in self.axes.values():
+            n *= len(v)
+        return n
+
+    def materials(self):
+        """List of {name: SI value} dicts, one per grid point, in a fixed order."""
+        names = list(self.axes)
+        return [{**self.fixed, **dict(zip(names, combo))} for combo in itertools.product(*self.axes.values())]
+
+    def to_dict(self):
+        return {"axes": self.axes, "fixed": self.fixed}
+
+
+def split_params(params):
+    """Split a material dict into (flat-joint overrides, test options)."""
+    fj = {k: v for k, v in params.items() if k in FLAT_JOINT_PARAMS}
+    test = {k: v for k, v in params.items() if k in TEST_PARAMS}
+    return fj, test

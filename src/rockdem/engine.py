@@ -249,6 +249,24 @@ class System:
         """Release prescribed velocities (default: all balls)."""
         self.balls.fix[slice(None) if ids is None else np.asarray(ids, np.int64)] = 0
 
+    def set_radii(self, radius):
+        """Set every ball's radius [m] (scalar or (N,)), keeping positions and velocities.
+
+        Mass rho pi R^2 t and inertia m R^2 / 2 follow (with the ball densities
+        ``self.density``); the stiffnesses of installed flat joints and, at the
+        next rebuild, of linear contacts follow too. The neighbour lists are
+        marked stale (rebuilt, with a new time step, before the next step).
+        Used by grain scaling in :mod:`rockdem.genesis`.
+        """
+        radius = positive_array("radius", radius, self.n, "length")
+        b = self.balls
+        b.radius[:] = radius
+        b.mass[:] = self.density * np.pi * radius**2
+        b.inertia[:] = 0.5 * b.mass * radius**2
+        if self.fj.a.size:
+            self._apply_fj_params()
+        self._stale = True
+
     def add_flat_joints(self, pairs, **params):
         """Install flat joints between ball pairs (k, 2), all elements bonded.
 
@@ -259,8 +277,12 @@ class System:
         """
         pairs = np.asarray(pairs, np.int64).reshape(-1, 2)
         k = pairs.shape[0]
-        if k and (pairs.min() < 0 or pairs.max() >= self.n or (pairs[:, 0] == pairs[:, 1]).any()):
-            raise ValueError("pairs: ball ids out of range or a ball paired with itself")
+        bad = (pairs.min(axis=1) < 0) | (pairs.max(axis=1) >= self.n) | (pairs[:, 0] == pairs[:, 1])
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise ValueError(
+                f"pairs: row {i} {pairs[i].tolist()} has a ball id outside [0, {self.n}) or pairs a ball with itself"
+            )
         p = validate_flat_joint_params(params, k)
         a = pairs.min(axis=1)
         b = pairs.max(axis=1)
@@ -268,8 +290,10 @@ class System:
         all_a = np.concatenate([old.a, a])
         all_b = np.concatenate([old.b, b])
         key = all_a * self.n + all_b
-        if np.unique(key).size != key.size:
-            raise ValueError("pairs: a pair is given twice or already has a flat joint")
+        uniq, counts = np.unique(key, return_counts=True)
+        if (counts > 1).any():
+            dup = int(uniq[counts > 1][0])
+            raise ValueError(f"pairs: {[dup // self.n, dup % self.n]} is given twice or already has a flat joint")
         order = np.lexsort((all_b, all_a))
         nrmax = int(max(old.bonded.shape[1], p["fj_nr"].max() if k else 1))
         fj = _make_fj(all_a[order], all_b[order], self.n, nrmax)

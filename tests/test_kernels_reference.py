@@ -1,0 +1,359 @@
+"""Every jitted kernel against its NumPy twin in tests/reference.py (physics.md section 6, test 8).
+
+The states are random: jittered packings with per-joint random parameters
+(N_r 1..5, radius multiplier, strengths), partly broken and deleted joints,
+random element shear forces, random positions, rotations, velocities and spins,
+overlapping and separated linear contacts, walls including ones a ball touches
+only at an end. Tolerances are at round-off level: floats agree to 1e-12 of the
+largest value of their array (the kernel's fully bonded fast path uses closed
+forms that equal the element sums only up to round-off), integers and flags exactly.
+"""
+
+import numpy as np
+import pytest
+import reference as ref
+
+from rockdem import System
+from rockdem import state as S
+from rockdem.genesis.lattice import hex_lattice, lattice_pairs
+from rockdem.kernels import cracks, forces, integrate, laws, loop, neighbors, timestep
+
+RTOL = 1e-12
+
+
+def close(actual, desired, rtol=RTOL, what=""):
+    actual, desired = np.asarray(actual, float), np.asarray(desired, float)
+    scale = float(np.max(np.abs(desired), initial=0.0))
+    np.testing.assert_allclose(actual, desired, rtol=rtol, atol=rtol * scale, err_msg=what)
+
+
+def same_state(kernel_tup, ref_tup, rtol=RTOL, skip=()):
+    for name in kernel_tup._fields:
+        if name in skip:
+            continue
+        a, b = getattr(kernel_tup, name), getattr(ref_tup, name)
+        if a.dtype.kind in "iub":
+            np.testing.assert_array_equal(a, b, err_msg=name)
+        else:
+            close(a, b, rtol, what=name)
+
+
+def random_system(seed, n_side=10, walls=True, bonded_every=1):
+    """A packed System with random joints and a random, partly damaged state (see the module docstring)."""
+    rng = np.random.default_rng(seed)
+    # a disordered triangular packing in which about half the neighbours overlap a little
+    spacing = 0.8e-3
+    pos = hex_lattice(n_side, n_side, 0.5 * spacing)
+    pos += rng.normal(0.0, 0.01 * spacing, pos.shape)
+    rad = 0.5 * spacing * rng.uniform(0.96, 1.03, pos.shape[0])
+    pairs = lattice_pairs(pos, rad, 0.05 * spacing)
+    pairs = pairs[rng.random(len(pairs)) < (0.75 if bonded_every == 1 else 1.0 / bonded_every)]
+    k = len(pairs)
+    sim = System(
+        pos, rad, rng.uniform(2000, 3000, len(rad)), lin_emod=rng.uniform(2e9, 8e9, len(rad)),
+        lin_kratio=rng.uniform(1, 3, len(rad)), lin_fric=rng.uniform(0, 0.8, len(rad)),
+    )  # fmt: skip
+    kn_typ = 5e9 / spacing
+    u_typ = 2e-6  # typical opening after the perturbation below [m]
+    sim.add_flat_joints(
+        pairs,
+        fj_emod=rng.uniform(2e9, 8e9, k),
+        fj_kratio=rng.uniform(1.0, 3.0, k),
+        fj_ten=rng.uniform(0.0, 1.0, k) * kn_typ * u_typ,
+        fj_coh=rng.uniform(0.2, 2.0, k) * kn_typ * u_typ,
+        fj_fa=rng.uniform(0, 60, k),
+        fj_fric=rng.uniform(0, 1, k),
+        fj_nr=rng.integers(1, 6, k),
+        fj_rmul=rng.uniform(0.5, 1.0, k),
+    )
+    if walls:
+        lo, hi = pos.min(axis=0) - rad.max(), pos.max(axis=0) + rad.max()
+        sim.add_wall((lo[0] - 1e-3, lo[1] + 0.2e-3), (hi[0] + 1e-3, lo[1] + 0.2e-3), velocity=(0, 0.01), fric=0.3)
+        sim.add_wall((hi[0] - 0.2e-3, lo[1]), (hi[0] - 0.2e-3, hi[1]), velocity=(-0.02, 0.0), fric=0.0)
+        # a short segment whose end pokes into the top balls
+        sim.add_wall((0.5 * (lo[0] + hi[0]), hi[1] - 0.3e-3), (0.5 * (lo[0] + hi[0]), hi[1] + 2e-3), fric=0.5)
+    sim.rebuild()
+    b, fj = sim.balls, sim.fj
+    nb = sim.n
+    b.pos[:] += rng.normal(0, u_typ, (nb, 2))
+    b.theta[:] = rng.normal(0, u_typ / 0.4e-3, nb)
+    b.vel[:] = rng.normal(0, 0.5, (nb, 2))
+    b.omega[:] = rng.normal(0, 0.5 / 0.4e-3, nb)
+    b.ext_force[:] = rng.normal(0, 1.0, (nb, 2))
+    b.ext_moment[:] = rng.normal(0, 1e-4, nb)
+    b.fix[:] = rng.choice([0, 0, 0, 1, 2, 3], nb)
+    # damage: a third intact, a third partly broken, a third fully broken (some of those deleted)
+    kind = rng.integers(0, 3, k)
+    nrmax = fj.bonded.shape[1]
+    used = np.arange(nrmax)[None, :] < fj.nr[:, None]
+    partly = rng.random((k, nrmax)) < 0.5
+    fj.bonded[:] = np.where(kind[:, None] == 0, 1, np.where(kind[:, None] == 1, partly, 0)) * used
+    fj.active[:] = np.where((kind == 2) & (rng.random(k) < 0.5), 0, 1)
+    # and the three most overlapping joints are deleted ones: their slots act as linear contacts
+    gap = np.hypot(*(b.pos[fj.b] - b.pos[fj.a]).T) - b.radius[fj.a] - b.radius[fj.b]
+    most = np.argsort(gap)[:3]
+    fj.active[most] = 0
+    fj.bonded[most] = 0
+    ks_typ = fj.ks * fj.le
+    fj.fse[:] = rng.normal(0, 1, (k, nrmax)) * (ks_typ * u_typ)[:, None] * used
+    sim.lin.fs[:] = rng.normal(0, 1, sim.lin.fs.size) * 1e-2
+    sim.wc.fs[:] = rng.normal(0, 1, sim.wc.fs.size) * 1e-2
+    return sim
+
+
+SEEDS = [0, 1, 2, 3]
+
+
+# ---------------------------------------------------------------------- laws
+def test_laws_against_reference():
+    rng = np.random.default_rng(11)
+    for _ in range(2000):
+        fs, cap = rng.normal() * 10, abs(rng.normal()) * rng.choice([0, 1, 10])
+        assert laws.coulomb_cap(fs, cap) == ref.coulomb_cap(fs, cap)
+        kn, le = 10 ** rng.uniform(11, 13), rng.uniform(1e-4, 1e-3)
+        ge = rng.normal() * 1e-6 * rng.choice([0, 1])
+        th = rng.normal() * 1e-2 * rng.choice([0, 1, 1])
+        got, want = laws.unbonded_element(kn, ge, th, le), ref.unbonded_element(kn, ge, th, le)
+        scale = kn * le * (abs(ge) + abs(th) * le)
+        assert got[0] == pytest.approx(want[0], rel=RTOL, abs=RTOL * scale)
+        assert got[1] == pytest.approx(want[1], rel=RTOL, abs=RTOL * scale * le)
+        sig, tau = rng.normal() * 5e6, abs(rng.normal()) * 5e6
+        ten, coh, tanfa = abs(rng.normal()) * 3e6, abs(rng.normal()) * 6e6, rng.uniform(0, 2)
+        assert laws.bonded_breaks(sig, tau, ten, coh, tanfa) == ref.bonded_breaks(sig, tau, ten, coh, tanfa)
+
+
+# -------------------------------------------------------------------- forces
+@pytest.mark.parametrize("seed", SEEDS)
+def test_flat_joint_forces(seed):
+    sim = random_system(seed)
+    dt = sim.dt
+    fj_k, fj_r = ref.copy_state(sim.fj), ref.copy_state(sim.fj)
+    got = forces.flat_joint_forces(sim.balls, fj_k, dt)
+    want = ref.flat_joint_forces(ref.copy_state(sim.balls), fj_r, dt)
+    assert tuple(got) == want
+    same_state(fj_k, fj_r)
+    # the random state exercised every branch
+    assert want[0] > 0 and want[1] > 0
+    assert np.any(fj_r.event == 1) and np.any(fj_r.event == 2)
+    assert np.any((sim.fj.active == 0) & np.any(fj_r.out[:, :2] != 0, axis=1))  # deleted, touching
+    intact = np.all(sim.fj.bonded == (np.arange(sim.fj.bonded.shape[1]) < sim.fj.nr[:, None]), axis=1)
+    assert np.any(intact & ~fj_r.flag.astype(bool) & (sim.fj.active == 1))  # the fast path
+
+
+def test_flat_joint_forces_all_intact_fast_path():
+    """Every joint fully bonded and strong: only the kernel's closed forms run; they equal the element sums."""
+    sim = random_system(5)
+    fj = sim.fj
+    fj.bonded[:] = np.arange(fj.bonded.shape[1])[None, :] < fj.nr[:, None]
+    fj.active[:] = 1
+    fj.ten[:] = fj.coh[:] = 1e15
+    fj_k, fj_r = ref.copy_state(fj), ref.copy_state(fj)
+    dt = sim.dt
+    assert tuple(forces.flat_joint_forces(sim.balls, fj_k, dt)) == (0, 0)
+    assert ref.flat_joint_forces(ref.copy_state(sim.balls), fj_r, dt) == (0, 0)
+    same_state(fj_k, fj_r)
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_linear_forces(seed):
+    sim = random_system(seed, bonded_every=3)
+    lin_k, lin_r = ref.copy_state(sim.lin), ref.copy_state(sim.lin)
+    forces.linear_forces(sim.balls, lin_k, sim.dt)
+    ref.linear_forces(ref.copy_state(sim.balls), lin_r, sim.dt)
+    same_state(lin_k, lin_r)
+    touching = np.any(lin_r.out != 0, axis=1)
+    assert touching.sum() >= 3 and (~touching).sum() >= 3
+    slipping = np.abs(lin_r.fs) == lin_r.mu * np.hypot(*lin_r.out[:, :2].T)
+    assert np.any(touching & ~slipping)
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_wall_forces_and_reactions(seed):
+    sim = random_system(seed)
+    dt = sim.dt
+    w_k, w_r = ref.copy_state(sim.walls), ref.copy_state(sim.walls)
+    wc_k, wc_r = ref.copy_state(sim.wc), ref.copy_state(sim.wc)
+    forces.wall_forces(sim.balls, w_k, wc_k, dt)
+    ref.wall_forces(ref.copy_state(sim.balls), w_r, wc_r, dt)
+    same_state(wc_k, wc_r)
+    assert np.count_nonzero(wc_r.out[:, 1]) >= 3
+    integrate.wall_reactions(w_k, wc_k)
+    ref.wall_reactions(w_r, wc_r)
+    same_state(w_k, w_r)
+    touched = set(wc_r.wall[np.any(wc_r.out != 0, axis=1)].tolist())
+    assert touched == {0, 1, 2}, "each wall, the short one included, is touched"
+
+
+def test_move_walls():
+    sim = random_system(0)
+    w_k, w_r = ref.copy_state(sim.walls), ref.copy_state(sim.walls)
+    assert integrate.move_walls(w_k, 1e-4) == pytest.approx(ref.move_walls(w_r, 1e-4), rel=1e-15)
+    same_state(w_k, w_r, rtol=1e-15)
+
+
+# --------------------------------------------------------------- integration
+@pytest.mark.parametrize("seed", SEEDS)
+@pytest.mark.parametrize("alpha,gravity", [(0.0, (0.0, 0.0)), (0.7, (0.0, -9.81)), (0.3, (2.0, 1.0))])
+def test_gather_and_integrate(seed, alpha, gravity):
+    sim = random_system(seed, bonded_every=2)
+    dt = sim.dt
+    balls, fj, lin, wc = sim.balls, sim.fj, sim.lin, sim.wc
+    forces.flat_joint_forces(balls, fj, dt)  # realistic contact outputs
+    forces.linear_forces(balls, lin, dt)
+    forces.wall_forces(balls, sim.walls, wc, dt)
+    half_skin = 0.5 * sim.sim[S.SIM_SKIN]
+    b_k, b_r = ref.copy_state(balls), ref.copy_state(balls)
+    got = integrate.gather_and_integrate(b_k, fj, lin, wc, dt, alpha, gravity[0], gravity[1], half_skin, 0.25)
+    want = ref.gather_and_integrate(b_r, fj, lin, wc, dt, alpha, gravity[0], gravity[1], half_skin, 0.25)
+    assert tuple(got) == want
+    same_state(b_k, b_r)
+    # fixed balls kept their prescribed velocity / rotation rate
+    fix = balls.fix
+    np.testing.assert_array_equal(b_k.vel[(fix & 1) == 1], balls.vel[(fix & 1) == 1])
+    np.testing.assert_array_equal(b_k.omega[(fix & 2) == 2], balls.omega[(fix & 2) == 2])
+    assert np.any(fix == 0) and np.any(fix == 1) and np.any(fix == 2) and np.any(fix == 3)
+
+
+def test_gather_and_integrate_flags_moved_and_bad_balls():
+    sim = random_system(1, bonded_every=2)
+    dt = sim.dt
+    b = sim.balls
+    b.fix[:] = 0
+    b.vel[3] = [0.3 * b.radius[3] / dt, 0.0]  # moves more than blow_frac R in one step
+    b.vel[7] = [0.0, 0.3 * b.radius[7] / dt]
+    b.omega[9] = np.nan
+    b_k, b_r = ref.copy_state(b), ref.copy_state(b)
+    got = integrate.gather_and_integrate(b_k, sim.fj, sim.lin, sim.wc, dt, 0.0, 0.0, 0.0, 1e-9, 0.25)
+    want = ref.gather_and_integrate(b_r, sim.fj, sim.lin, sim.wc, dt, 0.0, 0.0, 0.0, 1e-9, 0.25)
+    assert tuple(got) == want and want[1] == 3 and want[0] == sim.n
+    assert integrate.find_bad_ball(b_k, dt, 0.25) == ref.find_bad_ball(b_r, dt, 0.25) == 3
+    # a fixed ball is never "bad": prescribed motion is the user's business
+    b_k.fix[3] = b_k.fix[7] = 1
+    assert integrate.find_bad_ball(b_k, dt, 0.25) == ref.find_bad_ball(b_k, dt, 0.25) == 9
+
+
+# ------------------------------------------------------------------ timestep
+@pytest.mark.parametrize("seed", SEEDS)
+def test_critical_step(seed):
+    sim = random_system(seed, bonded_every=2)
+    out = np.empty(sim.n)
+    timestep.ball_critical_steps(sim.balls, sim.fj, sim.lin, sim.wc, out)
+    close(out, ref.ball_critical_steps(sim.balls, sim.fj, sim.lin, sim.wc))
+    for safety in (0.8, 0.3):
+        assert timestep.critical_step(sim.balls, sim.fj, sim.lin, sim.wc, safety) == pytest.approx(
+            ref.critical_step(sim.balls, sim.fj, sim.lin, sim.wc, safety), rel=RTOL
+        )
+
+
+def test_critical_step_free_ball_is_infinite():
+    sim = System([[0.0, 0.0], [1.0, 0.0]], 1e-3, 2500.0, timestep=1e-6)
+    sim.rebuild()
+    assert timestep.critical_step(sim.balls, sim.fj, sim.lin, sim.wc, 0.8) == np.inf
+    assert ref.critical_step(sim.balls, sim.fj, sim.lin, sim.wc, 0.8) == np.inf
+
+
+# ---------------------------------------------------------------- neighbours
+@pytest.mark.parametrize("seed", SEEDS)
+@pytest.mark.parametrize("spread", ["packed", "outlier", "line"])
+def test_candidate_pairs_vs_brute_force(seed, spread):
+    rng = np.random.default_rng(seed)
+    n = 300
+    radius = rng.uniform(0.2e-3, 0.6e-3, n)
+    if spread == "packed":
+        pos = rng.uniform(0, 10e-3, (n, 2))
+    elif spread == "outlier":  # one ball far away: the capped, coarser grid
+        pos = rng.uniform(0, 10e-3, (n, 2))
+        pos[17] = [5.0, -3.0]
+    else:
+        pos = np.column_stack([np.linspace(0, 0.1, n), rng.uniform(0, 1e-3, n)])
+    skin = 0.1e-3
+    got = neighbors.candidate_pairs(pos, radius, skin)
+    want = ref.candidate_pairs(pos, radius, skin)
+    assert want[0].size > 10
+    for g, w in zip(got, want, strict=True):
+        np.testing.assert_array_equal(g, w)
+
+
+def test_candidate_pairs_edge_cases():
+    for pos in (np.zeros((0, 2)), np.zeros((1, 2)), np.array([[0.0, 0.0], [0.0, 0.0]])):
+        r = np.full(pos.shape[0], 1e-3)
+        for g, w in zip(neighbors.candidate_pairs(pos, r, 1e-4), ref.candidate_pairs(pos, r, 1e-4), strict=True):
+            np.testing.assert_array_equal(g, w)
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_find_in_rows(seed):
+    rng = np.random.default_rng(seed)
+    pos = rng.uniform(0, 5e-3, (100, 2))
+    a, b, row = neighbors.candidate_pairs(pos, np.full(100, 0.3e-3), 0.1e-3)
+    qa = np.concatenate([a, rng.integers(0, 100, 50), [99, 0]])
+    qb = np.concatenate([b, rng.integers(0, 100, 50), [99, 99]])
+    np.testing.assert_array_equal(neighbors.find_in_rows(row, b, qa, qb), ref.find_in_rows(row, b, qa, qb))
+    assert np.all(neighbors.find_in_rows(row, b, a, b) == np.arange(a.size))
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_wall_candidates_vs_brute_force(seed):
+    rng = np.random.default_rng(seed)
+    pos = rng.uniform(0, 10e-3, (200, 2))
+    radius = rng.uniform(0.2e-3, 0.5e-3, 200)
+    p0 = rng.uniform(-1e-3, 11e-3, (6, 2))
+    p1 = rng.uniform(-1e-3, 11e-3, (6, 2))
+    p1[5] = p0[5]  # a degenerate (point) wall
+    got = neighbors.wall_candidates(pos, radius, p0, p1, 0.2e-3)
+    want = ref.wall_candidates(pos, radius, p0, p1, 0.2e-3)
+    assert want[0].size > 10
+    for g, w in zip(got, want, strict=True):
+        np.testing.assert_array_equal(g, w)
+
+
+# -------------------------------------------------------------------- cracks
+@pytest.mark.parametrize("seed", SEEDS)
+def test_collect_cracks(seed):
+    sim = random_system(seed)
+    fj = ref.copy_state(sim.fj)
+    forces.flat_joint_forces(sim.balls, fj, sim.dt)  # flags the elements that break
+    nflag = int(np.count_nonzero(fj.event))
+    assert nflag > 0
+    cap = nflag + 5
+    ci_k, cf_k = np.zeros((cap, 6), np.int64), np.zeros((cap, 7))
+    ci_r, cf_r = ci_k.copy(), cf_k.copy()
+    ci_k[0] = ci_r[0] = 42  # an earlier record stays untouched
+    fj_k, fj_r = ref.copy_state(fj), ref.copy_state(fj)
+    n_k = cracks.collect_cracks(sim.balls, fj_k, 17, 3.5e-3, -2e6, 1e-3, ci_k, cf_k, 1)
+    n_r = ref.collect_cracks(sim.balls, fj_r, 17, 3.5e-3, -2e6, 1e-3, ci_r, cf_r, 1)
+    assert n_k == n_r == 1 + nflag
+    np.testing.assert_array_equal(ci_k, ci_r)
+    for j, name in enumerate(S.CRACK_FLOAT_FIELDS):
+        close(cf_k[:, j], cf_r[:, j], what=name)
+    assert np.all((cf_k[1:n_k, 3] >= 0) & (cf_k[1:n_k, 3] < 180))
+    same_state(fj_k, fj_r)
+    assert not fj_k.flag.any() and not fj_k.event.any()
+
+
+# ---------------------------------------------------------------- the loop
+@pytest.mark.parametrize("seed", [0, 2])
+def test_run_steps_against_reference_loop(seed):
+    """A few steps of the compiled loop equal the reference kernels composed in the documented order."""
+    sim = random_system(seed, bonded_every=2)
+    sim.balls.fix[:] = 0
+    sim.balls.vel[:] *= 0.01
+    sim.balls.omega[:] *= 0.01
+    sim.sim[S.SIM_ALPHA] = 0.7
+    sim.rebuild()
+    sim.set_context(-1e6, 2e-4)
+    args = lambda: (  # noqa: E731
+        ref.copy_state(sim.balls), ref.copy_state(sim.walls), ref.copy_state(sim.fj), ref.copy_state(sim.lin),
+        ref.copy_state(sim.wc), sim.sim.copy(), sim.istate.copy(), sim._crack_int.copy(), sim._crack_float.copy(),
+    )  # fmt: skip
+    k_args, r_args = args(), args()
+    got = loop.run_steps(5, *k_args, True, 0.25)
+    want = ref.run_steps(5, *r_args, True, 0.25)
+    assert tuple(got) == want
+    for k, r in zip(k_args[:5], r_args[:5], strict=True):
+        same_state(k, r, rtol=1e-9)
+    close(k_args[5], r_args[5], rtol=1e-12)
+    np.testing.assert_array_equal(k_args[6], r_args[6])
+    assert k_args[6][1] > 0  # cracks formed
+    np.testing.assert_array_equal(k_args[7], r_args[7])
+    close(k_args[8], r_args[8], rtol=1e-9)

@@ -181,13 +181,14 @@ class Calibration:
         values = None
         try:
             while True:
+                before = self.ev.count
                 for prop in ORDER:
                     if prop in self.targets:
                         self._search(prop)
                 values = self._props_at(self.params)
                 self._report("sequential", values)
-                if self._ok(values):
-                    break
+                if self._ok(values) or self.ev.count == before:
+                    break  # converged, or a round without a new simulation: stuck (e.g. on a bound)
         except BudgetSpent:
             pass
         return self.result("sequential")
@@ -210,11 +211,12 @@ class Calibration:
         prev = None
         try:
             for _ in range(50):
+                before = self.ev.count
                 self.params.update({n: float(np.exp(v)) for n, v in zip(names, x)})
                 values = self._props_at(self.params)
                 self._report("joint", values)
-                if self._ok(values):
-                    break
+                if self._ok(values) or (prev is not None and self.ev.count == before):
+                    break  # converged, or the step led back to evaluated parameters: stuck
                 y = np.log([values[p] for p in props])
                 if prev is not None:
                     dx, dy = x - prev[0], y - prev[1]

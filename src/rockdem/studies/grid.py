@@ -13,23 +13,15 @@ TOML::
     fj_fa = "30deg"
 
 Names are flat-joint parameters (rockdem.model.params.FLAT_JOINT_PARAMS) or test
-parameters (TEST_PARAMS below). Values accept units.
+parameters (rockdem.labtests.params.TEST_PARAMS). Values accept units.
 """
 
 import itertools
 import tomllib
 from pathlib import Path
 
+from ..labtests.params import TEST_PARAMS, test_param
 from ..model.params import FLAT_JOINT_PARAMS, validate_flat_joint_params
-from ..model.units import parse_quantity
-
-# test parameter: (dimension, check, description)
-TEST_PARAMS = {
-    "speed": ("speed", lambda v: v > 0, "loading speed of each platen or grip [m/s], > 0"),
-    "stop_fraction": ("dimensionless", lambda v: 0 < v < 1, "post-peak stop fraction, in (0, 1)"),
-    "grip_fraction": ("dimensionless", lambda v: 0 < v < 0.5, "grip thickness / H (tension), in (0, 0.5)"),
-    "circle_fraction": ("dimensionless", lambda v: 0 < v <= 1, "measurement circle diameter / W, in (0, 1]"),
-}
 
 # Thesis Table 3.1: 4 x 3 x 3 x 3 = 108 materials.
 THESIS_GRID = {
@@ -52,11 +44,7 @@ def _si(name, value):
         arr = validate_flat_joint_params({name: value}, 1, require_all=False)[name]
         return arr[0].item()
     if name in TEST_PARAMS:
-        dim, ok, desc = TEST_PARAMS[name]
-        v = parse_quantity(value, dim, name)
-        if not ok(v):
-            raise ValueError(f"{name}: {value!r} is invalid ({desc})")
-        return v
+        return test_param(name, value)
     known = sorted(FLAT_JOINT_PARAMS) + sorted(TEST_PARAMS)
     raise ValueError(f"unknown parameter {name!r} in the grid; known: {known}")
 

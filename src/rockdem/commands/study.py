@@ -40,12 +40,19 @@ def register(app):
                 the_grid = G.Grid(G.QUICK_GRID if quick else G.THESIS_GRID)
             if specimen is not None and preset is not None:
                 raise ValueError("give --specimen or --preset, not both")
+            if specimen is not None and not specimen.exists():
+                raise ValueError(f"--specimen: {str(specimen)!r} does not exist")
+            ex = make_executor(executor, workers, scheduler)  # a Dask address that does not answer stops here
+        except ValueError as e:
+            fail(str(e))
+        try:
             spec_path = specimen
             if spec_path is None:
                 spec_path = _preset_specimen(out, preset or ("small" if quick else "thesis-parametric"), seed)
             study = Study(out, the_grid, test_list, spec_path)
-            ex = make_executor(executor, workers, scheduler)
         except ValueError as e:
+            if hasattr(ex, "close"):
+                ex.close()
             fail(str(e))
         try:
             warm_jit_cache()

@@ -40,6 +40,8 @@ def parse_quantity(value, dimension, name="value"):
     if not m:
         raise ValueError(f"{name}: cannot read {value!r} as a number with a unit")
     number, unit = float(m.group(1)), m.group(2)
+    if unit == "":
+        return number  # no unit: SI (degrees for angles)
     table = UNITS[dimension]
     if unit not in table:
         known = ", ".join(u for u in table if u) or "none"

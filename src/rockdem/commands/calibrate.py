@@ -1,0 +1,93 @@
+"""``rockdem calibrate``: flat-joint parameters that reproduce lab targets."""
+
+import json
+from pathlib import Path
+from typing import List, Optional
+
+import typer
+
+from .common import emit_json, fail, parse_sets
+
+
+def register(app):
+    @app.command()
+    def calibrate(
+        out: Path = typer.Option(..., "-o", "--out", help="Calibration directory (created, or resumed)."),
+        ucs: Optional[str] = typer.Option(None, "--ucs", help="Target UCS, e.g. 29.24MPa."),
+        young: Optional[str] = typer.Option(None, "--young", help="Target Young's modulus, e.g. 9.3GPa."),
+        tensile: Optional[str] = typer.Option(None, "--tensile", help="Target tensile strength, e.g. 3.41MPa."),
+        poisson: Optional[str] = typer.Option(None, "--poisson", help="Target Poisson's ratio."),
+        lab_compression: Optional[Path] = typer.Option(None, "--lab-compression", help="Lab compression CSV."),
+        lab_tension: Optional[Path] = typer.Option(None, "--lab-tension", help="Lab tension CSV."),
+        specimen: Optional[Path] = typer.Option(None, "--specimen", help="Saved specimen (HDF5)."),
+        preset: Optional[str] = typer.Option(None, "--preset", help="Make the specimen from a preset instead."),
+        seed: int = typer.Option(1, "--seed", help="Packing seed with --preset."),
+        sets: List[str] = typer.Option([], "--set", help="name=value: fixed flat-joint or test parameter."),
+        tol: float = typer.Option(0.01, "--tol", help="Relative tolerance on every property, in (0, 0.5)."),
+        max_sims: int = typer.Option(30, "--max-sims", help="Simulation budget."),
+        mode: str = typer.Option("sequential", "--mode", help="sequential (thesis order) or joint (Broyden)."),
+        executor: str = typer.Option("local", "--executor", help="local or dask."),
+        scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address."),
+        json_out: bool = typer.Option(False, "--json", help="Print the result as JSON only."),
+    ):
+        """Calibrate fj_kratio, fj_ten, fj_emod, fj_coh to UCS, sigma_t, E (and nu) targets."""
+        from ..labtests.params import split_parameters
+        from ..studies import labdata
+        from ..studies.calibrate import Calibration
+        from ..studies.calibration_run import make_evaluator, write_outputs
+        from ..studies.executors import make_executor, warm_jit_cache
+
+        try:
+            if mode not in ("sequential", "joint"):
+                raise ValueError(f"--mode: {mode!r} is not sequential or joint")
+            targets = {}
+            if lab_compression is not None:
+                targets.update(labdata.compression_targets(lab_compression))
+            if lab_tension is not None:
+                targets.update(labdata.tension_targets(lab_tension))
+            for prop, text in (("ucs", ucs), ("young", young), ("tensile", tensile), ("poisson", poisson)):
+                if text is not None:
+                    targets[prop] = labdata.target_value(text, prop)
+            if not targets:
+                raise ValueError("give at least one target: --ucs, --young, --tensile, --poisson or a --lab-* file")
+            test_p, fj_p = split_parameters(parse_sets(sets))
+            if (specimen is None) == (preset is None):
+                raise ValueError("give --specimen FILE.h5 or --preset NAME (one of them)")
+            spec_path = specimen
+            if spec_path is None:
+                from .study import _preset_specimen
+
+                spec_path = _preset_specimen(out, preset, seed)
+            from ..io.specimen_file import load_specimen
+
+            spec = load_specimen(spec_path)
+            start = {k: float(v.mean()) for k, v in spec.fj_params.items()}
+            start.update(fj_p)
+            cal = Calibration(None, targets, {**start, **test_p}, tol=tol, max_sims=max_sims,
+                              progress=None if json_out else _progress)  # fmt: skip
+            ex = make_executor(executor, 1, scheduler)
+        except ValueError as e:
+            fail(str(e))
+        out.mkdir(parents=True, exist_ok=True)
+        try:
+            warm_jit_cache()
+            cal.ev.evaluate = make_evaluator(out, Path(spec_path).resolve(), ex)
+            result = cal.run_sequential() if mode == "sequential" else cal.run_joint()
+        finally:
+            if hasattr(ex, "close"):
+                ex.close()
+        fj_names = set(spec.fj_params)
+        result["parameters"] = {k: v for k, v in result["parameters"].items() if k in fj_names}
+        write_outputs(out, cal, result)
+        summary = {k: result[k] for k in ("converged", "simulations", "parameters", "properties", "errors")}
+        if json_out:
+            emit_json(json.loads(json.dumps(summary)))
+        else:
+            typer.echo(f"{result['message']}: {result['simulations']} simulations; material {out / 'material.toml'}")
+            for k, v in result["properties"].items():
+                typer.echo(f"  {k}: {v:.4g} (target {cal.targets[k]:.4g}, error {100 * result['errors'][k]:+.2f}%)")
+
+
+def _progress(mode, sims, params, values, errors):
+    errs = ", ".join(f"{k} {100 * e:+.2f}%" for k, e in errors.items())
+    typer.echo(f"[{mode}] {sims} simulations: {errs}", err=True)

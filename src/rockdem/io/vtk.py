@@ -1,20 +1,33 @@
-"""ParaView output: one ``.vtp`` (VTK PolyData, XML, ASCII-free base64-less "ascii" format)
-per snapshot and a ``.pvd`` index (DESIGN.md output conventions).
+"""ParaView output: VTK XML PolyData (``.vtp``, ASCII data arrays) per snapshot, indexed
+by ``.pvd`` collections (DESIGN.md output conventions; docs/report-and-vtk.md).
 
-Each snapshot writes three datasets so they can be shown and filtered apart:
+Each snapshot ``k`` writes separate datasets, so that they can be shown and filtered apart:
 
-- ``NAME_balls_KKKK.vtp``: points at the ball centres with point data ``radius``,
-  ``phase``, ``fragment``, ``velocity`` (3-vector, z = 0), ``rotation``; use a Glyph
-  filter (sphere/disk scaled by ``radius``) to draw balls;
-- ``NAME_bonds_KKKK.vtp``: one line cell per contact (centre to centre) with cell data
-  ``bonded`` (number of bonded elements), ``state`` (0 linear, 1 intact joint,
-  2 partly broken), ``force`` (3-vector on ball b);
-- ``NAME_cracks_KKKK.vtp``: one line cell per crack up to that snapshot (an element-long
-  segment along the interface) with cell data ``mode`` (1 tension, 2 shear) and ``step``.
+- ``NAME_balls_KKKK.vtp``: one point (and one vertex cell) per ball centre, with point
+  data ``radius`` [m], ``phase``, ``fragment`` (0 the largest, -1 never bonded),
+  ``velocity`` [m/s] (3-vector, z = 0), ``rotation`` [rad], ``angular_velocity``
+  [rad/s], ``displacement`` [m] (from the first snapshot) and, where known,
+  ``sigma_1``, ``sigma_3`` [Pa] (per-ball principal stresses, compression positive) and
+  ``sigma_1_direction`` (unit 3-vector). A Glyph filter (Sphere, scale array
+  ``radius``, scale factor 2) draws the balls;
+- ``NAME_bonds_KKKK.vtp``: one line cell per contact (centre to centre; the points are
+  the ball centres) with cell data ``state`` (0 linear contact, 1 intact flat joint,
+  2 partly broken, 3 every element broken, still in contact), ``bonded`` (bonded
+  elements), ``joint`` (row in /specimen/bond_a, -1 for linear contacts), ``force``
+  (3-vector on ball b [N]) and ``normal_force`` (compression positive [N]);
+- ``NAME_cracks_KKKK.vtp``: one line cell per crack formed up to that snapshot (an
+  element-long segment along the broken interface) with cell data ``mode`` (1 tension,
+  2 shear), ``step`` and ``time``;
+- ``NAME_walls_KKKK.vtp`` (tests with walls, i.e. the platens of ucs): one line per wall.
 
-The ``.pvd`` lists all three per time step (``part`` 0, 1, 2).
+``NAME.pvd`` lists all of them per time step (``part`` 0, 1, 2, 3, with ``name``),
+and ``NAME_balls.pvd``, ``NAME_bonds.pvd``, ... each kind alone (the one to Glyph).
+:func:`export_run` writes all of this from a run file.
 """
 
+import csv
+import io
+import json
 import os
 from pathlib import Path
 
@@ -22,15 +35,21 @@ import numpy as np
 
 from .atomic import atomic_write_text
 
+KINDS = ("balls", "bonds", "cracks", "walls")
+
+
+def _write_text(path, text):
+    atomic_write_text(path, text)
+
 
 def _array(name, values, ncomp=1):
     values = np.asarray(values)
     if values.dtype.kind in "iub":
-        typ, txt = "Int64", " ".join(str(int(v)) for v in values.ravel())
+        typ, txt = "Int64", " ".join(map(str, values.astype(np.int64).ravel().tolist()))
     else:
-        typ, txt = "Float64", " ".join(f"{v:.9g}" for v in values.ravel())
-    return (f'<DataArray type="{typ}" Name="{name}" NumberOfComponents="{ncomp}" format="ascii">{txt}'
-            "</DataArray>")  # fmt: skip
+        typ = "Float64"
+        txt = " ".join(f"{v:.9g}" for v in np.asarray(values, float).ravel().tolist())
+    return f'<DataArray type="{typ}" Name="{name}" NumberOfComponents="{ncomp}" format="ascii">{txt}</DataArray>'
 
 
 def _vec3(xy):
@@ -38,29 +57,53 @@ def _vec3(xy):
     return np.column_stack([xy, np.zeros(len(xy))])
 
 
-def polydata(points, point_data=None, lines=None, cell_data=None):
-    """VTK XML PolyData text: points (K, 2), optional line cells (L, 2) point indices."""
+def _data(values):
+    v = np.asarray(values)
+    if v.ndim == 2 and v.shape[1] == 2:
+        return _vec3(v), 3
+    if v.ndim == 2:
+        return v, v.shape[1]
+    return v, 1
+
+
+def _cells(tag, conn, per):
+    n = len(conn)
+    return [f"<{tag}>", _array("connectivity", np.asarray(conn, np.int64).ravel()),
+            _array("offsets", per * np.arange(1, n + 1, dtype=np.int64)), f"</{tag}>"]  # fmt: skip
+
+
+def polydata(points, point_data=None, lines=None, cell_data=None, verts=False):
+    """VTK XML PolyData text: points (K, 2); line cells (L, 2) point indices; or, with
+    ``verts``, one vertex cell per point (cell data then applies to the vertices)."""
     pts = _vec3(points)
     point_data = point_data or {}
     cell_data = cell_data or {}
     nl = 0 if lines is None else len(lines)
-    parts = ['<?xml version="1.0"?>', '<VTKFile type="PolyData" version="0.1" byte_order="LittleEndian">',
-             "<PolyData>", f'<Piece NumberOfPoints="{len(pts)}" NumberOfVerts="0" NumberOfLines="{nl}" '
-             'NumberOfStrips="0" NumberOfPolys="0">', "<Points>", _array("Points", pts, 3), "</Points>"]  # fmt: skip
-    parts.append("<PointData>")
+    nv = len(pts) if verts else 0
+    if nl and nv:
+        raise ValueError("polydata: vertices and lines in one dataset are not supported")
+    parts = ['<?xml version="1.0"?>',
+             '<VTKFile type="PolyData" version="0.1" byte_order="LittleEndian" header_type="UInt64">', "<PolyData>",
+             f'<Piece NumberOfPoints="{len(pts)}" NumberOfVerts="{nv}" NumberOfLines="{nl}" NumberOfStrips="0" '
+             'NumberOfPolys="0">', "<Points>", _array("Points", pts, 3), "</Points>", "<PointData>"]  # fmt: skip
     for k, v in point_data.items():
-        v = np.asarray(v)
-        parts.append(_array(k, _vec3(v) if v.ndim == 2 else v, 3 if v.ndim == 2 else 1))
+        arr, nc = _data(v)
+        if len(arr) != len(pts):
+            raise ValueError(f"polydata: point data {k!r} has {len(arr)} values for {len(pts)} points")
+        parts.append(_array(k, arr, nc))
     parts.append("</PointData>")
+    ncell = nl + nv
+    if nv:
+        parts += _cells("Verts", np.arange(nv), 1)
     if nl:
-        conn = np.asarray(lines, np.int64).reshape(-1, 2)
-        parts += ["<Lines>", _array("connectivity", conn.ravel()), _array("offsets", 2 * np.arange(1, nl + 1)),
-                  "</Lines>", "<CellData>"]  # fmt: skip
-        for k, v in cell_data.items():
-            v = np.asarray(v)
-            parts.append(_array(k, _vec3(v) if v.ndim == 2 else v, 3 if v.ndim == 2 else 1))
-        parts.append("</CellData>")
-    parts += ["</Piece>", "</PolyData>", "</VTKFile>", ""]
+        parts += _cells("Lines", np.asarray(lines, np.int64).reshape(-1, 2), 2)
+    parts.append("<CellData>")
+    for k, v in cell_data.items():
+        arr, nc = _data(v)
+        if len(arr) != ncell:
+            raise ValueError(f"polydata: cell data {k!r} has {len(arr)} values for {ncell} cells")
+        parts.append(_array(k, arr, nc))
+    parts += ["</CellData>", "</Piece>", "</PolyData>", "</VTKFile>", ""]
     return "\n".join(parts)
 
 
@@ -75,34 +118,207 @@ def segments_polydata(p0, p1, cell_data):
 
 
 def write_pvd(path, entries):
-    """``entries``: list of (time, part, file name relative to the .pvd)."""
-    rows = "\n".join(f'<DataSet timestep="{t:.9g}" part="{p}" file="{f}"/>' for t, p, f in entries)
-    text = ('<?xml version="1.0"?>\n<VTKFile type="Collection" version="0.1">\n<Collection>\n'
-            f"{rows}\n</Collection>\n</VTKFile>\n")  # fmt: skip
-    atomic_write_text(path, text)
+    """``entries``: (time, part, file name relative to the .pvd[, name]) tuples, in time order."""
+    rows = []
+    for e in entries:
+        t, p, f = e[:3]
+        name = f' name="{e[3]}"' if len(e) > 3 and e[3] else ""
+        rows.append(f'<DataSet timestep="{t:.12g}" group="" part="{p}" file="{f}"{name}/>')
+    text = ('<?xml version="1.0"?>\n<VTKFile type="Collection" version="0.1" byte_order="LittleEndian">\n'
+            "<Collection>\n" + "\n".join(rows) + "\n</Collection>\n</VTKFile>\n")  # fmt: skip
+    _write_text(path, text)
 
 
-def write_snapshot(out_dir, name, k, balls, bonds, cracks):
-    """Write the three .vtp files of snapshot ``k``; returns their file names.
-
-    balls: dict positions (N,2), radius, phase, fragment, velocity (N,2), rotation;
-    bonds: dict a, b, bonded, state, force (K,2); cracks: dict x, y, angle_deg, length, mode, step.
-    """
-    out_dir = Path(out_dir)
-    pos = balls["positions"]
-    pd = {k2: balls[k2] for k2 in ("radius", "phase", "fragment", "velocity", "rotation") if k2 in balls}
-    names = [f"{name}_balls_{k:04d}.vtp", f"{name}_bonds_{k:04d}.vtp", f"{name}_cracks_{k:04d}.vtp"]
-    atomic_write_text(out_dir / names[0], polydata(pos, pd))
-    lines = np.column_stack([bonds["a"], bonds["b"]]) if len(bonds["a"]) else None
-    cd = {k2: bonds[k2] for k2 in ("bonded", "state", "force") if k2 in bonds}
-    atomic_write_text(out_dir / names[1], polydata(pos, lines=lines, cell_data=cd if lines is not None else None))
+def crack_endpoints(cracks):
+    """(p0, p1): the end points of element-long crack segments along the interface."""
     ang = np.radians(np.asarray(cracks["angle_deg"], float))
     half = 0.5 * np.asarray(cracks["length"], float)
     c = np.column_stack([cracks["x"], cracks["y"]]).reshape(-1, 2)
     d = np.column_stack([np.cos(ang) * half, np.sin(ang) * half]).reshape(-1, 2)
-    atomic_write_text(out_dir / names[2], segments_polydata(c - d, c + d, {"mode": np.asarray(cracks["mode"]),
-                                                                           "step": np.asarray(cracks["step"])}))
+    return c - d, c + d
+
+
+def write_snapshot(out_dir, name, k, balls, bonds, cracks, walls=None):
+    """Write the .vtp files of snapshot ``k``; returns {kind: file name}.
+
+    balls: dict positions (N,2) and any of radius, phase, fragment, velocity (N,2),
+    rotation, ... (every (N,) or (N,2) array becomes point data); bonds: dict a, b and
+    any per-line arrays (state, bonded, force (K,2), ...); cracks: dict x, y,
+    angle_deg, length, mode, step[, time]; walls: None or dict p0, p1 (W,2).
+    """
+    out_dir = Path(out_dir)
+    pos = np.asarray(balls["positions"], float)
+    n = len(pos)
+    names = {kind: f"{name}_{kind}_{k:04d}.vtp" for kind in KINDS if kind != "walls" or walls is not None}
+    pd = {key: v for key, v in balls.items() if key != "positions" and np.ndim(v) >= 1 and len(v) == n}
+    _write_text(out_dir / names["balls"], polydata(pos, pd, verts=True))
+    a = np.asarray(bonds["a"], np.int64)
+    lines = np.column_stack([a, np.asarray(bonds["b"], np.int64)]) if len(a) else None
+    cd = {key: v for key, v in bonds.items() if key not in ("a", "b")} if lines is not None else None
+    _write_text(out_dir / names["bonds"], polydata(pos, lines=lines, cell_data=cd))
+    p0, p1 = crack_endpoints(cracks)
+    ccd = {key: np.asarray(cracks[key]) for key in ("mode", "step", "time") if key in cracks}
+    _write_text(out_dir / names["cracks"], segments_polydata(p0, p1, ccd))
+    if walls is not None:
+        w0 = np.asarray(walls["p0"], float).reshape(-1, 2)
+        _write_text(out_dir / names["walls"], segments_polydata(w0, walls["p1"], {"wall": np.arange(len(w0))}))
     return names
+
+
+# ---------------------------------------------------------------------- run files
+def _bond_lines(snap, bond_a, bond_b, bond_nr, pos):
+    """Active joints and loaded linear contacts of a snapshot as line-cell arrays."""
+    el = np.asarray(snap["bonded"])
+    el = el.reshape(len(el), -1)
+    bonded = np.asarray(snap["bonded_elements"], np.int64) if "bonded_elements" in snap else el.sum(axis=1)
+    nr = np.asarray(bond_nr, np.int64) if bond_nr is not None else np.full(len(el), el.shape[1], np.int64)
+    active = np.asarray(snap["active"]).astype(bool) if "active" in snap else np.ones(len(el), bool)
+    j = np.flatnonzero(active)
+    state = np.where(bonded[j] == 0, 3, np.where(bonded[j] >= nr[j], 1, 2)).astype(np.int64)
+    a = [np.asarray(bond_a, np.int64)[j]]
+    b = [np.asarray(bond_b, np.int64)[j]]
+    force = [np.asarray(snap["bond_force"], float).reshape(-1, 2)[j]]
+    states, nb, joint = [state], [bonded[j]], [j.astype(np.int64)]
+    ca = np.asarray(snap.get("contact_a", []), np.int64)
+    if len(ca):
+        a.append(ca)
+        b.append(np.asarray(snap["contact_b"], np.int64))
+        force.append(np.asarray(snap["contact_force"], float).reshape(-1, 2))
+        states.append(np.zeros(len(ca), np.int64))
+        nb.append(np.zeros(len(ca), np.int64))
+        joint.append(np.full(len(ca), -1, np.int64))
+    a, b, force = np.concatenate(a), np.concatenate(b), np.concatenate(force)
+    L = pos[b] - pos[a]
+    d = np.hypot(L[:, 0], L[:, 1])
+    nvec = L / np.where(d > 0, d, 1.0)[:, None]
+    normal = np.einsum("ij,ij->i", force, nvec)  # force on b along a->b pushes b away: compression positive
+    return {"a": a, "b": b, "state": np.concatenate(states), "bonded": np.concatenate(nb),
+            "joint": np.concatenate(joint), "force": force, "normal_force": normal}  # fmt: skip
+
+
+def _sigma(snap):
+    """(sigma_1, sigma_3, sigma_1 direction (N,2)) compression positive, or None."""
+    if "principal_min" in snap and "principal_max" in snap:
+        s1, s3 = -np.asarray(snap["principal_min"], float), -np.asarray(snap["principal_max"], float)
+        ang = np.radians(np.asarray(snap.get("principal_angle_deg", np.zeros(len(s1))), float) + 90.0)
+        return s1, s3, np.column_stack([np.cos(ang), np.sin(ang)])
+    if "ball_stress" in snap:
+        bs = np.asarray(snap["ball_stress"], float)
+        c = 0.5 * (bs[:, 0] + bs[:, 1])
+        r = np.hypot(0.5 * (bs[:, 0] - bs[:, 1]), bs[:, 2])
+        ang = 0.5 * np.arctan2(2 * bs[:, 2], bs[:, 0] - bs[:, 1]) + 0.5 * np.pi  # direction of the tension-min
+        return -(c - r), -(c + r), np.column_stack([np.cos(ang), np.sin(ang)])
+    return None
+
+
+def specimen_phase(f, n):
+    """Per-ball phase of an open run file: /specimen/phase if stored, else from the specimen file the run names
+    (attribute specimen_path) when it is still there with the same content hash; else None."""
+    if "specimen" in f and "phase" in f["specimen"]:
+        return np.asarray(f["specimen/phase"][()], np.int64)
+    path = f.attrs.get("specimen_path")
+    if not path or not Path(str(path)).is_file():
+        return None
+    try:
+        from .specimen_file import load_specimen
+
+        spec = load_specimen(str(path))
+        if spec.n_balls != n or spec.content_hash() != str(f.attrs.get("specimen_hash", "")):
+            return None
+        return np.asarray(spec.phase, np.int64)
+    except Exception:  # noqa: BLE001 - best effort: no phases rather than no export
+        return None
+
+
+def export_run(run_path, out_dir, name=None):
+    """Write every snapshot of a run file as .vtp files plus the .pvd indexes into ``out_dir``.
+
+    Returns {"pvd": path of NAME.pvd, "pvd_kinds": {kind: path}, "files": [paths], "snapshots": [rows]}.
+    Raises rockdem.io.runfile.RunFileError (nothing written) for a missing or foreign file.
+    """
+    import h5py
+
+    from .runfile import RunFileError, read_summary
+
+    read_summary(run_path)  # raises RunFileError
+    run_path = Path(run_path)
+    name = name or run_path.stem
+    out_dir = Path(out_dir)
+    with h5py.File(run_path, "r") as f:
+        if "snapshots" not in f or "specimen" not in f:
+            raise RunFileError(f"run file {str(run_path)!r} has no snapshots")
+        order = json.loads(f["snapshots"].attrs["order"]) if "order" in f["snapshots"].attrs else sorted(
+            f["snapshots"], key=lambda k: (int(f["snapshots"][k].attrs.get("step", 0)), k))  # fmt: skip
+        sp = f["specimen"]
+        radius = sp["radius"][()]
+        bond_a, bond_b = sp["bond_a"][()], sp["bond_b"][()]
+        bond_nr = sp["bond_nr"][()] if "bond_nr" in sp else None
+        phase = specimen_phase(f, len(radius))
+        if phase is None:
+            phase = np.zeros(len(radius), np.int64)
+        cracks = {k: f["cracks"][k][()] for k in f["cracks"]} if "cracks" in f else {}
+        for key in ("x", "y", "angle_deg", "length", "mode", "step"):
+            cracks.setdefault(key, np.zeros(0))
+        series = f["series"] if "series" in f else None
+        pos0 = f["geometry/pos0"][()] if "geometry/pos0" in f else None
+        out_dir.mkdir(parents=True, exist_ok=True)
+        entries, per_kind, files, rows = [], {k: [] for k in KINDS}, [], []
+        seen_steps = set()
+        for k, label in enumerate(order):
+            g = f["snapshots"][label]
+            snap = {key: g[key][()] for key in g}
+            step = int(g.attrs.get("step", 0))
+            time = float(g.attrs.get("time", 0.0))
+            pos = np.asarray(snap["positions"], float)
+            if pos0 is None:
+                pos0 = pos.copy()
+            balls = {"positions": pos, "radius": radius, "phase": phase,
+                     "fragment": snap.get("fragment_id", np.zeros(len(radius), np.int64)),
+                     "velocity": snap.get("velocity", np.zeros_like(pos)),
+                     "rotation": snap.get("theta", np.zeros(len(radius))),
+                     "angular_velocity": snap.get("omega", np.zeros(len(radius))),
+                     "displacement": pos - pos0}  # fmt: skip
+            sig = _sigma(snap)
+            if sig is not None:
+                balls["sigma_1"], balls["sigma_3"], balls["sigma_1_direction"] = sig
+            bonds = _bond_lines(snap, bond_a, bond_b, bond_nr, pos)
+            keep = np.asarray(cracks["step"]) < step  # a crack at step s happened in step s + 1
+            cr = {key: np.asarray(v)[keep] for key, v in cracks.items() if np.ndim(v) == 1 and len(v) == len(keep)}
+            walls = None
+            if "walls_p0" in snap and len(snap["walls_p0"]):
+                walls = {"p0": snap["walls_p0"], "p1": snap["walls_p1"]}
+            names = write_snapshot(out_dir, name, k, balls, bonds, cr, walls)
+            files += [out_dir / v for v in names.values()]
+            sample = int(g.attrs.get("sample", -1))
+            row = {"index": k, "label": label, "step": step, "time": time, "balls": len(radius),
+                   "lines": len(bonds["a"]), "cracks": len(cr["x"])}  # fmt: skip
+            if series is not None and 0 <= sample < series["step"].shape[0]:
+                row["strain_axial"] = float(series["strain_axial"][sample])
+                row["stress_axial"] = float(series["stress_axial"][sample])
+            rows.append(row)
+            if step in seen_steps:  # the same state twice (a peak on a snapshot_every step): one time step
+                continue
+            seen_steps.add(step)
+            for part, kind in enumerate(KINDS):
+                if kind in names:
+                    entries.append((time, part, names[kind], kind))
+                    per_kind[kind].append((time, 0, names[kind]))
+    pvd = out_dir / f"{name}.pvd"
+    kinds = {}
+    for kind, ent in per_kind.items():
+        if ent:
+            kinds[kind] = out_dir / f"{name}_{kind}.pvd"
+            write_pvd(kinds[kind], ent)
+    table = io.StringIO()
+    cols = ["index", "label", "step", "time", "strain_axial", "stress_axial", "balls", "lines", "cracks"]
+    w = csv.DictWriter(table, cols, extrasaction="ignore")
+    w.writeheader()
+    for r in rows:
+        w.writerow(r)
+    snap_csv = out_dir / f"{name}_snapshots.csv"
+    _write_text(snap_csv, table.getvalue())
+    write_pvd(pvd, entries)  # last: the index appears once everything it names is there
+    return {"pvd": pvd, "pvd_kinds": kinds, "files": files, "snapshots": rows, "csv": snap_csv}
 
 
 def relpath(p, start):

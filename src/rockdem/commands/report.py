@@ -1,0 +1,74 @@
+"""``rockdem report``: an HTML page with the figures and tables of a run file, or of a study.
+
+    rockdem report RUN.h5 [-o DIR] [--json]     # DIR defaults to RUN_report/ next to RUN.h5
+    rockdem report STUDY_DIR [--json]            # a study directory (has study.json)
+
+Bad input (a missing file, a file that is not a rockdem run file, a folder that is
+not a study) prints ``error: ...`` on stderr and exits with status 2 before anything
+is written. See docs/report-and-vtk.md.
+"""
+
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from .common import emit_json, fail
+
+
+def _study_report(path, out, json_out):
+    from ..studies.parametric import load_study
+    from ..studies.report import write_study_outputs
+
+    if out is not None:
+        fail("-o is not used for a study directory: the study's report is written into the study directory")
+    try:
+        study = load_study(path)
+    except (ValueError, KeyError, OSError) as exc:
+        fail(f"{str(path)!r} is not a readable study directory ({exc})")
+    outputs = {k: str(v) for k, v in write_study_outputs(study).items()}
+    if json_out:
+        emit_json({"kind": "study", **outputs})
+    else:
+        typer.echo(f"report {outputs['html']}")
+        typer.echo(f"table  {outputs['csv']}")
+
+
+def _check_out_dir(out):
+    if out.exists() and not out.is_dir():
+        fail(f"output {str(out)!r} exists and is not a directory")
+    if not out.exists() and not out.parent.exists():
+        fail(f"output folder {str(out.parent)!r} does not exist")
+
+
+def register(app):
+    @app.command("report")
+    def report(
+        path: Path = typer.Argument(..., help="Run file (from `rockdem ucs`/`tension`) or a study directory."),
+        out: Optional[Path] = typer.Option(None, "-o", "--out",
+                                           help="Report folder (default: RUN_report/ next to the run file)."),
+        json_out: bool = typer.Option(False, "--json", help="Print one JSON object (the paths) only."),
+    ):
+        """HTML report with figures (stress-strain + cracks + stages, cracks, fragments, principal stresses,
+        rosette) and tables (macro properties, parameters) of a run file; or a study's report."""
+        from ..io.runfile import RunFileError
+        from ..plot.report import check_run_file, default_report_dir, write_run_report
+
+        if path.is_dir():
+            if (path / "study.json").exists():
+                _study_report(path, out, json_out)
+                return
+            fail(f"{str(path)!r} is a directory but not a study directory (no study.json)")
+        try:
+            check_run_file(path)
+        except RunFileError as exc:
+            fail(str(exc))
+        target = out if out is not None else default_report_dir(path)
+        _check_out_dir(target)
+        res = write_run_report(path, target)
+        if json_out:
+            emit_json({"kind": "run", "html": str(res["html"]), "dir": str(res["dir"]),
+                       "figures": {k: str(v) for k, v in res["figures"].items()}})  # fmt: skip
+        else:
+            typer.echo(f"report {res['html']}")
+            typer.echo(f"figures: {', '.join(Path(p).name for p in res['figures'].values())}")

@@ -1,0 +1,60 @@
+"""``rockdem vtk``: ParaView files (.vtp per snapshot, .pvd indexes) from a run file.
+
+    rockdem vtk RUN.h5 [-o DIR] [--json]        # DIR defaults to RUN_vtk/ next to RUN.h5
+
+Open DIR/RUN_balls.pvd in ParaView and apply a Glyph filter (Sphere, scale array
+``radius``, scale factor 2), or DIR/RUN.pvd for everything (balls, bonds, cracks,
+platens as blocks). See docs/report-and-vtk.md. Bad input (a missing file, a file
+that is not a rockdem run file) prints ``error: ...`` on stderr and exits with
+status 2 before anything is written.
+"""
+
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from .common import emit_json, fail
+
+
+def default_vtk_dir(run_path):
+    p = Path(run_path)
+    return p.with_name(p.stem + "_vtk")
+
+
+def register(app):
+    @app.command("vtk")
+    def vtk(
+        run_file: Path = typer.Argument(..., help="Run file (from `rockdem ucs` / `rockdem tension`)."),
+        out: Optional[Path] = typer.Option(None, "-o", "--out", help="Output folder (default: RUN_vtk/)."),
+        json_out: bool = typer.Option(False, "--json", help="Print one JSON object (the paths) only."),
+    ):
+        """ParaView export: balls (radius, phase, fragment, velocity, stresses), bonds (state, force) and
+        cracks of every snapshot as .vtp files, indexed by .pvd files."""
+        import h5py
+
+        from ..io.runfile import RunFileError, read_summary
+        from ..io.vtk import export_run
+
+        try:
+            read_summary(run_file)
+            with h5py.File(run_file, "r") as f:
+                if "snapshots" not in f or not len(f["snapshots"]) or "specimen" not in f:
+                    raise RunFileError(f"run file {str(run_file)!r} has no snapshots to export")
+        except RunFileError as exc:
+            fail(str(exc))
+        except (OSError, KeyError, ValueError) as exc:
+            fail(f"{str(run_file)!r} cannot be read as a rockdem run file ({exc})")
+        target = out if out is not None else default_vtk_dir(run_file)
+        if target.exists() and not target.is_dir():
+            fail(f"output {str(target)!r} exists and is not a directory")
+        if not target.exists() and not target.parent.exists():
+            fail(f"output folder {str(target.parent)!r} does not exist")
+        res = export_run(run_file, target)
+        if json_out:
+            emit_json({"pvd": str(res["pvd"]), "pvd_kinds": {k: str(v) for k, v in res["pvd_kinds"].items()},
+                       "files": len(res["files"]), "snapshots": res["snapshots"], "csv": str(res["csv"])})  # fmt: skip
+        else:
+            typer.echo(f"{len(res['snapshots'])} snapshots, {len(res['files'])} .vtp files in {target}")
+            typer.echo(f"ParaView: open {res['pvd_kinds'].get('balls', res['pvd'])} (Glyph: Sphere, scale array "
+                       f"radius, factor 2), or {res['pvd']} for all parts")  # fmt: skip

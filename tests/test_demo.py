@@ -1,0 +1,48 @@
+"""``rockdem demo``: the reduced (--quick) demo writes every file it promises and prints the properties.
+
+The full demo (``make demo``) is timed by hand: docs/report-and-vtk.md.
+"""
+
+import json
+
+import h5py
+import pytest
+from typer.testing import CliRunner
+
+from rockdem.cli import app
+
+
+def invoke(*args):
+    return CliRunner().invoke(app, [str(a) for a in args])
+
+
+def test_quick_demo_writes_everything_and_prints_properties(tmp_path, restore_threads):
+    pytest.importorskip("rockdem.genesis.presets")
+    pytest.importorskip("rockdem.io.specimen_file")
+    out = tmp_path / "demo"
+    r = invoke("demo", "--quick", "-o", out, "--threads", 1)
+    assert r.exit_code == 0, r.output
+    for name in ("material.toml", "specimen.h5", "ucs.h5", "tension.h5", "index.html", "ucs_report/index.html",
+                 "tension_report/index.html", "ucs_vtk/ucs.pvd", "tension_vtk/tension.pvd"):  # fmt: skip
+        assert (out / name).exists(), name
+    for word in ("UCS", "E (tangent", "nu", "sigma_t", "MPa", "GPa", str(out / "ucs_report" / "index.html"),
+                 str(out / "tension_report" / "index.html")):  # fmt: skip
+        assert word in r.stdout, word
+    for test in ("ucs", "tension"):
+        with h5py.File(out / f"{test}.h5") as f:
+            assert f.attrs["status"] == "complete" and f.attrs["test"] == test
+            assert json.loads(f.attrs["summary"])["ucs_pa" if test == "ucs" else "tensile_pa"] > 0
+            fj = f["parameters/flat_joint"]
+            assert fj["fj_emod"][0] == 20e9 and fj["fj_kratio"][0] == 2.0
+            assert fj["fj_ten"][0] == 4e6 and fj["fj_coh"][0] == 10e6
+    index = (out / "index.html").read_text()
+    assert "ucs_report/index.html" in index and "UCS" in index
+
+
+def test_demo_output_must_be_a_folder(tmp_path):
+    f = tmp_path / "taken"
+    f.write_text("x")
+    r = invoke("demo", "-o", f)
+    assert r.exit_code == 2 and r.stderr.startswith("error: ") and f.read_text() == "x"
+    r = invoke("demo", "-o", tmp_path / "d", "--threads", 0)
+    assert r.exit_code == 2 and r.stderr.startswith("error: ") and not (tmp_path / "d").exists()

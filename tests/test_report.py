@@ -1,0 +1,186 @@
+"""``rockdem report``: the HTML page and figures of a run file, a study's report, bad input."""
+
+import json
+import re
+from html.parser import HTMLParser
+
+import h5py
+import numba
+import numpy as np
+import pytest
+from labtest_specimens import flat_specimen
+from typer.testing import CliRunner
+
+from rockdem.cli import app
+from rockdem.labtests import run_labtest
+from rockdem.plot import report as R
+
+PNG = b"\x89PNG\r\n\x1a\n"
+# fast (not quasi-static) loading: these tests are about files, not mechanics
+PARAMS = dict(speed="50mm/s", sample_every=50, snapshot_every=400)
+
+
+def invoke(*args):
+    return CliRunner().invoke(app, [str(a) for a in args])
+
+
+@pytest.fixture(scope="module", autouse=True)
+def one_thread():
+    n = numba.get_num_threads()
+    numba.set_num_threads(1)
+    yield
+    numba.set_num_threads(n)
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    d = tmp_path_factory.mktemp("runs")
+    spec = flat_specimen(0.006, 0.012)  # ~160 balls
+    out = {}
+    for test in ("ucs", "tension"):
+        out[test] = d / f"{test}.h5"
+        run_labtest(test, spec, PARAMS, {"fj_ten": "3MPa"}, out=out[test])
+    return out
+
+
+class _Page(HTMLParser):
+    def __init__(self):
+        super().__init__()
+        self.imgs, self.tables, self.text = [], 0, []
+
+    def handle_starttag(self, tag, attrs):
+        if tag == "img":
+            self.imgs.append(dict(attrs)["src"])
+        if tag == "table":
+            self.tables += 1
+
+    def handle_data(self, data):
+        self.text.append(data)
+
+
+def _page(path):
+    p = _Page()
+    p.feed(path.read_text())
+    return p
+
+
+@pytest.mark.parametrize("test", ["ucs", "tension"])
+def test_report_default_folder_page_and_figures(runs, test):
+    run = runs[test]
+    r = invoke("report", run)
+    assert r.exit_code == 0, r.output
+    d = run.with_name(f"{test}_report")
+    page = _page(d / "index.html")
+    assert set(page.imgs) == {f"{k}.png" for k in R.FIGURES}
+    for src in page.imgs:
+        data = (d / src).read_bytes()
+        assert data[:8] == PNG and len(data) > 5000
+    assert page.tables >= 4  # macro properties, stages, parameters, flat joints, specimen
+    text = " ".join(page.text)
+    with h5py.File(run) as f:
+        summary = json.loads(f.attrs["summary"])
+    key = "ucs_pa" if test == "ucs" else "tensile_pa"
+    assert f"{summary[key] * 1e-6:.4g}" in text  # the peak in MPa
+    assert "compression positive" in text
+    assert "fj_ten" in text and "3" in text
+    assert not list(d.glob(".*.tmp"))  # atomic writes left nothing behind
+
+
+def test_report_out_option_and_json(runs, tmp_path):
+    out = tmp_path / "rep"
+    r = invoke("report", runs["ucs"], "-o", out, "--json")
+    assert r.exit_code == 0, r.output
+    res = json.loads(r.stdout)
+    assert res["kind"] == "run" and res["html"] == str(out / "index.html")
+    assert set(res["figures"]) == set(R.FIGURES)
+    assert all((out / f"{k}.png").exists() for k in R.FIGURES)
+
+
+def test_bad_input_exit_2_nothing_written(tmp_path):
+    out = tmp_path / "rep"
+    r = invoke("report", tmp_path / "missing.h5", "-o", out)
+    assert r.exit_code == 2 and r.stderr.startswith("error: ") and "does not exist" in r.stderr
+    text = tmp_path / "notes.h5"
+    text.write_text("not a run file")
+    r = invoke("report", text, "-o", out)
+    assert r.exit_code == 2 and r.stderr.startswith("error: ")
+    foreign = tmp_path / "other.h5"
+    with h5py.File(foreign, "w") as f:
+        f["x"] = np.arange(3)
+    r = invoke("report", foreign)
+    assert r.exit_code == 2 and r.stderr.startswith("error: ") and "not a rockdem run file" in r.stderr
+    r = invoke("report", tmp_path)  # a folder that is not a study
+    assert r.exit_code == 2 and "study" in r.stderr
+    assert not out.exists() and not (tmp_path / "other_report").exists() and not (tmp_path / "notes_report").exists()
+
+
+def test_output_path_is_a_file(runs, tmp_path):
+    f = tmp_path / "taken"
+    f.write_text("x")
+    r = invoke("report", runs["ucs"], "-o", f)
+    assert r.exit_code == 2 and r.stderr.startswith("error: ") and f.read_text() == "x"
+
+
+def test_study_directory_goes_to_the_study_report(tmp_path, monkeypatch):
+    import rockdem.studies.parametric as P
+    import rockdem.studies.report as SR
+
+    (tmp_path / "study.json").write_text("{}")
+    calls = []
+    monkeypatch.setattr(P, "load_study", lambda d: calls.append(("load", d)) or "STUDY")
+    monkeypatch.setattr(SR, "write_study_outputs",
+                        lambda s: calls.append(("write", s)) or {"csv": tmp_path / "results.csv",
+                                                                 "html": tmp_path / "report.html"})  # fmt: skip
+    r = invoke("report", tmp_path, "--json")
+    assert r.exit_code == 0, r.output
+    assert calls == [("load", tmp_path), ("write", "STUDY")]
+    assert json.loads(r.stdout)["html"] == str(tmp_path / "report.html")
+    r = invoke("report", tmp_path, "-o", tmp_path / "x")
+    assert r.exit_code == 2 and r.stderr.startswith("error: ")
+
+
+def test_ball_stress_from_forces_matches_the_run_file(runs):
+    """The fallback (snapshot forces) equals the engine's ball_stress wherever no wall touches the ball."""
+    with h5py.File(runs["ucs"]) as f:
+        sp, s = f["specimen"], f["snapshots/peak"]
+        pos = s["positions"][()]
+        bs = R.ball_stress_from_forces(pos, sp["radius"][()], sp["bond_a"][()], sp["bond_b"][()], s["bond_force"][()],
+                                       s["contact_a"][()], s["contact_b"][()], s["contact_force"][()])  # fmt: skip
+        ref = s["ball_stress"][()]
+        r = sp["radius"][()]
+        y0 = s["walls_p0"][()][:, 1]
+    near_wall = (pos[:, 1] - r < y0.min() + 2 * r.max()) | (pos[:, 1] + r > y0.max() - 2 * r.max())
+    scale = np.abs(ref).max()
+    assert scale > 1e5
+    np.testing.assert_allclose(bs[~near_wall], ref[~near_wall], rtol=0, atol=1e-9 * scale)
+    # compression positive in the maps: sigma_1 >= sigma_3, and the compressed specimen is mostly positive
+    s1, s3, source = R.compression_positive_principals({"ball_stress": ref}, r, [], [])
+    assert np.all(s1 >= s3 - 1e-6) and np.median(s1) > 0 and "run file" in source
+    s1b, s3b, source = R.compression_positive_principals({"positions": pos, "bond_force": np.zeros((0, 2))}, r, [], [])
+    assert "computed" in source and np.all(s1b == 0)
+
+
+def test_principal_values():
+    smax, smin = R.principal(np.array([[-3.0, -1.0, 0.0], [1.0, 1.0, 2.0]]))
+    np.testing.assert_allclose(smax, [-1.0, 3.0])
+    np.testing.assert_allclose(smin, [-3.0, -1.0])
+
+
+def test_report_of_a_checkpoint_file(tmp_path):
+    """A run file left by a killed run (status running) still gets a page, without macro properties."""
+
+    class Stop(Exception):
+        pass
+
+    def stop(job):
+        raise Stop
+
+    path = tmp_path / "killed.h5"
+    with pytest.raises(Stop):
+        run_labtest("ucs", flat_specimen(0.006, 0.012), dict(PARAMS, checkpoint_every=300), out=path,
+                    on_checkpoint=stop)  # fmt: skip
+    r = invoke("report", path)
+    assert r.exit_code == 0, r.output
+    html = (tmp_path / "killed_report" / "index.html").read_text()
+    assert "not complete" in html and "rockdem resume" in html
+    assert re.search(r"stress_strain\.png", html) and (tmp_path / "killed_report" / "specimen_cracks.png").exists()

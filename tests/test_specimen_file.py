@@ -1,0 +1,134 @@
+"""Specimen files (docs/specimen-file.md): round trip, plain-h5py layout, atomic writes, bad files."""
+
+import json
+
+import h5py
+import numpy as np
+import pytest
+
+from rockdem import __version__
+from rockdem.genesis import make_specimen
+from rockdem.io import specimen_file as sf
+from rockdem.io.specimen_file import load_specimen, save_specimen
+
+
+@pytest.fixture(scope="module")
+def spec():
+    return make_specimen("small", seed=5)
+
+
+@pytest.fixture(scope="module")
+def saved(spec, tmp_path_factory):
+    path = tmp_path_factory.mktemp("spec") / "small.h5"
+    save_specimen(spec, path)
+    return path
+
+
+def test_round_trip_is_bit_identical(spec, saved):
+    back = load_specimen(saved)
+    assert back.content_hash() == spec.content_hash()
+    for name in ("positions", "radius", "density", "theta", "phase", "pairs", "gc0", "dth0", "bonded", "fse",
+                 "lin_emod", "lin_kratio", "lin_fric"):  # fmt: skip
+        a, b = getattr(spec, name), getattr(back, name)
+        assert a.dtype == b.dtype and np.array_equal(a, b), name
+    assert set(back.fj_params) == set(spec.fj_params)
+    for k in spec.fj_params:
+        a, b = back.fj_params[k], spec.fj_params[k]
+        assert a.dtype == b.dtype and np.array_equal(a, b), k
+    assert (back.shape, back.width, back.height) == (spec.shape, spec.width, spec.height)
+    assert back.phases == spec.phases
+    assert back.meta == json.loads(json.dumps(spec.meta))
+    assert back.meta["seed"] == 5 and back.meta["code_version"] == __version__
+
+
+def test_file_is_readable_with_plain_h5py(spec, saved):
+    with h5py.File(saved, "r") as f:
+        assert f.attrs["format"] == "rockdem-specimen" and f.attrs["format_version"] == 1
+        assert f.attrs["content_hash"] == spec.content_hash()
+        assert f.attrs["code_version"] == __version__ and f.attrs["seed"] == 5
+        assert f["balls/positions"].shape == (spec.n_balls, 2)
+        assert f["joints/pairs"].shape == (spec.n_bonds, 2)
+        assert f["joints/bonded"].dtype == np.uint8
+        assert set(f["joints/params"]) >= {"fj_emod", "fj_kratio", "fj_ten", "fj_coh", "fj_fa", "fj_fric", "fj_nr"}
+        assert f["stats"].attrs["balls"] == spec.n_balls
+        assert f["stats/radius_hist_counts"][()].sum() == spec.n_balls
+        gen = json.loads(f["generator"].attrs["json"])
+        assert gen["preset"] == "small" and gen["seed"] == 5
+        meta = json.loads(f["meta_json"][()])
+        assert meta["stats"]["bonds"] == spec.n_bonds
+
+
+def test_other_parameters_on_a_loaded_specimen(spec, saved):
+    before = saved.read_bytes()
+    back = load_specimen(saved)
+    sim = back.with_params(fj_emod="10GPa", fj_kratio=3, fj_ten="2MPa", fj_coh="5MPa").to_system()
+    r = sim.balls.radius
+    assert np.allclose(sim.fj.kn, 10e9 / (r[sim.fj.a] + r[sim.fj.b]))
+    assert np.allclose(sim.fj.ks, sim.fj.kn / 3) and np.allclose(sim.fj.coh, 5e6)
+    assert sim.fj.a.size == spec.n_bonds and np.all(sim.fj.bonded[:, :4] == 1)
+    sim.add_wall((-1, spec.bounds()[1]), (1, spec.bounds()[1]), velocity=(0, 0.05))
+    sim.run(50)
+    assert np.isfinite(sim.balls.pos).all() and sim.n_cracks == 0
+    assert saved.read_bytes() == before  # the file is untouched
+    assert load_specimen(saved).content_hash() == spec.content_hash()
+
+
+def test_failed_write_leaves_nothing(spec, tmp_path, monkeypatch):
+    def boom(*a, **k):
+        raise RuntimeError("disk full")
+
+    monkeypatch.setattr(sf, "_write_stats", boom)
+    path = tmp_path / "x.h5"
+    with pytest.raises(RuntimeError, match="disk full"):
+        save_specimen(spec, path)
+    assert list(tmp_path.iterdir()) == []
+    path.write_bytes(b"old")  # an existing file survives a failed overwrite
+    with pytest.raises(RuntimeError):
+        save_specimen(spec, path)
+    assert path.read_bytes() == b"old" and [p.name for p in tmp_path.iterdir()] == ["x.h5"]
+
+
+def test_overwrite_replaces(spec, tmp_path):
+    path = tmp_path / "x.h5"
+    path.write_bytes(b"old")
+    save_specimen(spec, path)
+    assert load_specimen(path).content_hash() == spec.content_hash()
+    assert [p.name for p in tmp_path.iterdir()] == ["x.h5"]
+
+
+def test_bad_files(tmp_path, saved):
+    with pytest.raises(ValueError, match="does not exist"):
+        load_specimen(tmp_path / "none.h5")
+    with pytest.raises(ValueError, match="not a file"):
+        load_specimen(tmp_path)
+    text = tmp_path / "notes.h5"
+    text.write_text("not a specimen")
+    with pytest.raises(ValueError, match="not a readable HDF5 file"):
+        load_specimen(text)
+    other = tmp_path / "other.h5"
+    with h5py.File(other, "w") as f:
+        f["x"] = np.arange(3)
+    with pytest.raises(ValueError, match="not a rockdem specimen"):
+        load_specimen(other)
+    damaged = tmp_path / "damaged.h5"
+    damaged.write_bytes(saved.read_bytes())
+    with h5py.File(damaged, "r+") as f:
+        f["balls/radius"][0] *= 1.01
+    with pytest.raises(ValueError, match="damaged"):
+        load_specimen(damaged)
+    with h5py.File(damaged, "r+") as f:
+        del f["balls/radius"]
+    with pytest.raises(ValueError, match="damaged"):
+        load_specimen(damaged)
+    with pytest.raises(ValueError, match="Specimen"):
+        save_specimen({"positions": 1}, tmp_path / "y.h5")
+
+
+def test_specimen_without_genesis_meta(tmp_path):
+    spec = make_specimen("hex-lattice")
+    spec.meta = {"kind": "hand-made", "note": np.float64(1.5), "ids": np.arange(3)}
+    path = tmp_path / "hex.h5"
+    save_specimen(spec, path)
+    back = load_specimen(path)
+    assert back.content_hash() == spec.content_hash()
+    assert back.meta == {"kind": "hand-made", "note": 1.5, "ids": [0, 1, 2]}

@@ -29,15 +29,33 @@ def bonded_specimen(width=0.05, height=0.10, rmin=0.3e-3, rmax=0.4e-3, gap=0.2e-
     return sim
 
 
-def engine_benchmark(threads=(1, 2), steps=2000, seed=0, repeats=3):
+def genesis_system(seed=1, speed=5e-3):
+    """The thesis-parametric genesis specimen (~11,600 disks) between two platens closing at ``speed`` each."""
+    from .genesis import make_preset_specimen
+
+    spec = make_preset_specimen("thesis-parametric", seed=seed).with_params(**MATERIAL)
+    sim = spec.to_system()
+    xmin, ymin, xmax, ymax = spec.bounds()
+    w = xmax - xmin
+    sim.add_wall((xmin - w, ymin), (xmax + w, ymin), velocity=(0.0, speed))
+    sim.add_wall((xmax + w, ymax), (xmin - w, ymax), velocity=(0.0, -speed))
+    return sim
+
+
+def engine_benchmark(threads=(1, 2), steps=2000, seed=1, repeats=3, specimen="genesis"):
     """Yield one result dict per thread count (same specimen and steps each time).
 
-    The timed block of ``steps`` steps is repeated ``repeats`` times and the
-    fastest is reported (as timeit does): shared machines are noisy.
+    ``specimen``: "genesis" (the thesis-parametric preset) or "lattice" (the
+    jittered-lattice stand-in). The timed block of ``steps`` steps is repeated
+    ``repeats`` times and the fastest is reported (as timeit does): shared
+    machines are noisy.
     """
+    make = genesis_system if specimen == "genesis" else bonded_specimen
+    base = make(seed=seed)
+    state = base.state_dict()
     for nt in threads:
         numba.set_num_threads(nt)
-        sim = bonded_specimen(seed=seed)
+        sim = System.from_state_dict(state)
         t0 = time.perf_counter()
         sim.run(1)  # compile or load the cache; never timed below
         compile_s = time.perf_counter() - t0

@@ -1,0 +1,76 @@
+"""Fragments (specimens-and-tests.md section 4): connected components of balls
+joined by contacts that still have at least one bonded element.
+
+Balls that had no bond at all at the start of the test (loose grains left by the
+packing, "rattlers") are not fragments: they get id -1 and are not counted.
+A ball that loses its last bond during the test is a fragment of size 1.
+Fragment ids are ordered by size, largest first (ties: smallest ball id first).
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+
+
+@dataclass
+class Fragments:
+    """labels: (N,) fragment id per ball (-1: never bonded); sizes: (count,) balls per fragment, descending."""
+
+    labels: np.ndarray
+    sizes: np.ndarray
+
+    @property
+    def count(self):
+        return int(self.sizes.size)
+
+    def histogram(self):
+        """(size, number of fragments of that size), sizes ascending."""
+        u, c = np.unique(self.sizes, return_counts=True)
+        return u, c
+
+
+def fragments(n_balls, a, b, bonded, eligible=None):
+    """Fragments of ``n_balls`` balls joined by the pairs (a[k], b[k]) with bonded[k] > 0.
+
+    bonded: (K,) number of bonded elements per pair (or a bool mask).
+    eligible: (N,) bool, balls that can form fragments (default: every ball).
+    """
+    n = int(n_balls)
+    a = np.asarray(a, np.int64)
+    b = np.asarray(b, np.int64)
+    keep = np.asarray(bonded) > 0
+    a, b = a[keep], b[keep]
+    g = coo_matrix((np.ones(a.size, np.int8), (a, b)), shape=(n, n)).tocsr()
+    _, comp = connected_components(g, directed=False)
+    ok = np.ones(n, bool) if eligible is None else np.asarray(eligible, bool)
+    comp = np.where(ok, comp, -1)
+    ids, first, sizes = np.unique(comp[ok], return_index=True, return_counts=True)
+    first_ball = np.flatnonzero(ok)[first]
+    order = np.lexsort((first_ball, -sizes))
+    remap = np.full(int(comp.max()) + 1 if comp.size and comp.max() >= 0 else 1, -1, np.int64)
+    remap[ids[order]] = np.arange(order.size)
+    labels = np.where(comp >= 0, remap[np.maximum(comp, 0)], -1).astype(np.int64)
+    return Fragments(labels=labels, sizes=sizes[order].astype(np.int64))
+
+
+def bonded_elements(sim):
+    """(a, b, bonded elements per joint) of a System's flat joints."""
+    fj = sim.fj
+    return fj.a, fj.b, fj.bonded.sum(axis=1).astype(np.int64)
+
+
+def system_fragments(sim, eligible=None):
+    """:func:`fragments` of a System's current bonds."""
+    a, b, nb = bonded_elements(sim)
+    return fragments(sim.n, a, b, nb, eligible)
+
+
+def bonded_balls(n_balls, a, b, bonded):
+    """(N,) bool: balls with at least one bonded contact."""
+    out = np.zeros(int(n_balls), bool)
+    keep = np.asarray(bonded) > 0
+    out[np.asarray(a)[keep]] = True
+    out[np.asarray(b)[keep]] = True
+    return out

@@ -1,0 +1,268 @@
+"""``rockdem ucs``, ``rockdem tension``, ``rockdem resume``: lab tests on a saved specimen.
+
+    rockdem ucs SPECIMEN.h5 [--set name=value ...] [--material FILE.toml] [--stop-fraction F]
+                [--speed V] [--check-rate] -o RUN.h5 [--json]
+    rockdem tension SPECIMEN.h5 [...the same...] -o RUN.h5 [--json]
+    rockdem resume RUN.h5 [--json]
+
+With --json stdout holds exactly one JSON object (the result); progress goes to
+stderr, and only when stderr is a terminal. Bad input (missing or foreign
+specimen file, unknown parameter, bad value) prints ``error: ...`` on stderr
+and exits with status 2 before anything is written.
+"""
+
+import math
+import sys
+import time
+from pathlib import Path
+
+import typer
+
+from .common import emit_json, fail, parse_sets
+
+
+class ProgressLine:
+    """One carriage-return status line on stderr: strain, stress, cracks, ETA (terminals only)."""
+
+    def __init__(self, stream=None, every=0.25):
+        self.stream = stream or sys.stderr
+        self.every = every
+        self.last = 0.0
+        self.width = 0
+
+    def __call__(self, info):
+        now = time.monotonic()
+        if now - self.last < self.every and not info["stopped"]:
+            return
+        self.last = now
+        eta = _eta(info)
+        unit = "MPa"
+        line = (f"{info['test']:7s} step {info['step']:>9,d}  strain {100 * info['strain']:.4f}%  "
+                f"stress {info['stress'] / 1e6:8.3f} {unit}  peak {max(info['peak'], 0) / 1e6:8.3f} {unit}  "
+                f"cracks {info['cracks']:>7,d}  {eta}")  # fmt: skip
+        pad = max(0, self.width - len(line))
+        self.width = len(line)
+        self.stream.write("\r" + line + " " * pad)
+        self.stream.flush()
+
+    def close(self):
+        if self.width:
+            self.stream.write("\n")
+            self.stream.flush()
+            self.width = 0
+
+
+def _eta(info):
+    """Remaining time: after the peak from the stress drop still to go; before it, an upper bound from max_strain."""
+    sec = info["seconds"]
+    if info["stopped"]:
+        return f"done in {_hms(sec)}"
+    if info["post_peak"] and info["peak"] > 0:
+        drop = (info["peak"] - info["stress"]) / (info["peak"] * (1.0 - info["stop_fraction"]))
+        since = sec - info["peak_seconds"]
+        if 0.05 < drop < 1.0 and since > 0:
+            return f"ETA {_hms(since * (1.0 - drop) / drop)}"
+        return "ETA --"
+    if info["strain"] > 0:
+        return f"ETA <= {_hms(sec * (info['max_strain'] - info['strain']) / info['strain'])}"
+    return "ETA --"
+
+
+def _hms(s):
+    if not math.isfinite(s):
+        return "--"
+    s = round(s)
+    return f"{s // 3600}:{s % 3600 // 60:02d}:{s % 60:02d}" if s >= 3600 else f"{s // 60}:{s % 60:02d}"
+
+
+def _length_or_fraction(name, value, ref, ref_name):
+    """'0.05' -> 0.05 (fraction of ref); '5mm' -> 5e-3 / ref."""
+    from ..model.units import parse_quantity
+
+    text = str(value).strip()
+    try:
+        return float(text)
+    except ValueError:
+        pass
+    metres = parse_quantity(text, "length", name)
+    if not ref > 0:
+        raise ValueError(f"{name}: the specimen has no {ref_name} to relate {text!r} to")
+    return metres / ref
+
+
+def _load_specimen(path):
+    """The specimen in ``path``; ValueError with a clear message for a missing or foreign file."""
+    from ..io.specimen_file import load_specimen
+
+    path = Path(path)
+    if not path.exists():
+        raise ValueError(f"specimen file {str(path)!r} does not exist")
+    try:
+        return load_specimen(path)
+    except ValueError:
+        raise
+    except (OSError, KeyError, TypeError) as exc:
+        raise ValueError(f"{str(path)!r} is not a readable rockdem specimen file ({exc})") from None
+
+
+def _prepare(specimen_path, out, sets, material_file, stop_fraction, speed, grip_thickness, circle_size,
+             max_strain, checkpoint_every, snapshot_every, sample_every):  # fmt: skip
+    """Validate everything before any work: (specimen, test params, flat-joint overrides)."""
+    from ..labtests.params import full_test_params, load_material, split_parameters
+
+    values = parse_sets(sets)
+    test_p, fj = split_parameters(values)
+    material = load_material(material_file) if material_file is not None else {}
+    material.update(fj)
+    for name, v in (("stop_fraction", stop_fraction), ("speed", speed), ("max_strain", max_strain),
+                    ("checkpoint_every", checkpoint_every), ("snapshot_every", snapshot_every),
+                    ("sample_every", sample_every)):  # fmt: skip
+        if v is not None:
+            test_p[name] = v
+    full_test_params(test_p)  # bad values fail before the specimen is read
+    out = Path(out)
+    if out.exists() and out.is_dir():
+        raise ValueError(f"output {str(out)!r} is a directory")
+    if not out.parent.exists():
+        raise ValueError(f"output folder {str(out.parent)!r} does not exist")
+    spec = _load_specimen(specimen_path)
+    if out.resolve() == Path(specimen_path).resolve():
+        raise ValueError("the run file must not overwrite the specimen file")
+    if grip_thickness is not None:
+        test_p["grip_fraction"] = _length_or_fraction("grip_thickness", grip_thickness, spec.height, "height")
+    if circle_size is not None:
+        test_p["circle_fraction"] = _length_or_fraction("circle_size", circle_size, spec.width, "width")
+    full_test_params(test_p)  # raises on bad values
+    if spec.n_bonds and material:
+        spec.with_params(**material)  # raises on values the specimen cannot take
+    return spec, test_p, material
+
+
+def _print_result(test, summary, json_out):
+    if json_out:
+        emit_json(summary)
+        return
+    if test == "ucs":
+        typer.echo(f"UCS {summary['ucs_pa'] / 1e6:.3f} MPa  E {(summary['young_pa'] or math.nan) / 1e9:.3f} GPa  "
+                   f"nu {summary['poisson'] if summary['poisson'] is not None else math.nan:.3f}  "
+                   f"(circle: E {(summary['young_circle_pa'] or math.nan) / 1e9:.3f} GPa, "
+                   f"nu {summary['poisson_circle'] if summary['poisson_circle'] is not None else math.nan:.3f})  "
+                   f"strain at peak {summary['strain_at_peak']:.5f}")  # fmt: skip
+    else:
+        typer.echo(f"sigma_t {summary['tensile_pa'] / 1e6:.3f} MPa (grips {summary['tensile_grip_pa'] / 1e6:.3f} MPa)"
+                   f"  strain at peak {summary['strain_at_peak']:.6f}")  # fmt: skip
+    typer.echo(f"cracks: {summary['cracks_tension']} tension, {summary['cracks_shear']} shear; "
+               f"{summary['fragments']} fragments; {summary['steps']} steps in {summary['seconds']:.1f} s; "
+               f"max step strain rate {summary['max_step_strain_rate']:.3g}")  # fmt: skip
+    if "rate_change" in summary and summary["rate_change"] is not None:
+        typer.echo(f"rate check: half speed changes the peak by {100 * summary['rate_change']:+.2f}%")
+
+
+def _execute(run, out):
+    """Run ``run(progress, on_warning)`` with a progress line on a terminal; errors -> exit 1."""
+    from ..engine import SimulationBlowup
+
+    progress = ProgressLine() if sys.stderr.isatty() else None
+
+    def warn(msg):
+        if progress is not None:
+            progress.close()
+        typer.echo(f"warning: {msg}", err=True)
+
+    try:
+        job = run(progress, warn)
+    except SimulationBlowup as exc:
+        if progress is not None:
+            progress.close()
+        fail(str(exc), code=1)
+    except KeyboardInterrupt:
+        if progress is not None:
+            progress.close()
+        if out is not None and Path(out).exists():
+            typer.echo(f"interrupted: `rockdem resume {out}` continues from the last checkpoint", err=True)
+        else:
+            typer.echo("interrupted before the first checkpoint: nothing was written", err=True)
+        raise typer.Exit(130)
+    if progress is not None:
+        progress.close()
+    return job
+
+
+def _lab_command(test):
+    def command(
+        specimen: Path = typer.Argument(..., help="Specimen file (HDF5, from `rockdem specimen`)."),
+        out: Path = typer.Option(..., "-o", "--out", help="Run file to write (HDF5)."),
+        sets: list[str] | None = typer.Option(None, "--set", "-s", help="name=value: fj_* or a test parameter."),
+        material: Path | None = typer.Option(None, "--material", help="TOML of fj_* values (with units)."),
+        stop_fraction: str | None = typer.Option(None, "--stop-fraction", help="Post-peak stop fraction (0.9)."),
+        speed: str | None = typer.Option(None, "--speed", help="Platen/grip speed each, e.g. 5mm/s (default)."),
+        grip_thickness: str | None = typer.Option(
+            None, "--grip-thickness", help="Tension grips: fraction of H (0.05) or a length (5mm)."
+        ),
+        circle_size: str | None = typer.Option(
+            None, "--circle-size", help="Circle diameter: fraction of W (0.8) or a length."
+        ),
+        max_strain: str | None = typer.Option(None, "--max-strain", help="Stop at this strain anyway (0.02)."),
+        checkpoint_every: int | None = typer.Option(
+            50000, "--checkpoint-every", help="Steps between checkpoints (0: none)."
+        ),
+        snapshot_every: int | None = typer.Option(None, "--snapshot-every", help="Steps between snapshots."),
+        sample_every: int | None = typer.Option(None, "--sample-every", help="Steps between samples (100)."),
+        threads: int | None = typer.Option(None, "--threads", help="Numba threads (default: all cores)."),
+        check_rate: bool = typer.Option(False, "--check-rate", help="Rerun at half speed; report the change."),
+        json_out: bool = typer.Option(False, "--json", help="Print one JSON object only."),
+    ):
+        try:
+            spec, test_p, mat = _prepare(specimen, out, sets, material, stop_fraction, speed, grip_thickness,
+                                         circle_size, max_strain, checkpoint_every, snapshot_every,
+                                         sample_every)  # fmt: skip
+            if threads is not None and threads < 1:
+                raise ValueError(f"--threads {threads}: must be >= 1")
+        except ValueError as exc:
+            fail(str(exc))
+        if threads is not None:
+            import numba
+
+            numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+        from ..labtests.job import run_labtest
+
+        info = {"specimen_path": str(Path(specimen).resolve())}
+        job = _execute(lambda progress, warn: run_labtest(test, spec, test_p, mat, out=out, check_rate=check_rate,
+                                                          specimen_info=info, progress=progress,
+                                                          on_warning=warn), out)  # fmt: skip
+        _print_result(test, job.summary(), json_out)
+
+    command.__doc__ = {
+        "ucs": "Unconfined compression test: UCS, E, nu, crack stresses, cracks, fragments.",
+        "tension": "Direct tension test: tensile strength (circle and grips), cracks, fragments.",
+    }[test]
+    return command
+
+
+def register(app):
+    app.command("ucs")(_lab_command("ucs"))
+    app.command("tension")(_lab_command("tension"))
+
+    @app.command("resume")
+    def resume_cmd(
+        run_file: Path = typer.Argument(..., help="Run file of a killed ucs/tension run."),
+        threads: int | None = typer.Option(None, "--threads", help="Numba threads (default: all cores)."),
+        json_out: bool = typer.Option(False, "--json", help="Print one JSON object only."),
+    ):
+        """Finish a killed ucs/tension run from its last checkpoint (bit-identical to an uninterrupted run)."""
+        from ..io.runfile import RunFileError, load_job
+
+        try:
+            job = load_job(run_file)
+        except RunFileError as exc:
+            fail(str(exc))
+        if threads is not None:
+            import numba
+
+            numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
+        if job.complete:
+            typer.echo(f"{run_file}: the run is already complete", err=True)
+        else:
+            _execute(lambda progress, warn: job.run(progress=progress, on_warning=warn), run_file)
+        test = "ucs" if "ucs_pa" in job.summary() else "tension"
+        _print_result(test, job.summary(), json_out)

@@ -1,0 +1,92 @@
+"""Direct tension test (specimens-and-tests.md 2.2).
+
+No walls. Grip zones: the balls whose centres lie within t_g = grip_fraction x H
+of the top and of the bottom of the outline; each grip moves outward at
+``speed`` with its rotation fixed (its lateral velocity is held at zero too).
+Series (tension and extension positive):
+
+- strain_axial = (grip separation - initial) / H0, H0 the outline height;
+- stress_axial = the central measurement circle's sigma_yy (diameter
+  circle_fraction x W) — the tensile stress of the test;
+- stress_grip = (F_top + F_bottom) / (2 W t): the grip reaction forces (the
+  pull of the rest of the specimen on each grip) over the width
+  (stress_grip_top, stress_grip_bottom; force_mismatch between the two);
+- strain_circle_axial, strain_circle_lateral, strain_lateral (side balls
+  outside the grips): extension positive, so a necking specimen has negative
+  lateral strain;
+- step_strain_rate = 2 v dt / H0.
+"""
+
+import numpy as np
+
+from ..measure._kernels import mean_displacement, sum_rows
+from .base import LabTest
+
+COLUMNS = ("step", "time", "dt", "strain_axial", "stress_axial", "stress_grip", "stress_grip_top",
+           "stress_grip_bottom", "force_mismatch", "stress_circle_axial", "strain_circle_axial",
+           "strain_circle_lateral", "strain_lateral", "circle_stress", "circle_strain", "circle_strain_rate",
+           "side_strain_xx", "cracks_tension", "cracks_shear", "cracks_total", "fragments", "bonds_intact",
+           "kinetic_energy", "strain_energy", "energy_ratio", "step_strain_rate")  # fmt: skip
+
+
+class TensionTest(LabTest):
+    """Direct tension of a specimen; see the module docstring and :class:`LabTest`."""
+
+    test = "tension"
+    columns = COLUMNS
+
+    def _setup(self):
+        g, sim, v = self.geom, self.sim, self.params["speed"]
+        _, ymin, _, ymax = g["bounds"]
+        h = g["height"]
+        tg = self.params["grip_fraction"] * h
+        y = sim.balls.pos[:, 1]
+        top = np.flatnonzero(y >= ymax - tg).astype(np.int64)
+        bot = np.flatnonzero(y <= ymin + tg).astype(np.int64)
+        if top.size == 0 or bot.size == 0:
+            raise ValueError(f"grip_fraction {self.params['grip_fraction']}: a grip zone holds no ball")
+        sim.fix_balls(top, velocity=(0.0, v))
+        sim.fix_balls(bot, velocity=(0.0, -v))
+        g["grip_top"], g["grip_bottom"] = top, bot
+        g["fixed_ids"] = np.concatenate([top, bot])
+        g["grip_thickness"] = tg
+        g["h0"] = h
+        pos = sim.balls.pos
+        g["separation0"] = float(pos[top, 1].mean() - pos[bot, 1].mean())
+
+    def _measure(self, row):
+        g, sim = self.geom, self.sim
+        pos = sim.balls.pos
+        dt_top = mean_displacement(g["pos0"], pos, g["grip_top"])[1]
+        dt_bot = mean_displacement(g["pos0"], pos, g["grip_bottom"])[1]
+        ft = -float(sum_rows(sim.balls.force, g["grip_top"])[1])
+        fb = float(sum_rows(sim.balls.force, g["grip_bottom"])[1])
+        w = g["width"]
+        mean = 0.5 * (ft + fb)
+        row["strain_axial"] = (dt_top - dt_bot) / g["h0"]
+        row["stress_axial"] = row["circle_stress"][1, 1]
+        row["stress_grip"] = mean / w
+        row["stress_grip_top"] = ft / w
+        row["stress_grip_bottom"] = fb / w
+        row["force_mismatch"] = abs(ft - fb) / mean if mean > 0 else 0.0
+        row["stress_circle_axial"] = row["circle_stress"][1, 1]
+        row["strain_circle_axial"] = row["circle_strain"][1, 1]
+        row["strain_circle_lateral"] = row["circle_strain"][0, 0]
+        row["strain_lateral"] = row["side_strain_xx"]
+        row["step_strain_rate"] = 2.0 * self.params["speed"] * row["dt"] / g["h0"]
+
+    def _summary(self):
+        r, s = self.result, self.state
+        m = r["macro"]
+        grip = np.asarray(self.series["stress_grip"])
+        return {
+            "tensile_pa": m.peak,
+            "tensile_grip_pa": float(grip.max()),
+            "strain_at_peak": m.strain_at_peak,
+            "cracks_tension": int(self.series["cracks_tension"][-1]),
+            "cracks_shear": int(self.series["cracks_shear"][-1]),
+            "fragments": r["fragments"].count,
+            "steps": int(self.sim.step),
+            "seconds": float(s["seconds"]),
+            "max_step_strain_rate": r["checks"]["max_step_strain_rate"],
+        }

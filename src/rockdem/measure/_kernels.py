@@ -1,0 +1,252 @@
+"""Serial jitted sums behind the lab-test measurements (fixed order: reproducible).
+
+They read the engine's contact slots directly (``fj.out``, ``lin.out``,
+``wc.out``: forces of the last step) instead of :meth:`System.contacts`, which
+may rebuild the neighbour lists and would then see zero linear forces. Plain
+arrays in, plain numbers or arrays out; every kernel has a NumPy twin in the
+tests.
+"""
+
+import math
+
+import numpy as np
+
+from ..kernels.jit import njit
+
+
+@njit
+def circle_force_branch_sum(pos, radius, fa, fb, fout, la, lb, lout, cx, cy, r):
+    """sum_c F_i L_j [N m] over ball-ball slots whose contact point lies in the circle.
+
+    F is the force on ball b (last step), L = x_b - x_a; slots without force add
+    nothing. Returns a (2, 2) array; the circle stress is -sum / (pi r^2).
+    """
+    s = np.zeros((2, 2))
+    r2 = r * r
+    for fam in range(2):
+        a = fa if fam == 0 else la
+        b = fb if fam == 0 else lb
+        out = fout if fam == 0 else lout
+        for c in range(a.shape[0]):
+            fx = out[c, 0]
+            fy = out[c, 1]
+            if fx == 0.0 and fy == 0.0:
+                continue
+            ia = a[c]
+            ib = b[c]
+            lx = pos[ib, 0] - pos[ia, 0]
+            ly = pos[ib, 1] - pos[ia, 1]
+            d = math.sqrt(lx * lx + ly * ly)
+            if d <= 0.0:
+                continue
+            gc = d - radius[ia] - radius[ib]
+            f = (radius[ia] + 0.5 * gc) / d
+            px = pos[ia, 0] + f * lx - cx
+            py = pos[ia, 1] + f * ly - cy
+            if px * px + py * py > r2:
+                continue
+            s[0, 0] += fx * lx
+            s[0, 1] += fx * ly
+            s[1, 0] += fy * lx
+            s[1, 1] += fy * ly
+    return s
+
+
+@njit
+def best_fit_gradient(ref, cur, ids):
+    """Least-squares gradient G with (cur - mean) ~ G (ref - mean) over balls ``ids``.
+
+    ``ref`` (N, 2) reference coordinates, ``cur`` (N, 2) the field to fit (a
+    displacement or a velocity); G = (sum dv dX^T)(sum dX dX^T)^-1. Returns (2, 2).
+    """
+    n = ids.shape[0]
+    g = np.zeros((2, 2))
+    if n < 3:
+        return g * np.nan
+    mx = 0.0
+    my = 0.0
+    ux = 0.0
+    uy = 0.0
+    for k in range(n):
+        i = ids[k]
+        mx += ref[i, 0]
+        my += ref[i, 1]
+        ux += cur[i, 0]
+        uy += cur[i, 1]
+    mx /= n
+    my /= n
+    ux /= n
+    uy /= n
+    axx = 0.0
+    axy = 0.0
+    ayy = 0.0
+    bxx = 0.0
+    bxy = 0.0
+    byx = 0.0
+    byy = 0.0
+    for k in range(n):
+        i = ids[k]
+        dx = ref[i, 0] - mx
+        dy = ref[i, 1] - my
+        vx = cur[i, 0] - ux
+        vy = cur[i, 1] - uy
+        axx += dx * dx
+        axy += dx * dy
+        ayy += dy * dy
+        bxx += vx * dx
+        bxy += vx * dy
+        byx += vy * dx
+        byy += vy * dy
+    det = axx * ayy - axy * axy
+    if det <= 0.0:
+        return g * np.nan
+    ixx = ayy / det
+    ixy = -axy / det
+    iyy = axx / det
+    g[0, 0] = bxx * ixx + bxy * ixy
+    g[0, 1] = bxx * ixy + bxy * iyy
+    g[1, 0] = byx * ixx + byy * ixy
+    g[1, 1] = byx * ixy + byy * iyy
+    return g
+
+
+@njit
+def mean_displacement(ref, cur, ids):
+    """Mean of cur - ref over balls ``ids`` (2,) [m]."""
+    out = np.zeros(2)
+    n = ids.shape[0]
+    for k in range(n):
+        i = ids[k]
+        out[0] += cur[i, 0] - ref[i, 0]
+        out[1] += cur[i, 1] - ref[i, 1]
+    if n > 0:
+        out /= n
+    return out
+
+
+@njit
+def sum_rows(arr, ids):
+    """sum of arr[ids] over the first axis, (2,)."""
+    out = np.zeros(2)
+    for k in range(ids.shape[0]):
+        out[0] += arr[ids[k], 0]
+        out[1] += arr[ids[k], 1]
+    return out
+
+
+@njit
+def contact_strain_energy(pos, radius, fa, fb, factive, fkn, fks, frbar, flkn, flks, fout, la, lb, lkn, lks, lout,
+                          wkn, wks, wout):  # fmt: skip
+    """Elastic energy stored in the contact springs [J] (t = 1 m).
+
+    Each contact: F_n^2 / (2 K_n) + F_s^2 / (2 K_s), K the contact's normal and
+    shear stiffness [N/m]; a flat joint adds its bending part M_c^2 / (2 K_r),
+    K_n = kn 2Rbar, K_s = ks 2Rbar, K_r = kn (2Rbar)^3 / 12, with M_c from the
+    moments on a and b. Partially broken joints use the intact stiffnesses (an
+    estimate: the ratio to the kinetic energy is a quasi-static check, not a
+    balance). Linear contacts without shear stiffness store no shear energy.
+    """
+    e = 0.0
+    for c in range(fa.shape[0]):
+        fx = fout[c, 0]
+        fy = fout[c, 1]
+        if fx == 0.0 and fy == 0.0 and fout[c, 2] == 0.0 and fout[c, 3] == 0.0:
+            continue
+        ia = fa[c]
+        ib = fb[c]
+        lx = pos[ib, 0] - pos[ia, 0]
+        ly = pos[ib, 1] - pos[ia, 1]
+        d = math.sqrt(lx * lx + ly * ly)
+        nx = lx / d
+        ny = ly / d
+        fn = fx * nx + fy * ny
+        fs = -fx * ny + fy * nx
+        if factive[c]:
+            w = 2.0 * frbar[c]
+            kn = fkn[c] * w
+            ks = fks[c] * w
+            kr = fkn[c] * w * w * w / 12.0
+            mc = 0.5 * (fout[c, 3] - fout[c, 2] + (radius[ib] - radius[ia]) * fs)
+            e += fn * fn / (2.0 * kn) + mc * mc / (2.0 * kr)
+            if ks > 0.0:
+                e += fs * fs / (2.0 * ks)
+        else:
+            e += fn * fn / (2.0 * flkn[c])
+            if flks[c] > 0.0:
+                e += fs * fs / (2.0 * flks[c])
+    for c in range(la.shape[0]):
+        fx = lout[c, 0]
+        fy = lout[c, 1]
+        if fx == 0.0 and fy == 0.0:
+            continue
+        ia = la[c]
+        ib = lb[c]
+        lx = pos[ib, 0] - pos[ia, 0]
+        ly = pos[ib, 1] - pos[ia, 1]
+        d = math.sqrt(lx * lx + ly * ly)
+        nx = lx / d
+        ny = ly / d
+        fn = fx * nx + fy * ny
+        fs = -fx * ny + fy * nx
+        e += fn * fn / (2.0 * lkn[c])
+        if lks[c] > 0.0:
+            e += fs * fs / (2.0 * lks[c])
+    for k in range(wkn.shape[0]):
+        f2 = wout[k, 0] * wout[k, 0] + wout[k, 1] * wout[k, 1]
+        if f2 > 0.0:
+            e += f2 / (2.0 * wkn[k])  # frictionless platens: the force is normal
+    return e
+
+
+@njit
+def ball_stress_sums(n, pos, radius, fa, fb, fout, la, lb, lout, wball, wout):
+    """sum over each ball's contacts of (x_c - x_i) (x) F_i [N m], (n, 2, 2).
+
+    F_i is the force on ball i, x_c the contact point. Ball-wall contacts put
+    the contact point at distance R against the force (frictionless walls).
+    """
+    s = np.zeros((n, 2, 2))
+    for fam in range(2):
+        a = fa if fam == 0 else la
+        b = fb if fam == 0 else lb
+        out = fout if fam == 0 else lout
+        for c in range(a.shape[0]):
+            fx = out[c, 0]
+            fy = out[c, 1]
+            if fx == 0.0 and fy == 0.0:
+                continue
+            ia = a[c]
+            ib = b[c]
+            lx = pos[ib, 0] - pos[ia, 0]
+            ly = pos[ib, 1] - pos[ia, 1]
+            d = math.sqrt(lx * lx + ly * ly)
+            gc = d - radius[ia] - radius[ib]
+            ra = (radius[ia] + 0.5 * gc) / d
+            rb = (radius[ib] + 0.5 * gc) / d
+            # offsets: a -> contact = +ra L, b -> contact = -rb L; force on b = +F, on a = -F
+            oax = ra * lx
+            oay = ra * ly
+            obx = -rb * lx
+            oby = -rb * ly
+            s[ia, 0, 0] -= oax * fx
+            s[ia, 0, 1] -= oax * fy
+            s[ia, 1, 0] -= oay * fx
+            s[ia, 1, 1] -= oay * fy
+            s[ib, 0, 0] += obx * fx
+            s[ib, 0, 1] += obx * fy
+            s[ib, 1, 0] += oby * fx
+            s[ib, 1, 1] += oby * fy
+    for k in range(wball.shape[0]):
+        fx = wout[k, 0]
+        fy = wout[k, 1]
+        f = math.sqrt(fx * fx + fy * fy)
+        if f == 0.0:
+            continue
+        i = wball[k]
+        ox = -radius[i] * fx / f
+        oy = -radius[i] * fy / f
+        s[i, 0, 0] += ox * fx
+        s[i, 0, 1] += ox * fy
+        s[i, 1, 0] += oy * fx
+        s[i, 1, 1] += oy * fy
+    return s

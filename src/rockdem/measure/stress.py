@@ -1,0 +1,57 @@
+"""Stresses read from the engine's contact slots: circles, balls, principal values.
+
+Sign: mechanics convention, **tension positive** (as :mod:`rockdem.measure.circle`);
+lab-test outputs report compression positive where a user expects it and say so.
+
+- :func:`circle_stress_slots`: the measurement-circle average
+  sigma_ij = -(1/V) sum_c F_i L_j (specimens-and-tests.md 2.4) over the contacts
+  whose contact point lies inside, V = pi r^2 t; the same numbers as
+  :func:`rockdem.measure.circle.circle_stress` but read straight from the slots
+  (no neighbour rebuild, fixed summation order, fast enough for every sample).
+- :func:`ball_stress`: per-ball stress (section 4), sum over the ball's contacts
+  of (contact point - centre) (x) force on the ball, over the ball's volume
+  pi R^2 t; symmetrised. Ball-wall contacts count (frictionless walls).
+- :func:`principal_stresses`: eigenvalues and the direction of the larger one.
+"""
+
+import numpy as np
+
+from ._kernels import ball_stress_sums, circle_force_branch_sum
+
+
+def circle_stress_slots(sim, center, radius):
+    """2x2 average stress [Pa] in the circle, tension positive, from the last step's contact forces."""
+    b, fj, lin = sim.balls, sim.fj, sim.lin
+    if lin is None:
+        return np.zeros((2, 2))
+    s = circle_force_branch_sum(b.pos, b.radius, fj.a, fj.b, fj.out, lin.a, lin.b, lin.out,
+                                float(center[0]), float(center[1]), float(radius))  # fmt: skip
+    s = -s / (np.pi * radius * radius)
+    return 0.5 * (s + s.T)
+
+
+def ball_stress(sim):
+    """(N, 2, 2) stress of each ball [Pa], tension positive, from the last step's contact forces."""
+    b, fj, lin, wc = sim.balls, sim.fj, sim.lin, sim.wc
+    if lin is None:
+        return np.zeros((sim.n, 2, 2))
+    wball = wc.ball if wc is not None else np.zeros(0, np.int64)
+    wout = wc.out if wc is not None else np.zeros((0, 3))
+    s = ball_stress_sums(sim.n, b.pos, b.radius, fj.a, fj.b, fj.out, lin.a, lin.b, lin.out, wball, wout)
+    s /= (np.pi * b.radius**2)[:, None, None]
+    return 0.5 * (s + np.swapaxes(s, 1, 2))
+
+
+def principal_stresses(tensor):
+    """Principal values of symmetric 2x2 tensors (..., 2, 2).
+
+    Returns (s_max, s_min, angle_deg): s_max >= s_min (tension positive, so
+    s_min is the most compressive), angle of the s_max direction from the x
+    axis in [0, 180).
+    """
+    t = np.asarray(tensor, float)
+    sxx, syy, sxy = t[..., 0, 0], t[..., 1, 1], 0.5 * (t[..., 0, 1] + t[..., 1, 0])
+    c = 0.5 * (sxx + syy)
+    r = np.hypot(0.5 * (sxx - syy), sxy)
+    ang = np.degrees(0.5 * np.arctan2(2.0 * sxy, sxx - syy)) % 180.0
+    return c + r, c - r, ang

@@ -1,0 +1,98 @@
+"""Direct tension (specimens-and-tests.md 2.2). Speed and threads as in test_labtests_compression."""
+
+import numba
+import numpy as np
+import pytest
+from labtest_specimens import flat_specimen
+
+from rockdem.labtests import tension_test
+
+
+@pytest.fixture(scope="module", autouse=True)
+def one_thread():
+    n = numba.get_num_threads()
+    numba.set_num_threads(1)
+    yield
+    numba.set_num_threads(n)
+
+
+@pytest.fixture(scope="module")
+def specimen():
+    return flat_specimen(0.01, 0.02)
+
+
+@pytest.fixture(scope="module")
+def tension(specimen):
+    return tension_test(specimen, speed="10mm/s")
+
+
+def test_summary(tension):
+    out = tension.summary()
+    assert list(out) == ["tensile_pa", "tensile_grip_pa", "strain_at_peak", "cracks_tension", "cracks_shear",
+                         "fragments", "steps", "seconds", "max_step_strain_rate"]  # fmt: skip
+    assert 0.5e6 < out["tensile_pa"] < 4e6  # below the bond strength fj_ten = 4 MPa
+    assert out["tensile_grip_pa"] == pytest.approx(out["tensile_pa"], rel=0.1)
+    assert out["cracks_tension"] > 0
+
+
+def test_grip_and_circle_stress_agree_before_the_peak(tension):
+    s = tension.main.series_arrays()
+    c, g = s["stress_axial"], s["stress_grip"]
+    assert np.array_equal(c, s["circle_stress"][:, 1, 1])  # the tensile stress is the circle's sigma_yy
+    ip = int(np.argmax(c))
+    sel = (np.arange(c.size) <= ip) & (c >= 0.25 * c[ip])
+    assert sel.sum() >= 10
+    ratio = c[sel] / g[sel]
+    assert np.all(np.abs(ratio - 1) < 0.05), (ratio.min(), ratio.max())
+
+
+def test_grips_move_apart_rigidly(tension):
+    t = tension.main
+    g, sim = t.geom, t.sim
+    top, bot = g["grip_top"], g["grip_bottom"]
+    h = g["height"]
+    assert np.all(g["pos0"][top, 1] >= g["bounds"][3] - 0.05 * h)
+    assert np.all(g["pos0"][bot, 1] <= g["bounds"][1] + 0.05 * h)
+    d = sim.balls.pos - g["pos0"]
+    move = 0.01 * sim.time
+    assert np.allclose(d[top, 1], move, rtol=1e-6) and np.allclose(d[bot, 1], -move, rtol=1e-6)
+    theta0 = t.snapshots["start"]["theta"]
+    assert np.array_equal(sim.balls.theta[top], theta0[top]) and np.array_equal(sim.balls.theta[bot], theta0[bot])
+    s = t.series_arrays()
+    assert s["strain_axial"][-1] == pytest.approx(2 * move / g["h0"], rel=1e-9)
+
+
+def test_stop_cracks_fragments(tension):
+    t = tension.main
+    s = t.series_arrays()
+    c = s["stress_axial"]
+    ip = int(np.argmax(c))
+    assert t.state["stop_reason"] == "post-peak"
+    assert c[-1] <= 0.9 * c[ip] and np.all(c[ip + 1 : -1] > 0.9 * c[ip])
+    assert s["cracks_total"][-1] == t.sim.n_cracks
+    assert np.all(s["fragments"][s["cracks_total"] == 0] == 1)
+
+
+def test_rerun_is_bit_identical(specimen):
+    """Same input, same result (fast loading: a short run through the peak). The engine's results do not
+    depend on the thread count (tests/test_determinism.py); timing a 2-thread run of a tiny system here would
+    only measure how busy the machine is."""
+    a = tension_test(specimen, speed="50mm/s")
+    b = tension_test(specimen, speed="50mm/s")
+    assert a.main.state["stop_reason"] == "post-peak" and a.main.sim.n_cracks > 0
+    sa, sb = a.main.series_arrays(), b.main.series_arrays()
+    for k in sa:
+        assert np.array_equal(sa[k], sb[k], equal_nan=True), k
+    ca, cb = a.main.sim.cracks, b.main.sim.cracks
+    for k in ca:
+        assert np.array_equal(ca[k], cb[k]), k
+    assert a.summary() | {"seconds": 0} == b.summary() | {"seconds": 0}
+
+
+def test_check_rate_reports_the_change(specimen):
+    job = tension_test(specimen, speed="20mm/s", check_rate=True)
+    out = job.summary()
+    assert job.rate.params["speed"] == pytest.approx(0.01)
+    assert out["tensile_half_speed_pa"] == job.rate.result["summary"]["tensile_pa"]
+    assert out["rate_change"] == pytest.approx((out["tensile_half_speed_pa"] - out["tensile_pa"]) / out["tensile_pa"])
+    assert abs(out["rate_change"]) < 0.1

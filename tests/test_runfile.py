@@ -1,0 +1,170 @@
+"""Run files (docs/run-file.md): plain-h5py layout, atomic writes, resume bit-identical."""
+
+import json
+
+import h5py
+import numba
+import numpy as np
+import pytest
+from labtest_specimens import flat_specimen
+
+from rockdem.io.runfile import FinishedRun, RunFileError, load_job, read_run, read_summary
+from rockdem.labtests import resume, run_labtest
+
+
+@pytest.fixture(scope="module", autouse=True)
+def one_thread():
+    n = numba.get_num_threads()
+    numba.set_num_threads(1)
+    yield
+    numba.set_num_threads(n)
+
+
+@pytest.fixture(scope="module")
+def specimen():
+    return flat_specimen(0.006, 0.012)  # ~160 balls
+
+
+# fast (not quasi-static) loading: these tests are about files, not mechanics
+PARAMS = {"speed": "50mm/s", "checkpoint_every": 800, "sample_every": 100, "snapshot_every": 1000}
+
+
+@pytest.fixture(scope="module")
+def complete(specimen, tmp_path_factory):
+    path = tmp_path_factory.mktemp("run") / "ucs.h5"
+    job = run_labtest("ucs", specimen, PARAMS, {"fj_ten": "3MPa"}, out=path)
+    return path, job
+
+
+class Interrupt(Exception):
+    pass
+
+
+def test_layout_plain_h5py(complete):
+    path, job = complete
+    with h5py.File(path, "r") as f:
+        assert f.attrs["format"] == "rockdem-run" and f.attrs["status"] == "complete"
+        assert f.attrs["test"] == "ucs" and "code_version" in f.attrs
+        assert set(f) >= {"parameters", "specimen", "series", "cracks", "snapshots", "macro", "analysis", "geometry"}
+        assert "checkpoint" not in f
+        n = f["series/step"].shape[0]
+        assert f["series/circle_stress"].shape == (n, 2, 2)
+        assert f["series/stress_axial"].attrs["unit"] == "Pa"
+        assert f["cracks/step"].shape[0] == f["series/cracks_total"][-1] == f["cracks"].attrs["count"]
+        labels = json.loads(f["snapshots"].attrs["order"])
+        assert labels[0] == "start" and "peak" in labels and labels[-1] == "end"
+        assert any(k.startswith("step_") for k in labels)  # snapshot_every
+        nb = f["specimen"].attrs["n_balls"]
+        for lab in labels:
+            g = f["snapshots"][lab]
+            assert g["positions"].shape == (nb, 2) and g["fragment_id"].shape == (nb,)
+            assert g["bonded"].shape[0] == f["specimen/bond_a"].shape[0]
+            assert g["ball_stress"].shape == (nb, 3)
+        summary = json.loads(f.attrs["summary"])
+        assert summary == json.loads(f["macro"].attrs["summary"])
+        assert f["macro"].attrs["ucs_pa"] == summary["ucs_pa"]
+        assert f["macro/platen"].attrs["young"] == summary["young_pa"]
+        assert f["parameters"].attrs["speed"] == pytest.approx(0.05)
+        assert f["parameters/material"].attrs["fj_ten"] == 3e6
+        assert np.all(f["parameters/flat_joint/fj_ten"][()] == 3e6)
+        assert f["analysis/stages/stage"][()].tolist() == [1, 2, 3, 4, 5]
+        assert f["analysis/fragments"].attrs["count"] == summary["fragments"]
+        assert f["analysis/rosette/all"][()].sum() == f["cracks"].attrs["count"]
+    assert not [p for p in path.parent.iterdir() if p.name != path.name]  # no temporary files left
+    st, summary = read_summary(path)
+    assert st == "complete" and summary["steps"] == job.main.sim.step
+
+
+def test_resume_from_a_checkpoint_is_bit_identical(specimen, complete, tmp_path):
+    path_a, job_a = complete
+    path_b = tmp_path / "ucs.h5"
+    seen = []
+
+    def kill(job):  # a kill right after the second checkpoint
+        seen.append(job.main.sim.step)
+        if len(seen) == 2:
+            raise Interrupt
+
+    with pytest.raises(Interrupt):
+        run_labtest("ucs", specimen, PARAMS, {"fj_ten": "3MPa"}, out=path_b, on_checkpoint=kill)
+    assert seen == [800, 1600]
+    st, summary = read_summary(path_b)
+    assert st == "running" and summary is None
+    with h5py.File(path_b, "r") as f:
+        assert "checkpoint" in f and f["series/step"][-1] == 1600
+    job_b = resume(path_b)
+    a, b = read_run(path_a), read_run(path_b)
+    assert a["series"].keys() == b["series"].keys() and a["cracks"].keys() == b["cracks"].keys()
+    for k in a["series"]:
+        assert np.array_equal(a["series"][k], b["series"][k], equal_nan=True), k
+    for k in a["cracks"]:
+        assert np.array_equal(a["cracks"][k], b["cracks"][k]), k
+    sa, sb = dict(a["summary"]), dict(b["summary"])
+    sa.pop("seconds"), sb.pop("seconds")
+    assert sa == sb
+    assert job_b.main.sim.step == job_a.main.sim.step
+    with h5py.File(path_a, "r") as fa, h5py.File(path_b, "r") as fb:
+        assert list(fa["snapshots"]) == list(fb["snapshots"])
+        for lab in fa["snapshots"]:
+            for k in fa["snapshots"][lab]:
+                assert np.array_equal(fa["snapshots"][lab][k][()], fb["snapshots"][lab][k][()]), (lab, k)
+        assert "checkpoint" not in fb
+
+
+def test_resume_with_rate_check_phase(specimen, tmp_path):
+    p = {"speed": "20mm/s", "checkpoint_every": 200, "max_steps": 5000}
+    full = run_labtest("tension", specimen, p, out=tmp_path / "a.h5", check_rate=True).summary()
+    seen = []
+
+    def kill(job):
+        seen.append((job.phase, job.tests[job.phase].sim.step))
+        if job.phase == 1:
+            raise Interrupt
+
+    with pytest.raises(Interrupt):
+        run_labtest("tension", specimen, p, out=tmp_path / "b.h5", check_rate=True, on_checkpoint=kill)
+    assert seen[0][0] == 0 and seen[-1] == (1, 200)
+    out = resume(tmp_path / "b.h5").summary()
+    full.pop("seconds"), out.pop("seconds")
+    assert out == full and "rate_change" in out
+    a, b = read_run(tmp_path / "a.h5", "rate_check"), read_run(tmp_path / "b.h5", "rate_check")
+    for k in a["series"]:
+        assert np.array_equal(a["series"][k], b["series"][k], equal_nan=True), k
+
+
+def test_checkpoints_do_not_change_the_run(specimen, complete):
+    path, _ = complete
+    mem = run_labtest("ucs", specimen, {**PARAMS, "checkpoint_every": 0}, {"fj_ten": "3MPa"})  # no file at all
+    a, b = read_run(path)["series"], mem.main.series_arrays()
+    for k in a:
+        assert np.array_equal(a[k], b[k], equal_nan=True), k
+    assert a["dt"][0] > 0 and a["step_strain_rate"][0] > 0  # the first row already knows the time step
+
+
+def test_resume_of_a_complete_file_and_bad_files(complete, tmp_path):
+    path, job = complete
+    done = load_job(path)
+    assert isinstance(done, FinishedRun) and done.summary()["ucs_pa"] == job.summary()["ucs_pa"]
+    bad = tmp_path / "x.h5"
+    bad.write_text("not hdf5")
+    with pytest.raises(RunFileError, match="not an HDF5 file"):
+        load_job(bad)
+    with h5py.File(tmp_path / "y.h5", "w") as f:
+        f.attrs["something"] = 1
+    with pytest.raises(RunFileError, match="not a rockdem run file"):
+        load_job(tmp_path / "y.h5")
+    with pytest.raises(RunFileError, match="does not exist"):
+        load_job(tmp_path / "missing.h5")
+
+
+def test_no_checkpoint_means_no_resume(specimen, tmp_path):
+    path = tmp_path / "r.h5"
+
+    def kill(job):
+        raise Interrupt
+
+    # a job without checkpoints writes only the final file: nothing on disk if killed
+    with pytest.raises(Interrupt):
+        run_labtest("ucs", specimen, {"speed": "50mm/s", "max_steps": 300}, out=path,
+                    progress=lambda info: kill(None))  # fmt: skip
+    assert not path.exists()

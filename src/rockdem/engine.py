@@ -482,9 +482,13 @@ class System:
     @property
     def cracks(self):
         """Crack records as a dict of arrays (physics.md 5); mode 1 tension, 2 shear."""
+        return self.cracks_since(0)
+
+    def cracks_since(self, start):
+        """The crack records from number ``start`` on (dict of arrays, as :attr:`cracks`)."""
         n = self.n_cracks
-        out = {k: self._crack_int[:n, j].copy() for j, k in enumerate(S.CRACK_INT_FIELDS)}
-        out.update({k: self._crack_float[:n, j].copy() for j, k in enumerate(S.CRACK_FLOAT_FIELDS)})
+        out = {k: self._crack_int[start:n, j].copy() for j, k in enumerate(S.CRACK_INT_FIELDS)}
+        out.update({k: self._crack_float[start:n, j].copy() for j, k in enumerate(S.CRACK_FLOAT_FIELDS)})
         return out
 
     def kinetic_energy(self):
@@ -498,8 +502,10 @@ class System:
         kind 0 flat joint, 1 linear ball-ball; index: slot in fj or lin; a, b ball ids;
         fx, fy force on b [N] (last step); branch vector from a to b [m];
         bonded: number of bonded elements (0 for linear contacts).
+        Reads the slots of the last step as they are (a stale neighbour list still
+        holds the last step's contacts; rebuilding here would zero their forces).
         """
-        if self._stale:
+        if self.lin is None:
             self.rebuild()
         fj, lin, pos = self.fj, self.lin, self.balls.pos
         live_fj = (fj.active != 0) | np.any(fj.out[:, :2] != 0, axis=1)

@@ -135,5 +135,5 @@ class Specimen:
         for k in sorted(self.fj_params):
             h.update(k.encode())
             h.update(np.ascontiguousarray(self.fj_params[k]).tobytes())
-        h.update(f"{self.shape}:{self.width!r}:{self.height!r}".encode())
+        h.update(f"{self.shape}:{float(self.width)!r}:{float(self.height)!r}".encode())
         return h.hexdigest()

@@ -158,7 +158,7 @@ class LabTest:
         n = sim.n_cracks
         seen = self.state["crack_seen"]
         if n > seen:
-            modes = sim._crack_int[seen:n, 1]  # engine buffer (no copy of all records)
+            modes = sim.cracks_since(seen)["mode"]
             self.state["cracks_by_mode"][0] += int(np.count_nonzero(modes == 1))
             self.state["cracks_by_mode"][1] += int(np.count_nonzero(modes == 2))
             self.state["crack_seen"] = n

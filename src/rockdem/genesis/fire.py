@@ -24,7 +24,8 @@ import math
 import numpy as np
 
 from ..kernels.jit import njit
-from ..kernels.neighbors import wall_candidates
+from ..kernels.geometry import segment_offset
+from ..kernels.neighbors import candidate_pairs, wall_candidates
 
 # FIRE 2.0 constants (Guenole 2020, table 1)
 N_DELAY = 20
@@ -34,84 +35,6 @@ ALPHA0 = 0.25
 F_ALPHA = 0.99
 
 CONVERGED, REBUILD, MAXED = 1, 2, 0
-
-
-@njit
-def packing_pairs(pos, radius, skin):
-    """Candidate pairs (a < b) with d < R_a + R_b + skin, from a cell list (serial, fixed order).
-
-    Serial on purpose: the packing runs many rebuilds, and a serial build neither
-    depends on nor suffers from the thread count (or other processes on the cores).
-    """
-    n = pos.shape[0]
-    rmax = 0.0
-    xmin = np.inf
-    ymin = np.inf
-    xmax = -np.inf
-    ymax = -np.inf
-    for i in range(n):
-        rmax = max(rmax, radius[i])
-        xmin = min(xmin, pos[i, 0])
-        xmax = max(xmax, pos[i, 0])
-        ymin = min(ymin, pos[i, 1])
-        ymax = max(ymax, pos[i, 1])
-    cell = 2.0 * rmax + skin
-    while True:
-        nx = int((xmax - xmin) / cell) + 1
-        ny = int((ymax - ymin) / cell) + 1
-        if nx * ny <= 4 * n + 16:
-            break
-        cell *= 1.5
-    cid = np.empty(n, np.int64)
-    start = np.zeros(nx * ny + 1, np.int64)
-    for i in range(n):
-        cx = min(int((pos[i, 0] - xmin) / cell), nx - 1)
-        cy = min(int((pos[i, 1] - ymin) / cell), ny - 1)
-        cid[i] = cy * nx + cx
-        start[cid[i] + 1] += 1
-    for c in range(nx * ny):
-        start[c + 1] += start[c]
-    fill = start[:-1].copy()
-    members = np.empty(n, np.int64)
-    for i in range(n):
-        members[fill[cid[i]]] = i
-        fill[cid[i]] += 1
-    cap = 8 * n + 16
-    pa = np.empty(cap, np.int64)
-    pb = np.empty(cap, np.int64)
-    k = 0
-    for i in range(n):
-        cx = cid[i] % nx
-        cy = cid[i] // nx
-        for oy in range(-1, 2):
-            y = cy + oy
-            if y < 0 or y >= ny:
-                continue
-            for ox in range(-1, 2):
-                x = cx + ox
-                if x < 0 or x >= nx:
-                    continue
-                c = y * nx + x
-                for m in range(start[c], start[c + 1]):
-                    j = members[m]
-                    if j <= i:
-                        continue
-                    dx = pos[j, 0] - pos[i, 0]
-                    dy = pos[j, 1] - pos[i, 1]
-                    cut = radius[i] + radius[j] + skin
-                    if dx * dx + dy * dy < cut * cut:
-                        if k == cap:
-                            cap *= 2
-                            na = np.empty(cap, np.int64)
-                            nb = np.empty(cap, np.int64)
-                            na[:k] = pa[:k]
-                            nb[:k] = pb[:k]
-                            pa = na
-                            pb = nb
-                        pa[k] = i
-                        pb[k] = j
-                        k += 1
-    return pa[:k].copy(), pb[:k].copy()
 
 
 @njit
@@ -154,15 +77,7 @@ def packing_forces(pos, radius, pa, pb, wb, ww, p0, p1, emod, ewall, force):
     for c in range(wb.shape[0]):
         i = wb[c]
         w = ww[c]
-        ex = p1[w, 0] - p0[w, 0]
-        ey = p1[w, 1] - p0[w, 1]
-        px = pos[i, 0] - p0[w, 0]
-        py = pos[i, 1] - p0[w, 1]
-        ee = ex * ex + ey * ey
-        s = (px * ex + py * ey) / ee if ee > 0.0 else 0.0
-        s = min(1.0, max(0.0, s))
-        dx = p0[w, 0] + s * ex - pos[i, 0]
-        dy = p0[w, 1] + s * ey - pos[i, 1]
+        dx, dy = segment_offset(p0, p1, w, pos[i, 0], pos[i, 1])
         d2 = dx * dx + dy * dy
         r = radius[i]
         if d2 >= r * r or d2 == 0.0:
@@ -283,7 +198,7 @@ def relax_packing(pos, radius, p0, p1, emod, tol, max_steps, dtmax=0.5, skin=Non
     force = np.zeros_like(pos_c)
     status, ratio = MAXED, np.inf
     while st[3] < max_steps:
-        pa, pb = packing_pairs(pos_c, radius, skin)
+        pa, pb, _ = candidate_pairs(pos_c, radius, skin, True)
         wb, ww, _ = wall_candidates(pos_c, radius, p0, p1, skin)
         before = st[3]
         status, ratio = fire_relax(pos_c, vel, radius, st, pa, pb, wb, ww, p0, p1, float(emod), float(emod),

@@ -12,6 +12,7 @@ arrays: a Numba parfor can silently lose writes made through tuple members.
 import math
 
 from .jit import njit, pjit, prange
+from .geometry import segment_offset
 from .laws import bonded_breaks, coulomb_cap, unbonded_element
 
 
@@ -216,15 +217,7 @@ def _wall_forces(pos, vel, radius, omega, p0, p1, wvel, cball, cwall, ckn, cks, 
     for k in prange(cball.shape[0]):
         i = cball[k]
         w = cwall[k]
-        ex = p1[w, 0] - p0[w, 0]
-        ey = p1[w, 1] - p0[w, 1]
-        px = pos[i, 0] - p0[w, 0]
-        py = pos[i, 1] - p0[w, 1]
-        ee = ex * ex + ey * ey
-        s = (px * ex + py * ey) / ee if ee > 0.0 else 0.0
-        s = min(1.0, max(0.0, s))
-        dx = p0[w, 0] + s * ex - pos[i, 0]
-        dy = p0[w, 1] + s * ey - pos[i, 1]
+        dx, dy = segment_offset(p0, p1, w, pos[i, 0], pos[i, 1])
         d2 = dx * dx + dy * dy
         r = radius[i]
         if d2 >= r * r or d2 == 0.0:

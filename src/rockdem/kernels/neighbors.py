@@ -11,6 +11,7 @@ import math
 
 import numpy as np
 
+from .geometry import segment_offset
 from .jit import njit, pjit, prange
 
 _MAX_CELLS_PER_BALL = 4  # caps the grid when balls fly far apart
@@ -93,11 +94,17 @@ def _scan_pairs(pos, radius, skin, nx, ny, cid, start, members, row_start, out_b
                 out_b[q + 1] = v
 
 
+# The same scan compiled serially: for callers that rebuild very often on small
+# systems (genesis), where thread start-up costs more than it saves.
+_scan_pairs_serial = njit(getattr(_scan_pairs, "py_func", _scan_pairs))
+
+
 @njit
-def candidate_pairs(pos, radius, skin):
+def candidate_pairs(pos, radius, skin, serial=False):
     """All pairs (a < b) with d < R_a + R_b + skin, sorted by (a, b).
 
-    Returns (a, b, row_start) with row_start the CSR offsets by a.
+    Returns (a, b, row_start) with row_start the CSR offsets by a. ``serial``
+    runs the scan on one thread (same result).
     """
     n = pos.shape[0]
     row_start = np.zeros(n + 1, np.int64)
@@ -106,11 +113,17 @@ def candidate_pairs(pos, radius, skin):
     cell = 2.0 * np.max(radius) + skin
     nx, ny, cid, start, members = _cell_grid(pos, cell)
     dummy = np.empty(0, np.int64)
-    _scan_pairs(pos, radius, skin, nx, ny, cid, start, members, row_start, dummy, True)
+    if serial:
+        _scan_pairs_serial(pos, radius, skin, nx, ny, cid, start, members, row_start, dummy, True)
+    else:
+        _scan_pairs(pos, radius, skin, nx, ny, cid, start, members, row_start, dummy, True)
     for i in range(n):
         row_start[i + 1] += row_start[i]
     b = np.empty(row_start[n], np.int64)
-    _scan_pairs(pos, radius, skin, nx, ny, cid, start, members, row_start, b, False)
+    if serial:
+        _scan_pairs_serial(pos, radius, skin, nx, ny, cid, start, members, row_start, b, False)
+    else:
+        _scan_pairs(pos, radius, skin, nx, ny, cid, start, members, row_start, b, False)
     a = np.empty(row_start[n], np.int64)
     for i in range(n):
         a[row_start[i] : row_start[i + 1]] = i
@@ -142,15 +155,7 @@ def wall_candidates(pos, radius, p0, p1, skin):
     for i in range(n):
         k = 0
         for w in range(nw):
-            ex = p1[w, 0] - p0[w, 0]
-            ey = p1[w, 1] - p0[w, 1]
-            px = pos[i, 0] - p0[w, 0]
-            py = pos[i, 1] - p0[w, 1]
-            ee = ex * ex + ey * ey
-            s = (px * ex + py * ey) / ee if ee > 0.0 else 0.0
-            s = min(1.0, max(0.0, s))
-            dx = p0[w, 0] + s * ex - pos[i, 0]
-            dy = p0[w, 1] + s * ey - pos[i, 1]
+            dx, dy = segment_offset(p0, p1, w, pos[i, 0], pos[i, 1])
             if math.sqrt(dx * dx + dy * dy) - radius[i] < skin:
                 near[i, w] = True
                 k += 1

@@ -10,7 +10,7 @@ A task is a plain dict (it travels to worker processes and Dask workers)::
 runs, so a task cannot run twice at once (a resumed driver waits for a run left
 over from a killed one); the run file is written atomically by the lab test,
 then the result JSON atomically, so a result file exists only for a finished
-run. Errors of the simulation are recorded in the result (status "failed").
+run; temporary files left by a killed writer are removed by the next run of the task. Errors of the simulation are recorded in the result (status "failed").
 """
 
 import fcntl
@@ -32,12 +32,24 @@ def read_result(path):
     return data if isinstance(data, dict) and data.get("status") in ("ok", "failed") else None
 
 
+def _remove_stale_temporaries(task):
+    """Delete temporary files of this task's atomic writes left by a killed writer.
+
+    Called with the task's lock held, so no live process is writing them.
+    """
+    for key in ("run_file", "result_file"):
+        target = Path(task[key])
+        for tmp in target.parent.glob(f".{target.name}.*.tmp"):
+            tmp.unlink(missing_ok=True)
+
+
 def run_task(task):
     """Run one task (in a worker); returns its result dict (also written to result_file)."""
     lock_path = Path(task["lock_file"])
     lock_path.parent.mkdir(parents=True, exist_ok=True)
     with open(lock_path, "a+") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)  # waits for a run of the same task still going elsewhere
+        _remove_stale_temporaries(task)
         done = read_result(task["result_file"])
         if done is not None:
             return done

@@ -118,3 +118,35 @@ def restore_threads():
     n = numba.get_num_threads()
     yield n
     numba.set_num_threads(n)
+
+
+@pytest.fixture(scope="module")
+def one_thread():
+    """Pin Numba to one thread for a module: small systems run faster serially (results do not change)."""
+    n = numba.get_num_threads()
+    numba.set_num_threads(1)
+    yield
+    numba.set_num_threads(n)
+
+
+# fast (not quasi-static) loading: the tests using these runs are about files, not mechanics
+SMALL_RUN_PARAMS = dict(speed="50mm/s", sample_every=50, snapshot_every=400)
+
+
+@pytest.fixture(scope="session")
+def small_runs(tmp_path_factory):
+    """Run files of one compression and one tension test on a ~160-ball specimen: {"ucs": path, "tension": path}."""
+    from labtest_specimens import flat_specimen
+
+    from rockdem.labtests import run_labtest
+
+    n = numba.get_num_threads()
+    numba.set_num_threads(1)
+    d = tmp_path_factory.mktemp("runs")
+    spec = flat_specimen(0.006, 0.012)
+    out = {}
+    for test in ("ucs", "tension"):
+        out[test] = d / f"{test}.h5"
+        run_labtest(test, spec, SMALL_RUN_PARAMS, {"fj_ten": "3MPa"}, out=out[test])
+    numba.set_num_threads(n)
+    return out

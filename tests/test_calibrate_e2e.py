@@ -5,13 +5,12 @@ import json
 
 import numpy as np
 import pytest
-from typer.testing import CliRunner
 
 from labtest_specimens import flat_specimen
-from rockdem.cli import app
 from rockdem.io.specimen_file import save_specimen
 from rockdem.labtests import run_labtest
 from rockdem.studies.labdata import compression_targets, read_curve, tension_targets
+from helpers import invoke as cli
 
 FAST = {"speed": 0.05, "sample_every": 50}  # short runs: the calibration loop is under test
 KNOWN = {"fj_emod": 14e9, "fj_coh": 13e6, "fj_ten": 3.2e6}
@@ -25,8 +24,6 @@ def spec(tmp_path_factory):
     return s, path
 
 
-def cli(*args):
-    return CliRunner().invoke(app, [str(a) for a in args])
 
 
 def test_calibration_recovers_a_known_material(tmp_path, spec):

@@ -3,17 +3,14 @@
 import json
 
 import pytest
-from typer.testing import CliRunner
 
-from rockdem.cli import app
 from rockdem.io.specimen_file import load_specimen
+from helpers import invoke
 
 KEYS = {"balls", "porosity", "coordination", "bonds", "bonds_per_ball", "bulk_density", "pressure_pa", "seconds",
         "hash"}  # fmt: skip
 
 
-def invoke(*args):
-    return CliRunner().invoke(app, [str(a) for a in args])
 
 
 def test_json_output_and_reproducible_file(tmp_path):

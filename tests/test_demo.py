@@ -7,13 +7,10 @@ import json
 
 import h5py
 import pytest
-from typer.testing import CliRunner
 
-from rockdem.cli import app
+from helpers import invoke
 
 
-def invoke(*args):
-    return CliRunner().invoke(app, [str(a) for a in args])
 
 
 def test_quick_demo_writes_everything_and_prints_properties(tmp_path, restore_threads):

@@ -12,9 +12,8 @@ import numba
 import numpy as np
 import pytest
 from labtest_specimens import flat_specimen
-from typer.testing import CliRunner
 
-from rockdem.cli import app
+from helpers import invoke
 
 UCS_KEYS = ["ucs_pa", "young_pa", "young_secant_pa", "poisson", "young_circle_pa", "poisson_circle",
             "strain_at_peak", "sigma_ci_pa", "sigma_cd_pa", "cracks_tension", "cracks_shear", "fragments", "steps",
@@ -24,8 +23,6 @@ TENSION_KEYS = ["tensile_pa", "tensile_grip_pa", "strain_at_peak", "cracks_tensi
 ROCKDEM = [sys.executable, "-m", "rockdem.cli"]
 
 
-def invoke(*args):
-    return CliRunner().invoke(app, [str(a) for a in args])
 
 
 @pytest.fixture(scope="module")

@@ -16,7 +16,6 @@ Numba runs on one thread here: results do not depend on the thread count, and
 tiny systems only lose from thread synchronisation (badly so on a busy machine).
 """
 
-import numba
 import numpy as np
 import pytest
 from labtest_specimens import flat_specimen, hex_specimen
@@ -26,12 +25,7 @@ from rockdem.labtests import compression_test
 SQ3 = np.sqrt(3.0)
 
 
-@pytest.fixture(scope="module", autouse=True)
-def one_thread():
-    n = numba.get_num_threads()
-    numba.set_num_threads(1)
-    yield
-    numba.set_num_threads(n)
+pytestmark = pytest.mark.usefixtures("one_thread")
 
 
 @pytest.fixture(scope="module")

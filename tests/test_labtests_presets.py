@@ -4,7 +4,6 @@ Speeds as in test_labtests_compression (small specimens: quasi-static at larger
 step strain rates; here checked directly by the rate check). One Numba thread.
 """
 
-import numba
 import numpy as np
 import pytest
 
@@ -14,12 +13,7 @@ presets = pytest.importorskip("rockdem.genesis.presets")
 SQ3 = np.sqrt(3.0)
 
 
-@pytest.fixture(scope="module", autouse=True)
-def one_thread():
-    n = numba.get_num_threads()
-    numba.set_num_threads(1)
-    yield
-    numba.set_num_threads(n)
+pytestmark = pytest.mark.usefixtures("one_thread")
 
 
 def test_hex_lattice_preset_elastic_constants():

@@ -1,6 +1,5 @@
 """Direct tension (specimens-and-tests.md 2.2). Speed and threads as in test_labtests_compression."""
 
-import numba
 import numpy as np
 import pytest
 from labtest_specimens import flat_specimen
@@ -8,12 +7,7 @@ from labtest_specimens import flat_specimen
 from rockdem.labtests import tension_test
 
 
-@pytest.fixture(scope="module", autouse=True)
-def one_thread():
-    n = numba.get_num_threads()
-    numba.set_num_threads(1)
-    yield
-    numba.set_num_threads(n)
+pytestmark = pytest.mark.usefixtures("one_thread")
 
 
 @pytest.fixture(scope="module")

@@ -3,7 +3,6 @@
 import json
 
 import h5py
-import numba
 import numpy as np
 import pytest
 from labtest_specimens import flat_specimen
@@ -12,12 +11,7 @@ from rockdem.io.runfile import FinishedRun, RunFileError, load_job, read_run, re
 from rockdem.labtests import resume, run_labtest
 
 
-@pytest.fixture(scope="module", autouse=True)
-def one_thread():
-    n = numba.get_num_threads()
-    numba.set_num_threads(1)
-    yield
-    numba.set_num_threads(n)
+pytestmark = pytest.mark.usefixtures("one_thread")
 
 
 @pytest.fixture(scope="module")

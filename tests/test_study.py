@@ -13,11 +13,10 @@ import time
 from pathlib import Path
 
 import pytest
-from typer.testing import CliRunner
 
 from labtest_specimens import flat_specimen
-from rockdem.cli import app
 from rockdem.io.specimen_file import save_specimen
+from helpers import invoke as cli
 
 GRID = """[grid]
 fj_ten = ["2MPa", "4MPa"]
@@ -46,8 +45,6 @@ def results(d):
     return {p.stem: json.loads(p.read_text()) for p in (Path(d) / "results").glob("*.json")}
 
 
-def cli(*args):
-    return CliRunner().invoke(app, [str(a) for a in args])
 
 
 def test_local_study_writes_runs_table_figures_and_report(tmp_path, specimen_file):

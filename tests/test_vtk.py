@@ -4,40 +4,25 @@ import json
 import xml.etree.ElementTree as ET
 
 import h5py
-import numba
 import numpy as np
 import pytest
 from labtest_specimens import flat_specimen
-from typer.testing import CliRunner
 
-from rockdem.cli import app
 from rockdem.io import vtk as V
 from rockdem.labtests import run_labtest
+from helpers import invoke
 
 PARAMS = dict(speed="50mm/s", sample_every=50, snapshot_every=400)
 
 
-def invoke(*args):
-    return CliRunner().invoke(app, [str(a) for a in args])
 
 
-@pytest.fixture(scope="module", autouse=True)
-def one_thread():
-    n = numba.get_num_threads()
-    numba.set_num_threads(1)
-    yield
-    numba.set_num_threads(n)
+pytestmark = pytest.mark.usefixtures("one_thread")
 
 
 @pytest.fixture(scope="module")
-def runs(tmp_path_factory):
-    d = tmp_path_factory.mktemp("runs")
-    spec = flat_specimen(0.006, 0.012)
-    out = {}
-    for test in ("ucs", "tension"):
-        out[test] = d / f"{test}.h5"
-        run_labtest(test, spec, PARAMS, {"fj_ten": "3MPa"}, out=out[test])
-    return out
+def runs(small_runs):
+    return small_runs
 
 
 def parse_vtp(path):

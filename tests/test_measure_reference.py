@@ -1,10 +1,10 @@
-"""The remaining jitted measurement sums (rockdem.measure._kernels) against NumPy twins."""
+"""The remaining jitted measurement sums (rockdem.kernels.measure) against NumPy twins."""
 
 import numpy as np
 import pytest
 from test_measure import loaded  # noqa: F401  (the loaded-specimen fixture)
 
-from rockdem.measure._kernels import best_fit_gradient, mean_displacement, sum_rows
+from rockdem.kernels.measure import best_fit_gradient, mean_displacement, sum_rows
 from rockdem.measure.energy import strain_energy
 
 

@@ -19,6 +19,7 @@ import numpy as np
 
 from . import state as S
 from .kernels import loop
+from .kernels.laws import fj_geometry, fj_stiffness, linear_pair_stiffness, wall_normal_stiffness
 from .kernels.neighbors import candidate_pairs, find_in_rows, wall_candidates
 from .kernels.timestep import critical_step
 from .model.params import positive_array, validate_flat_joint_params
@@ -80,17 +81,12 @@ def _make_fj(a, b, n, nrmax):
 
 
 def linear_pair_law(balls, a, b):
-    """(k_n [N/m], k_s [N/m], mu) of linear contacts between balls a and b (arrays).
+    """(k_n [N/m], k_s [N/m], mu) of linear contacts between balls a and b (index arrays).
 
-    k_n = E* A / L with A = 2 min(R_a, R_b) t, L = R_a + R_b; E* and kappa* the
-    means of the two balls' values, mu the smaller friction (*decision*). k_s is
-    0 when mu = 0 (it could never act).
+    :func:`rockdem.kernels.laws.linear_pair_stiffness` of the two balls' parameters.
     """
-    ra, rb = balls.radius[a], balls.radius[b]
-    kn = 0.5 * (balls.lin_emod[a] + balls.lin_emod[b]) * 2.0 * np.minimum(ra, rb) / (ra + rb)
-    mu = np.minimum(balls.lin_fric[a], balls.lin_fric[b])
-    ks = np.where(mu > 0, kn / (0.5 * (balls.lin_kratio[a] + balls.lin_kratio[b])), 0.0)
-    return kn, ks, mu
+    r, e, k, f = balls.radius, balls.lin_emod, balls.lin_kratio, balls.lin_fric
+    return linear_pair_stiffness(e[a], e[b], k[a], k[b], f[a], f[b], r[a], r[b])
 
 
 class System:
@@ -342,16 +338,14 @@ class System:
         fj, p = self.fj, self.fj_params
         if fj.a.size == 0:
             return
-        r = self.balls.radius
-        fj.kn[:] = p["fj_emod"] / (r[fj.a] + r[fj.b])
-        fj.ks[:] = fj.kn / p["fj_kratio"]
+        ra, rb = self.balls.radius[fj.a], self.balls.radius[fj.b]
+        fj.kn[:], fj.ks[:] = fj_stiffness(p["fj_emod"], p["fj_kratio"], ra, rb)
         fj.ten[:] = p["fj_ten"]
         fj.coh[:] = p["fj_coh"]
         fj.tanfa[:] = np.tan(np.radians(p["fj_fa"]))
         fj.fric[:] = p["fj_fric"]
         fj.nr[:] = p["fj_nr"]
-        fj.rbar[:] = p["fj_rmul"] * np.minimum(r[fj.a], r[fj.b])
-        fj.le[:] = 2.0 * fj.rbar / fj.nr
+        fj.rbar[:], fj.le[:] = fj_geometry(p["fj_rmul"], fj.nr, ra, rb)
         fj.lkn[:], fj.lks[:], fj.lmu[:] = linear_pair_law(self.balls, fj.a, fj.b)
         self._crack_capacity()
 
@@ -407,7 +401,7 @@ class System:
             idx = find_in_rows(old.start, old.wall, ball, wall)
             hit = idx >= 0
             fs[hit] = old.fs[idx[hit]]
-        kn = 2.0 * w.emod[wall]
+        kn = wall_normal_stiffness(w.emod[wall])
         mu = w.fric[wall]
         ks = np.where(mu > 0, kn / w.kratio[wall], 0.0)
         self.wc = S.WallContacts(ball, wall, kn, ks, mu, fs, np.zeros((ball.size, 3)), start)

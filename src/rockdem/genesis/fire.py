@@ -6,8 +6,8 @@ a system has a potential energy
 
     U = sum_ball-ball 1/2 k_n overlap^2 + sum_ball-wall 1/2 k_w overlap^2,
 
-k_n = E* 2 min(R_a, R_b) / (R_a + R_b) and k_w = 2 E* (the engine's linear law,
-physics.md 2.1), and its equilibria are exactly the states where every ball's
+k_n and k_w the engine's linear stiffnesses (:func:`rockdem.kernels.laws.linear_normal_stiffness`,
+:func:`~rockdem.kernels.laws.wall_normal_stiffness`; docs/model.md 2.1), and its equilibria are exactly the states where every ball's
 contact forces balance. Instead of cycling the engine with local damping, the
 minimum is found with FIRE (Bitzek et al. 2006, PRL 97 170201; FIRE 2.0:
 Guenole et al. 2020, Comput. Mater. Sci. 175 109584), which is much faster near
@@ -24,6 +24,7 @@ import math
 import numpy as np
 
 from ..kernels.jit import njit
+from ..kernels.laws import linear_normal_stiffness, wall_normal_stiffness
 from ..kernels.geometry import segment_offset
 from ..kernels.neighbors import candidate_pairs, wall_candidates
 
@@ -63,7 +64,7 @@ def packing_forces(pos, radius, pa, pb, wb, ww, p0, p1, emod, ewall, force):
             continue
         d = math.sqrt(d2)
         ov = rsum - d
-        f = emod * 2.0 * min(radius[i], radius[j]) / rsum * ov
+        f = linear_normal_stiffness(emod, radius[i], radius[j]) * ov
         fx = f * dx / d
         fy = f * dy / d
         force[j, 0] += fx
@@ -73,7 +74,7 @@ def packing_forces(pos, radius, pa, pb, wb, ww, p0, p1, emod, ewall, force):
         fsum += f
         nf += 1
         energy += 0.5 * f * ov
-    kw = 2.0 * ewall
+    kw = wall_normal_stiffness(ewall)
     for c in range(wb.shape[0]):
         i = wb[c]
         w = ww[c]

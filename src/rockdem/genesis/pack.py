@@ -36,6 +36,7 @@ import numpy as np
 
 from .. import __version__
 from ..engine import System
+from ..kernels.laws import linear_normal_stiffness
 from ..measure.circle import circle_stress, mean_stress
 from ..specimen import Specimen
 from . import cloud as C
@@ -129,7 +130,7 @@ def circle_pressure(pos, radius, emod, circles):
     br = pos[b] - pos[a]
     d = np.hypot(br[:, 0], br[:, 1])
     rsum = radius[a] + radius[b]
-    k = emod * 2.0 * np.minimum(radius[a], radius[b]) / rsum
+    k = linear_normal_stiffness(emod, radius[a], radius[b])
     f = k * (rsum - d)
     x = pos[a] + (radius[a] + 0.5 * (d - rsum))[:, None] * br / d[:, None]
     ps, ks = [], []

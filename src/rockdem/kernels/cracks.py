@@ -1,4 +1,4 @@
-"""Crack records (physics.md section 5), gathered serially after the force loop.
+"""Crack records (docs/model.md section 5), gathered serially after the force loop.
 
 The force loop only flags broken elements; this pass turns flags into records
 in a fixed order (joint index, then element), so the record list does not
@@ -9,6 +9,7 @@ specimen: an element breaks at most once, so they never overflow.
 import math
 
 from .jit import njit
+from .laws import lever_arms, unit_normal
 
 
 @njit
@@ -30,13 +31,10 @@ def collect_cracks(balls, fj, step, time, stress, strain, ci, cf, n):
         dx = pos[ib, 0] - pos[ia, 0]
         dy = pos[ib, 1] - pos[ia, 1]
         d = math.sqrt(dx * dx + dy * dy)
-        nx = dx / d
-        ny = dy / d
-        tx = -ny
-        ty = nx
-        gc = d - balls.radius[ia] - balls.radius[ib]
-        cx = pos[ia, 0] + (balls.radius[ia] + 0.5 * gc) * nx
-        cy = pos[ia, 1] + (balls.radius[ia] + 0.5 * gc) * ny
+        nx, ny, tx, ty = unit_normal(dx, dy, d)
+        ra, _ = lever_arms(balls.radius[ia], balls.radius[ib], d - balls.radius[ia] - balls.radius[ib])
+        cx = pos[ia, 0] + ra * nx
+        cy = pos[ia, 1] + ra * ny
         ang = math.degrees(math.atan2(ty, tx)) % 180.0
         if ang >= 180.0:
             ang = 0.0

@@ -1,15 +1,64 @@
-"""Contact laws as small scalar functions (physics.md section 2).
+"""Every contact law, once: the contact frame, relative motion, stiffnesses and forces.
 
-Each law takes the contact kinematics of one contact and returns forces; the
-loops in :mod:`rockdem.kernels.forces` apply them. Units: SI, unit thickness
-t = 1 m, so an area is a length.
+docs/model.md section 2 states the laws; this module is their only implementation.
+The loops (:mod:`.forces`), the time step (:mod:`.timestep`), the measurements
+(:mod:`.measure`), genesis (:mod:`rockdem.genesis.fire`) and the engine's setup
+(:mod:`rockdem.engine`) call these functions. A new contact model is a new law
+function here plus its family in :mod:`.forces` (and its stiffness in the time step).
 
-Conventions (physics.md 2): normal n from a to b, tangent t = (-n_y, n_x);
-gap g_c = d - R_a - R_b (negative: overlap); shear forces are scalars along t,
-the force on b; flat-joint normal forces are tension positive.
+Conventions (docs/model.md 2): the normal n points from ball a to ball b, the tangent
+t = (-n_y, n_x); the surface gap g_c = d - R_a - R_b (negative: overlap); r_a = R_a +
+g_c/2 and r_b = R_b + g_c/2 are the centre-to-contact distances; shear forces are
+scalars along t, the force on b; flat-joint normal forces are tension positive. SI
+units, unit thickness t = 1 m (an area is a length).
+
+The stiffness helpers are plain arithmetic, so they work on scalars inside kernels
+and on NumPy arrays when the engine sets a system up (the same expression, the same
+rounding).
 """
 
+import numpy as np
+
 from .jit import njit
+
+# ----------------------------------------------------------------- frame and motion
+
+
+@njit(inline="always")
+def unit_normal(dx, dy, d):
+    """(n_x, n_y, t_x, t_y) of the branch vector (dx, dy) of length d [m]."""
+    nx = dx / d
+    ny = dy / d
+    return nx, ny, -ny, nx
+
+
+@njit(inline="always")
+def unit_normal_inv(dx, dy, inv):
+    """:func:`unit_normal` from the reciprocal length 1/d [1/m] (one division serves later uses too).
+
+    The two forms differ in the last bit; the flat-joint loop has always used this one.
+    """
+    nx = dx * inv
+    ny = dy * inv
+    return nx, ny, -ny, nx
+
+
+@njit(inline="always")
+def lever_arms(ra, rb, gc):
+    """Centre-to-contact distances (r_a, r_b) = (R_a + g_c/2, R_b + g_c/2) [m]."""
+    return ra + 0.5 * gc, rb + 0.5 * gc
+
+
+@njit(inline="always")
+def relative_shear(dvx, dvy, tx, ty, spin, dt):
+    """Relative tangential displacement of b's contact point against a's over one step [m]:
+
+        delta_s = [(v_b - v_a) . t - (omega_a r_a + omega_b r_b)] dt
+
+    (dvx, dvy) = v_b - v_a [m/s]; ``spin`` = omega_a r_a + omega_b r_b [m/s] (a wall,
+    which does not rotate, adds nothing). Two balls rolling on each other give zero.
+    """
+    return (dvx * tx + dvy * ty - spin) * dt
 
 
 @njit(inline="always")
@@ -20,6 +69,93 @@ def coulomb_cap(fs, cap):
     if fs < -cap:
         return -cap
     return fs
+
+
+# ----------------------------------------------------------------- linear model
+
+
+@njit(inline="always")
+def linear_normal_stiffness(emod, ra, rb):
+    """Ball-ball linear k_n = E* A / L, A = 2 min(R_a, R_b) t, L = R_a + R_b [N/m] (docs/model.md 2.1).
+
+    Scalars or arrays (``emod`` [Pa]: the pair's modulus; a pair of different balls uses
+    the mean of their E*_lin, :func:`linear_pair_stiffness`).
+    """
+    return emod * 2.0 * np.minimum(ra, rb) / (ra + rb)
+
+
+@njit(inline="always")
+def wall_normal_stiffness(emod):
+    """Ball-wall linear k_n = E*_wall 2R t / R = 2 E*_wall t [N/m], independent of the radius."""
+    return 2.0 * emod
+
+
+@njit
+def linear_pair_stiffness(emod_a, emod_b, kratio_a, kratio_b, fric_a, fric_b, ra, rb):
+    """(k_n [N/m], k_s [N/m], mu [-]) of linear contacts between balls a and b (arrays).
+
+    *Decision* (docs/model.md 2.1): E* and kappa* are the means of the two balls'
+    values, mu the smaller friction; k_s = k_n / kappa* and 0 when mu = 0 (it could
+    never carry force, and the time step should not pay for it).
+    """
+    kn = linear_normal_stiffness(0.5 * (emod_a + emod_b), ra, rb)
+    mu = np.minimum(fric_a, fric_b)
+    ks = np.where(mu > 0, kn / (0.5 * (kratio_a + kratio_b)), 0.0)
+    return kn, ks, mu
+
+
+@njit(inline="always")
+def linear_law(kn, ks, mu, gc, fs_old, ds):
+    """Linear contact that touches (g_c < 0): (f_n [N], compression positive; F_s [N]).
+
+    f_n = k_n (-g_c) pushes the bodies apart; F_s = cap(F_s,old - k_s delta_s, mu f_n)
+    (Coulomb slip). The caller sets both to zero for an open contact.
+    """
+    fn = -kn * gc
+    return fn, coulomb_cap(fs_old - ks * ds, mu * fn)
+
+
+# ----------------------------------------------------------------- flat joints
+
+
+@njit(inline="always")
+def fj_stiffness(emod, kratio, ra, rb):
+    """Flat-joint stresses per displacement (k_n = E* / (R_a + R_b), k_s = k_n / kappa*) [Pa/m]."""
+    kn = emod / (ra + rb)
+    return kn, kn / kratio
+
+
+@njit(inline="always")
+def fj_geometry(rmul, nr, ra, rb):
+    """(Rbar = lambda min(R_a, R_b), element length l = 2 Rbar / N_r) [m]."""
+    rbar = rmul * np.minimum(ra, rb)
+    return rbar, 2.0 * rbar / nr
+
+
+@njit(inline="always")
+def fj_interface_stiffness(kn, ks, rbar):
+    """Stiffnesses of a fully bonded interface of half-length Rbar (a parallel bond of width 2 Rbar):
+
+    axial K_n = k_n 2Rbar t [N/m], shear K_s = k_s 2Rbar t [N/m], bending
+    K_r = k_n t (2Rbar)^3 / 12 [N m/rad]. Used by the time step and the strain energy.
+    """
+    w = 2.0 * rbar
+    return kn * w, ks * w, kn * w * w * w / 12.0
+
+
+@njit(inline="always")
+def bonded_breaks(sig, tau, ten, coh, tanfa):
+    """Strength check of a bonded element (docs/model.md 2.2).
+
+    sig = F_n,e / A_e (tension positive) [Pa], tau = |F_s,e| / A_e [Pa].
+    Returns 1 for a tension break (sig > ten), 2 for a shear break
+    (tau > coh - sig tan(phi_b), with the element's own sig), 0 if the element holds.
+    """
+    if sig > ten:
+        return 1
+    if tau > coh - sig * tanfa:
+        return 2
+    return 0
 
 
 @njit(inline="always")
@@ -62,15 +198,89 @@ def unbonded_element(kn, ge, th, le):
 
 
 @njit(inline="always")
-def bonded_breaks(sig, tau, ten, coh, tanfa):
-    """Strength check of a bonded element (physics.md 2.2).
+def _all_bonded(bonded, c, nr):
+    for e in range(nr):
+        if bonded[c, e] == 0:
+            return False
+    return True
 
-    sig = F_n,e / A_e (tension positive) [Pa], tau = |F_s,e| / A_e [Pa].
-    Returns 1 for a tension break (sig > ten), 2 for a shear break
-    (tau > coh - sig tan(phi_b)), 0 if the element holds.
+
+@njit(inline="always")
+def flat_joint_law(c, un, th, ds, kn, ks, ten, coh, tanfa, fric, rbar, le, nr, bonded, fse, event):
+    """One flat joint over one step (docs/model.md 2.2): element forces, breakage, resultants.
+
+    Kinematics: u_n = g_c - g_c0 [m], theta_rel [rad], delta_s [m] (:func:`relative_shear`).
+    Per element e (centroid xi_e = -Rbar + (e + 1/2) l, A_e = l t): g_e = u_n - theta_rel xi_e;
+    F_s,e += -k_s A_e delta_s; bonded: F_n,e = k_n A_e g_e, M_e = -k_n t theta_rel l^3 / 12,
+    then the strength check with the element's own stresses (a broken element switches
+    to the unbonded law at once); unbonded: the compression-only integral and the
+    Coulomb cap |F_s,e| <= mu max(0, -F_n,e).
+
+    ``bonded``, ``fse``, ``event`` are the joints' (F, R) arrays; row ``c`` is updated
+    (a break sets ``event[c, e]`` to 1 tension or 2 shear). While every element is bonded the
+    sums have closed forms (F_n = k_n 2Rbar t u_n, M_c = -k_n t theta (2Rbar)^3 / 12), and
+    the element with the largest sigma (lowest tau_c) is the only one that can break
+    first: that fast path is used unless it would break (docs/model.md, decisions).
+
+    Returns (F_n tension positive [N], F_s on b [N], M_c on b about the contact point
+    [N m], element breaks, elements still bonded).
     """
-    if sig > ten:
-        return 1
-    if tau > coh - sig * tanfa:
-        return 2
-    return 0
+    dfs = -ks * le * ds
+    inv_le = 1.0 / le
+    fast = _all_bonded(bonded, c, nr)
+    if fast:
+        xo = rbar - 0.5 * le
+        sig_max = kn * (un + abs(th) * xo)
+        fs_max = 0.0
+        for e in range(nr):
+            fs_max = max(fs_max, abs(fse[c, e] + dfs))
+        fast = bonded_breaks(sig_max, fs_max * inv_le, ten, coh, tanfa) == 0
+    fn_sum = 0.0
+    fs_sum = 0.0
+    mc = 0.0
+    nbreak = 0
+    nbonded = 0
+    if fast:
+        for e in range(nr):
+            f_e = fse[c, e] + dfs
+            fse[c, e] = f_e
+            fs_sum += f_e
+        w = 2.0 * rbar
+        fn_sum = kn * w * un
+        mc = -kn * th * (w * w * w) * (1.0 / 12.0)
+        nbonded = nr
+    else:
+        mbond = -kn * th * (le * le * le) * (1.0 / 12.0)
+        for e in range(nr):
+            xi = -rbar + (e + 0.5) * le
+            ge = un - th * xi
+            f_e = fse[c, e] + dfs
+            is_bonded = bonded[c, e] != 0
+            fne = 0.0
+            me = 0.0
+            if is_bonded:
+                sig = kn * ge
+                fne = sig * le
+                me = mbond
+                mode = bonded_breaks(sig, abs(f_e) * inv_le, ten, coh, tanfa)
+                if mode != 0:
+                    is_bonded = False
+                    bonded[c, e] = 0
+                    event[c, e] = mode
+                    nbreak += 1
+            if is_bonded:
+                nbonded += 1
+            else:
+                fne, me = unbonded_element(kn, ge, th, le)
+                f_e = coulomb_cap(f_e, fric * -fne)
+            fse[c, e] = f_e
+            fn_sum += fne
+            fs_sum += f_e
+            mc += fne * xi + me
+    return fn_sum, fs_sum, mc, nbreak, nbonded
+
+
+@njit(inline="always")
+def fj_interface_open(un, th, rbar):
+    """True when the whole interface is open: g(xi) > 0 at both ends xi = +-Rbar."""
+    return un + th * rbar > 0.0 and un - th * rbar > 0.0

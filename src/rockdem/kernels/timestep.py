@@ -1,12 +1,12 @@
-"""Critical time step per ball (physics.md section 4).
+"""Critical time step per ball (docs/model.md section 4).
 
 dt_i = min(sqrt(m / K_t), sqrt(I / K_r)), dt = safety * min_i dt_i.
 
-*Decision* (documented in docs/physics-decisions.md): besides the normal
+*Decision* (documented in docs/model.md): besides the normal
 stiffnesses of the spec, K_t adds each contact's shear stiffness and K_r adds
 k_s r^2 of each contact (shear acting at lever arm r), so that rotation driven
 by shear stays stable for fj_kratio as low as 1. A flat joint contributes
-k_n 2Rbar t + k_s 2Rbar t to K_t and k_n t (2Rbar)^3/12 + k_s 2Rbar t r^2 to K_r.
+K_n + K_s to K_t and K_r + K_s r^2 to K_r (:func:`.laws.fj_interface_stiffness`).
 Linear candidates count whether or not they touch at the moment (they may
 touch before the next rebuild).
 """
@@ -16,6 +16,7 @@ import math
 import numpy as np
 
 from .jit import njit, pjit, prange
+from .laws import fj_interface_stiffness
 
 
 @njit
@@ -38,10 +39,9 @@ def _ball_critical_steps(radius, mass, inertia, factive, fkn, fks, frbar, flkn, 
             # the joints where i is a, then those where i is b
             c = frow[i] + k if k < nf else ftidx[ftstart[i] + k - nf]
             if factive[c]:
-                w = 2.0 * frbar[c]
-                ks = fks[c] * w
-                kt += fkn[c] * w + ks
-                kr += fkn[c] * w * w * w / 12.0 + ks * r2
+                k_n, k_s, k_r = fj_interface_stiffness(fkn[c], fks[c], frbar[c])
+                kt += k_n + k_s
+                kr += k_r + k_s * r2
             else:
                 kt += flkn[c] + flks[c]
                 kr += flks[c] * r2

@@ -28,7 +28,7 @@ from ..analysis.damage import crack_counts, crack_stages, rosette
 from ..analysis.fragments import bonded_balls, fragments
 from ..analysis.macro import macro_properties
 from ..engine import SimulationBlowup, System
-from ..measure._kernels import ball_stress_sums
+from ..kernels.measure import ball_stress_sums
 from ..measure.energy import strain_energy
 from ..measure.strain import CircleStrain, SideStrain, side_balls
 from ..measure.stress import circle_stress_slots, principal_stresses

@@ -19,7 +19,7 @@ Series (tension and extension positive):
 
 import numpy as np
 
-from ..measure._kernels import mean_displacement, sum_rows
+from ..kernels.measure import mean_displacement, sum_rows
 from .base import LabTest
 
 COLUMNS = ("step", "time", "dt", "strain_axial", "stress_axial", "stress_grip", "stress_grip_top",

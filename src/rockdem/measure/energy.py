@@ -1,12 +1,12 @@
 """Energies for the quasi-static check (specimens-and-tests.md 2.5)."""
 
-from ._kernels import contact_strain_energy
+from ..kernels.measure import contact_strain_energy
 
 
 def strain_energy(sim):
     """Elastic energy in the contact springs [J] from the last step's forces.
 
-    See :func:`rockdem.measure._kernels.contact_strain_energy` (flat joints
+    See :func:`rockdem.kernels.measure.contact_strain_energy` (flat joints
     normal, shear and bending; linear and ball-wall contacts normal and shear).
     """
     b, fj, lin, wc = sim.balls, sim.fj, sim.lin, sim.wc

@@ -21,8 +21,8 @@ Sign: mechanics convention, extension positive, small strain sym(G).
 
 import numpy as np
 
-from ._kernels import best_fit_gradient as _fit
-from ._kernels import mean_displacement
+from ..kernels.measure import best_fit_gradient as _fit
+from ..kernels.measure import mean_displacement
 
 
 def _ids(ids):

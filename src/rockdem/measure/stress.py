@@ -16,7 +16,7 @@ lab-test outputs report compression positive where a user expects it and say so.
 
 import numpy as np
 
-from ._kernels import ball_stress_sums, circle_force_branch_sum
+from ..kernels.measure import ball_stress_sums, circle_force_branch_sum
 
 
 def circle_stress_slots(sim, center, radius):

@@ -1,4 +1,4 @@
-"""Serial jitted sums behind the lab-test measurements (fixed order: reproducible).
+"""Serial jitted sums behind the measurements of rockdem.measure (fixed order: reproducible).
 
 They read the engine's contact slots directly (``fj.out``, ``lin.out``,
 ``wc.out``: forces of the last step) instead of :meth:`System.contacts`, which
@@ -11,7 +11,8 @@ import math
 
 import numpy as np
 
-from ..kernels.jit import njit
+from .jit import njit
+from .laws import fj_interface_stiffness, lever_arms, unit_normal
 
 
 @njit
@@ -39,8 +40,8 @@ def circle_force_branch_sum(pos, radius, fa, fb, fout, la, lb, lout, cx, cy, r):
             d = math.sqrt(lx * lx + ly * ly)
             if d <= 0.0:
                 continue
-            gc = d - radius[ia] - radius[ib]
-            f = (radius[ia] + 0.5 * gc) / d
+            ra, _ = lever_arms(radius[ia], radius[ib], d - radius[ia] - radius[ib])
+            f = ra / d
             px = pos[ia, 0] + f * lx - cx
             py = pos[ia, 1] + f * ly - cy
             if px * px + py * py > r2:
@@ -141,7 +142,7 @@ def contact_strain_energy(pos, radius, fa, fb, factive, fkn, fks, frbar, flkn, f
 
     Each contact: F_n^2 / (2 K_n) + F_s^2 / (2 K_s), K the contact's normal and
     shear stiffness [N/m]; a flat joint adds its bending part M_c^2 / (2 K_r),
-    K_n = kn 2Rbar, K_s = ks 2Rbar, K_r = kn (2Rbar)^3 / 12, with M_c from the
+    K_n, K_s, K_r from :func:`.laws.fj_interface_stiffness`, with M_c from the
     moments on a and b. Partially broken joints use the intact stiffnesses (an
     estimate: the ratio to the kinetic energy is a quasi-static check, not a
     balance). Linear contacts without shear stiffness store no shear energy.
@@ -156,16 +157,11 @@ def contact_strain_energy(pos, radius, fa, fb, factive, fkn, fks, frbar, flkn, f
         ib = fb[c]
         lx = pos[ib, 0] - pos[ia, 0]
         ly = pos[ib, 1] - pos[ia, 1]
-        d = math.sqrt(lx * lx + ly * ly)
-        nx = lx / d
-        ny = ly / d
+        nx, ny, _, _ = unit_normal(lx, ly, math.sqrt(lx * lx + ly * ly))
         fn = fx * nx + fy * ny
         fs = -fx * ny + fy * nx
         if factive[c]:
-            w = 2.0 * frbar[c]
-            kn = fkn[c] * w
-            ks = fks[c] * w
-            kr = fkn[c] * w * w * w / 12.0
+            kn, ks, kr = fj_interface_stiffness(fkn[c], fks[c], frbar[c])
             mc = 0.5 * (fout[c, 3] - fout[c, 2] + (radius[ib] - radius[ia]) * fs)
             e += fn * fn / (2.0 * kn) + mc * mc / (2.0 * kr)
             if ks > 0.0:
@@ -183,9 +179,7 @@ def contact_strain_energy(pos, radius, fa, fb, factive, fkn, fks, frbar, flkn, f
         ib = lb[c]
         lx = pos[ib, 0] - pos[ia, 0]
         ly = pos[ib, 1] - pos[ia, 1]
-        d = math.sqrt(lx * lx + ly * ly)
-        nx = lx / d
-        ny = ly / d
+        nx, ny, _, _ = unit_normal(lx, ly, math.sqrt(lx * lx + ly * ly))
         fn = fx * nx + fy * ny
         fs = -fx * ny + fy * nx
         e += fn * fn / (2.0 * lkn[c])
@@ -220,9 +214,9 @@ def ball_stress_sums(n, pos, radius, fa, fb, fout, la, lb, lout, wball, wout):
             lx = pos[ib, 0] - pos[ia, 0]
             ly = pos[ib, 1] - pos[ia, 1]
             d = math.sqrt(lx * lx + ly * ly)
-            gc = d - radius[ia] - radius[ib]
-            ra = (radius[ia] + 0.5 * gc) / d
-            rb = (radius[ib] + 0.5 * gc) / d
+            arm_a, arm_b = lever_arms(radius[ia], radius[ib], d - radius[ia] - radius[ib])
+            ra = arm_a / d
+            rb = arm_b / d
             # offsets: a -> contact = +ra L, b -> contact = -rb L; force on b = +F, on a = -F
             oax = ra * lx
             oay = ra * ly

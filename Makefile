@@ -19,7 +19,7 @@ test: $(STAMP) clean-cache
 	$(BIN)/python -m pytest
 
 bench: $(STAMP)
-	$(BIN)/rockdem bench
+	$(BIN)/python benchmarks/run.py
 
 # Numba's cache does not notice edits to called kernels: start tests from a clean cache.
 clean-cache:

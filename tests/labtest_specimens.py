@@ -1,6 +1,6 @@
 """Small specimens for the lab-test tests, built in-process (no genesis needed).
 
-``flat_specimen``: rockdem.bench_labtests.flat_lattice_specimen, a jittered
+``flat_specimen``: rockdem.genesis.lattice.flat_lattice_specimen, a jittered
 triangular lattice of disks of random radii (the engine benchmark's stand-in
 packing) with flat top and bottom rows, as a vessel would leave them; width =
 the lattice period. ``hex_specimen``: a perfect triangular lattice of equal
@@ -9,7 +9,8 @@ touching disks, width = nx x 2R.
 
 import numpy as np
 
-from rockdem.bench_labtests import FULL_MATERIAL, flat_lattice_specimen
+from rockdem.genesis.lattice import STANDIN_MATERIAL as FULL_MATERIAL
+from rockdem.genesis.lattice import flat_lattice_specimen
 from rockdem.engine import System
 from rockdem.genesis.lattice import hex_lattice, lattice_pairs
 from rockdem.specimen import Specimen

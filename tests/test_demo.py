@@ -14,8 +14,6 @@ from helpers import invoke
 
 
 def test_quick_demo_writes_everything_and_prints_properties(tmp_path, restore_threads):
-    pytest.importorskip("rockdem.genesis.presets")
-    pytest.importorskip("rockdem.io.specimen_file")
     out = tmp_path / "demo"
     r = invoke("demo", "--quick", "-o", out, "--threads", 1)
     assert r.exit_code == 0, r.output

@@ -8,7 +8,7 @@ import numba
 import numpy as np
 import pytest
 
-from rockdem.bench import bonded_specimen
+from helpers import platen_lattice_system as bonded_specimen
 
 STEPS = 1500
 

@@ -179,12 +179,12 @@ def test_resume_in_a_fresh_process_is_bit_identical(tmp_path, spec_file):
     p = _run(["resume", tmp_path / "cut.h5", "--json"], tmp_path)
     assert p.returncode == 0, p.stderr
     res = json.loads(p.stdout)
-    a, b = read_run(tmp_path / "full.h5"), read_run(tmp_path / "cut.h5")
-    for k in a["series"]:
-        assert np.array_equal(a["series"][k], b["series"][k], equal_nan=True), k
-    for k in a["cracks"]:
-        assert np.array_equal(a["cracks"][k], b["cracks"][k]), k
-    assert res["steps"] == a["summary"]["steps"] == 2000
+    a, b = read_run(tmp_path / "full.h5").main, read_run(tmp_path / "cut.h5").main
+    for k in a.series:
+        assert np.array_equal(a.series[k], b.series[k], equal_nan=True), k
+    for k in a.cracks:
+        assert np.array_equal(a.cracks[k], b.cracks[k]), k
+    assert res["steps"] == a.analysis["summary"]["steps"] == 2000
     # resuming a complete run prints its result again
     p = _run(["resume", tmp_path / "cut.h5", "--json"], tmp_path)
     assert p.returncode == 0 and json.loads(p.stdout) == res and "already complete" in p.stderr
@@ -193,7 +193,7 @@ def test_resume_in_a_fresh_process_is_bit_identical(tmp_path, spec_file):
 def test_progress_line():
     import io
 
-    from rockdem.commands.labtests import ProgressLine
+    from rockdem.cli.common import ProgressLine
 
     buf = io.StringIO()
     line = ProgressLine(buf, every=0.0)

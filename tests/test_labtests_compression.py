@@ -71,7 +71,7 @@ def test_platen_and_circle_stress_agree_before_the_peak(ucs):
 def test_stops_at_the_post_peak_fraction(ucs):
     s = ucs.main.series_arrays()["stress_axial"]
     ip = int(np.argmax(s))
-    assert ucs.main.state["stop_reason"] == "post-peak"
+    assert ucs.main.state.stop_reason == "post_peak"
     assert s[-1] <= 0.9 * s[ip]
     assert np.all(s[ip + 1 : -1] > 0.9 * s[ip])  # it stopped at the first sample below
 
@@ -124,7 +124,7 @@ def test_circle_and_side_ball_poisson_ratios_agree():
     """
     job = compression_test(flat_specimen(0.02, 0.02), speed="10mm/s", max_strain=4e-4, fj_ten="1GPa", fj_coh="1GPa")
     out = job.summary()
-    assert job.main.state["stop_reason"] == "max-strain"
+    assert job.main.state.stop_reason == "max_strain"
     assert out["cracks_tension"] + out["cracks_shear"] == 0
     assert out["poisson"] == pytest.approx(out["poisson_circle"], rel=0.05)
     assert out["young_pa"] == pytest.approx(out["young_circle_pa"], rel=0.15)  # platens add the wall compliance
@@ -152,7 +152,7 @@ def test_hex_lattice_elastic_constants():
 
 def test_max_steps_stop(specimen):
     job = compression_test(specimen, speed="10mm/s", max_steps=250, sample_every=100)
-    assert job.main.state["stop_reason"] == "max-steps"
+    assert job.main.state.stop_reason == "max_steps"
     assert job.main.sim.step == 250
     assert job.main.series_arrays()["step"].tolist() == [0, 100, 200, 250]
 

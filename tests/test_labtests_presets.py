@@ -7,9 +7,9 @@ step strain rates; here checked directly by the rate check). One Numba thread.
 import numpy as np
 import pytest
 
+from rockdem.genesis import make_preset_specimen
 from rockdem.labtests import compression_test
 
-presets = pytest.importorskip("rockdem.genesis.presets")
 SQ3 = np.sqrt(3.0)
 
 
@@ -19,7 +19,7 @@ pytestmark = pytest.mark.usefixtures("one_thread")
 def test_hex_lattice_preset_elastic_constants():
     """Circle E and nu of the hex-lattice preset within 2% of the lattice-spring values
     (K_n = E* t, K_s = K_n / kappa*: nu = (K_n - K_s)/(3 K_n + K_s), E = 2 sqrt(3) K_n (K_n + K_s)/(3 K_n + K_s))."""
-    spec = presets.make_preset_specimen("hex-lattice")
+    spec = make_preset_specimen("hex-lattice")
     job = compression_test(spec, speed="10mm/s", max_strain=5e-4, fj_ten="1GPa", fj_coh="1GPa")
     kn = float(spec.fj_params["fj_emod"][0])
     ks = kn / float(spec.fj_params["fj_kratio"][0])
@@ -30,7 +30,7 @@ def test_hex_lattice_preset_elastic_constants():
 
 
 def test_small_preset_ucs_stress_measures_and_rate_check():
-    spec = presets.make_preset_specimen("small")
+    spec = make_preset_specimen("small")
     job = compression_test(spec, speed="10mm/s", check_rate=True)
     out = job.summary()
     assert abs(out["rate_change"]) < 0.02  # specimens-and-tests.md 2.5: half the rate, UCS within 2%

@@ -61,7 +61,7 @@ def test_stop_cracks_fragments(tension):
     s = t.series_arrays()
     c = s["stress_axial"]
     ip = int(np.argmax(c))
-    assert t.state["stop_reason"] == "post-peak"
+    assert t.state.stop_reason == "post_peak"
     assert c[-1] <= 0.9 * c[ip] and np.all(c[ip + 1 : -1] > 0.9 * c[ip])
     assert s["cracks_total"][-1] == t.sim.n_cracks
     assert np.all(s["fragments"][s["cracks_total"] == 0] == 1)
@@ -73,7 +73,7 @@ def test_rerun_is_bit_identical(specimen):
     only measure how busy the machine is."""
     a = tension_test(specimen, speed="50mm/s")
     b = tension_test(specimen, speed="50mm/s")
-    assert a.main.state["stop_reason"] == "post-peak" and a.main.sim.n_cracks > 0
+    assert a.main.state.stop_reason == "post_peak" and a.main.sim.n_cracks > 0
     sa, sb = a.main.series_arrays(), b.main.series_arrays()
     for k in sa:
         assert np.array_equal(sa[k], sb[k], equal_nan=True), k

@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 from labtest_specimens import flat_specimen
 
-from rockdem.io.runfile import FinishedRun, RunFileError, load_job, read_run, read_summary
+from rockdem.io.runfile import RunFileError, read_run, read_summary
+from rockdem.labtests.job import FinishedJob, load_job
 from rockdem.labtests import resume, run_labtest
 
 
@@ -87,13 +88,14 @@ def test_resume_from_a_checkpoint_is_bit_identical(specimen, complete, tmp_path)
     with h5py.File(path_b, "r") as f:
         assert "checkpoint" in f and f["series/step"][-1] == 1600
     job_b = resume(path_b)
-    a, b = read_run(path_a), read_run(path_b)
-    assert a["series"].keys() == b["series"].keys() and a["cracks"].keys() == b["cracks"].keys()
-    for k in a["series"]:
-        assert np.array_equal(a["series"][k], b["series"][k], equal_nan=True), k
-    for k in a["cracks"]:
-        assert np.array_equal(a["cracks"][k], b["cracks"][k]), k
-    sa, sb = dict(a["summary"]), dict(b["summary"])
+    ra, rb = read_run(path_a), read_run(path_b)
+    a, b = ra.main, rb.main
+    assert a.series.keys() == b.series.keys() and a.cracks.keys() == b.cracks.keys()
+    for k in a.series:
+        assert np.array_equal(a.series[k], b.series[k], equal_nan=True), k
+    for k in a.cracks:
+        assert np.array_equal(a.cracks[k], b.cracks[k]), k
+    sa, sb = dict(ra.summary), dict(rb.summary)
     sa.pop("seconds"), sb.pop("seconds")
     assert sa == sb
     assert job_b.main.sim.step == job_a.main.sim.step
@@ -121,15 +123,15 @@ def test_resume_with_rate_check_phase(specimen, tmp_path):
     out = resume(tmp_path / "b.h5").summary()
     full.pop("seconds"), out.pop("seconds")
     assert out == full and "rate_change" in out
-    a, b = read_run(tmp_path / "a.h5", "rate_check"), read_run(tmp_path / "b.h5", "rate_check")
-    for k in a["series"]:
-        assert np.array_equal(a["series"][k], b["series"][k], equal_nan=True), k
+    a, b = read_run(tmp_path / "a.h5").rate_check, read_run(tmp_path / "b.h5").rate_check
+    for k in a.series:
+        assert np.array_equal(a.series[k], b.series[k], equal_nan=True), k
 
 
 def test_checkpoints_do_not_change_the_run(specimen, complete):
     path, _ = complete
     mem = run_labtest("ucs", specimen, {**PARAMS, "checkpoint_every": 0}, {"fj_ten": "3MPa"})  # no file at all
-    a, b = read_run(path)["series"], mem.main.series_arrays()
+    a, b = read_run(path).main.series, mem.main.series_arrays()
     for k in a:
         assert np.array_equal(a[k], b[k], equal_nan=True), k
     assert a["dt"][0] > 0 and a["step_strain_rate"][0] > 0  # the first row already knows the time step
@@ -138,7 +140,7 @@ def test_checkpoints_do_not_change_the_run(specimen, complete):
 def test_resume_of_a_complete_file_and_bad_files(complete, tmp_path):
     path, job = complete
     done = load_job(path)
-    assert isinstance(done, FinishedRun) and done.summary()["ucs_pa"] == job.summary()["ucs_pa"]
+    assert isinstance(done, FinishedJob) and done.summary()["ucs_pa"] == job.summary()["ucs_pa"]
     bad = tmp_path / "x.h5"
     bad.write_text("not hdf5")
     with pytest.raises(RunFileError, match="not an HDF5 file"):

@@ -2,7 +2,8 @@
 
 import pytest
 
-from rockdem.studies.grid import QUICK_GRID, THESIS_GRID, Grid, split_params
+from rockdem.labtests import split_parameters
+from rockdem.studies.grid import QUICK_GRID, THESIS_GRID, Grid
 
 
 def test_thesis_grid_is_table_3_1():
@@ -29,8 +30,8 @@ def test_grid_file_with_units_fixed_and_test_parameters(tmp_path):
     mats = g.materials()
     assert len(mats) == 4
     assert mats[0] == {"fj_fa": 25.0, "fj_emod": 10e9, "speed": 5e-3}
-    fj, test = split_params(mats[3])
-    assert fj == {"fj_fa": 25.0, "fj_emod": 20e9} and test == {"speed": 2.5e-3}
+    test, fj = split_parameters(mats[3])
+    assert dict(fj) == {"fj_fa": 25.0, "fj_emod": 20e9} and test == {"speed": 2.5e-3}
 
 
 @pytest.mark.parametrize(
@@ -38,7 +39,7 @@ def test_grid_file_with_units_fixed_and_test_parameters(tmp_path):
     [
         ({"fj_emodd": [1e9]}, None, ["unknown parameter", "fj_emodd"]),
         ({"fj_emod": []}, None, ["fj_emod", "empty"]),
-        ({"fj_emod": ["-1GPa"]}, None, ["fj_emod", "-1000000000.0"]),
+        ({"fj_emod": ["-1GPa"]}, None, ["fj_emod", "-1GPa", "> 0"]),
         ({"fj_emod": ["10 furlongs"]}, None, ["fj_emod", "furlongs"]),
         ({"speed": ["0mm/s"]}, None, ["speed"]),
         ({"stop_fraction": [1.5]}, None, ["stop_fraction"]),

@@ -12,6 +12,6 @@ if "OMP_WAIT_POLICY" not in os.environ:
 
 from ._version import __version__
 from .engine import SimulationBlowup, System
-from .model.params import FLAT_JOINT_PARAMS
+from .model.params import FLAT_JOINT, Material
 
-__all__ = ["System", "SimulationBlowup", "FLAT_JOINT_PARAMS", "__version__"]
+__all__ = ["FLAT_JOINT", "Material", "SimulationBlowup", "System", "__version__"]

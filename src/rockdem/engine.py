@@ -22,7 +22,7 @@ from .kernels import loop
 from .kernels.laws import fj_geometry, fj_stiffness, linear_pair_stiffness, wall_normal_stiffness
 from .kernels.neighbors import candidate_pairs, find_in_rows, wall_candidates
 from .kernels.timestep import critical_step
-from .model.params import positive_array, validate_flat_joint_params
+from .model.params import flat_joint_arrays, positive_array
 from .model.units import parse_quantity
 
 
@@ -267,7 +267,7 @@ class System:
         """Install flat joints between ball pairs (k, 2), all elements bonded.
 
         ``params``: the fj_* parameters (scalars, unit strings or one value per
-        pair; see rockdem.model.params.FLAT_JOINT_PARAMS). Installation records
+        pair; see rockdem.model.params.FLAT_JOINT). Installation records
         the current gap g_c0 and relative rotation, so a new joint carries no force.
         A pair that already has a joint raises ValueError.
         """
@@ -279,7 +279,7 @@ class System:
             raise ValueError(
                 f"pairs: row {i} {pairs[i].tolist()} has a ball id outside [0, {self.n}) or pairs a ball with itself"
             )
-        p = validate_flat_joint_params(params, k)
+        p = flat_joint_arrays(params, k)
         a = pairs.min(axis=1)
         b = pairs.max(axis=1)
         old = self.fj
@@ -320,7 +320,7 @@ class System:
         Geometry (fj_nr, fj_rmul) may change only while every element is bonded.
         """
         f = self.fj.a.size
-        p = validate_flat_joint_params(params, f, require_all=False)
+        p = flat_joint_arrays(params, f, require_all=False)
         if ("fj_nr" in p or "fj_rmul" in p) and (self.fj.bonded.sum() != self.fj_params["fj_nr"].sum()):
             raise ValueError("fj_nr and fj_rmul can change only on an undamaged specimen")
         if "fj_nr" in p and f:

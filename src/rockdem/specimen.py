@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .engine import System
-from .model.params import FLAT_JOINT_PARAMS, validate_flat_joint_params
+from .model.params import FLAT_JOINT, flat_joint_arrays
 
 
 @dataclass
@@ -83,15 +83,20 @@ class Specimen:
             lin_emod=b.lin_emod.copy(), lin_kratio=b.lin_kratio.copy(), lin_fric=b.lin_fric.copy(), **kw,
         )  # fmt: skip
 
-    def with_params(self, **overrides):
-        """A copy whose flat joints take new parameters (scalars or per-joint arrays).
+    def with_params(self, material=None, **overrides):
+        """A copy whose flat joints take new parameters: a :class:`~rockdem.model.params.Material`
+        and/or keyword values (scalars, unit text or per-joint arrays).
 
         Unknown names raise ValueError. Changing fj_emod or fj_kratio also sets the
         linear-contact modulus or ratio of every ball (physics.md 2.1 defaults);
         fj_fric sets the linear friction. Changing fj_nr resets the element
         state to all bonded with zero shear.
         """
-        p = validate_flat_joint_params(overrides, self.n_bonds, require_all=False)
+        if material is not None and overrides:
+            overrides = {**material, **overrides}
+        elif material is not None:
+            overrides = material
+        p = flat_joint_arrays(overrides, self.n_bonds, require_all=False)
         new = {k: v.copy() for k, v in self.fj_params.items()}
         new.update(p)
         out = Specimen(**{**self.__dict__, "fj_params": new, "meta": dict(self.meta)})
@@ -113,7 +118,7 @@ class Specimen:
         sim = System(self.positions, self.radius, self.density, lin_emod=self.lin_emod, lin_kratio=self.lin_kratio,
                      lin_fric=self.lin_fric, **system_kwargs)  # fmt: skip
         sim.balls.theta[:] = self.theta
-        sim.add_flat_joints(self.pairs, **{k: v for k, v in self.fj_params.items() if k in FLAT_JOINT_PARAMS})
+        sim.add_flat_joints(self.pairs, **{k: v for k, v in self.fj_params.items() if k in FLAT_JOINT})
         fj = sim.fj  # pairs are sorted (a < b), as stored
         fj.gc0[:] = self.gc0
         fj.dth0[:] = self.dth0

@@ -10,8 +10,8 @@ equilibrium of the packing), :mod:`.pack` (the procedure), :mod:`.phases`
 """
 
 from .config import GenesisConfig, apply_set, validate
-from .pack import GenesisError, as_config, make_specimen
-from .presets import PRESETS, make_preset_specimen, preset_config, preset_names
+from .pack import GenesisError, as_config, make_preset_specimen, make_specimen
+from .presets import PRESETS, preset_config, preset_names
 
 __all__ = [
     "PRESETS",

@@ -20,7 +20,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from ..model.params import FLAT_JOINT_PARAMS, validate_flat_joint_params
+from ..model.params import FLAT_JOINT, INT64_MAX, REQUIRED, SEED, Material, Param, schema
 from ..model.units import parse_quantity
 
 METHODS = ("pack", "hex-lattice")
@@ -29,43 +29,52 @@ ASSIGNMENTS = ("single", "random", "rods", "function")
 CONTACT_RULES = ("weaker", "min", "mean")
 MIN_DIAMETERS = 5  # the smaller specimen side must span at least this many of the largest ball diameters
 
-# name: (dimension, default, description). Defaults marked "numerical" steer the solver only.
-SPECIMEN_KEYS = {
-    "shape": (None, "rectangle", "rectangle (width x height) or disk (diameter = width)"),
-    "width": ("length", None, "specimen width, or the disk diameter [m]"),
-    "height": ("length", None, "specimen height [m] (disks: ignored, = width)"),
-}
-GENESIS_KEYS = {
-    "porosity": ("dimensionless", 0.10, "cloud porosity n_c [-], in (0, 1)"),
-    "pressure": ("pressure", 0.1e6, "material pressure P_m [Pa] reached by grain scaling"),
-    "pressure_tol": ("dimensionless", 0.01, "relative tolerance on P_m [-]"),
-    "ratio_limit": ("dimensionless", 8e-3, "equilibrium: mean unbalanced force / mean contact force [-]"),
-    "gap": ("length", 0.2e-3, "installation gap g_i [m]: flat joints on every pair with gap <= g_i"),
-    "contact_rule": (None, "weaker", "parameters of joints between two phases: weaker | min | mean"),
-    "pack_emod": ("pressure", None, "modulus of the frictionless packing contacts [Pa] (default: phase mean fj_emod)"),
-    "max_steps": ("count", 400000, "numerical: most minimiser steps of the packing"),
-    "relax_steps": ("count", 20000, "numerical: most engine steps of the relaxation after bonding"),
-    "rearrange_ratio": ("dimensionless", 1e-2, "numerical: unbalanced-force ratio that ends the rearrangement"),
-    "unload": ("dimensionless", 0.8, "numerical: largest pressure drop per grain-scaling step, fraction of p"),
-    "fire_dtmax": ("dimensionless", 0.5, "numerical: minimiser step limit, in units of sqrt(m/k)"),
-}
-PHASE_KEYS = {
-    "name": (None, None, "phase name"),
-    "rmin": ("length", None, "smallest nominal ball radius [m]"),
-    "rmax": ("length", None, "largest nominal ball radius [m]"),
-    "density": ("density", None, "ball density rho [kg/m^3]"),
-    **{k: (v[0], v[1], v[2]) for k, v in FLAT_JOINT_PARAMS.items()},
-}
-ASSIGNMENT_KEYS = {
-    "kind": (None, "single", "single | random | rods | function"),
-    "fractions": (None, None, "random: area fraction of each phase (list, sums to 1)"),
-    "phase": (None, 1, "rods: the inclusion phase (name or index); the others' balls are phase 0"),
-    "length": ("length", None, "rods: length [m] (default 0.4 x width)"),
-    "width": ("length", None, "rods: width [m] (default 3 mean ball diameters of phase 0)"),
-    "angle": ("angle", 0.0, "rods: angle to the loading (y) axis [deg]; 0 = parallel to loading"),
-    "fraction": ("dimensionless", 0.15, "rods: area fraction of the specimen covered by rods [-]"),
-    "function": (None, None, "function: 'module:name' (or a Python callable) f(x, y) -> phase index array"),
-}
+# The genesis schemas (rockdem.model.params.Param). Defaults marked "numerical" steer the solver only.
+SPECIMEN_KEYS = schema(
+    Param("shape", None, "rectangle", "rectangle (width x height) or disk (diameter = width)", choices=SHAPES),
+    Param("width", "length", REQUIRED, "specimen width, or the disk diameter [m]", lo=0, lo_open=True),
+    Param("height", "length", REQUIRED, "specimen height [m] (disks: ignored, = width)", lo=0, lo_open=True),
+)
+GENESIS_KEYS = schema(
+    Param("porosity", "dimensionless", 0.10, "cloud porosity n_c [-]", lo=0, hi=1, lo_open=True, hi_open=True),
+    Param("pressure", "pressure", 0.1e6, "material pressure P_m [Pa] reached by grain scaling", lo=0, lo_open=True),
+    Param("pressure_tol", "dimensionless", 0.01, "relative tolerance on P_m [-]", lo=0, hi=0.5, lo_open=True,
+          hi_open=True),
+    Param("ratio_limit", "dimensionless", 8e-3, "equilibrium: mean unbalanced force / mean contact force [-]", lo=0,
+          lo_open=True),
+    Param("gap", "length", 0.2e-3, "installation gap g_i [m]: flat joints on every pair with gap <= g_i", lo=0),
+    Param("contact_rule", None, "weaker", "parameters of joints between two phases", choices=CONTACT_RULES),
+    Param("pack_emod", "pressure", None, "modulus of the frictionless packing contacts [Pa] (default: phase mean "
+          "fj_emod)", lo=0, lo_open=True),
+    Param("max_steps", "count", 400000, "numerical: most minimiser steps of the packing", lo=1, hi=INT64_MAX,
+          integer=True),
+    Param("relax_steps", "count", 20000, "numerical: most engine steps of the relaxation after bonding", lo=1,
+          hi=INT64_MAX, integer=True),
+    Param("rearrange_ratio", "dimensionless", 1e-2, "numerical: unbalanced-force ratio that ends the rearrangement",
+          lo=0, lo_open=True),
+    Param("unload", "dimensionless", 0.8, "numerical: largest pressure drop per grain-scaling step, fraction of p",
+          lo=0, hi=1, lo_open=True, hi_open=True),
+    Param("fire_dtmax", "dimensionless", 0.5, "numerical: minimiser step limit, in units of sqrt(m/k)", lo=0,
+          lo_open=True),
+)
+PHASE_KEYS = schema(
+    Param("name", None, None, "phase name"),
+    Param("rmin", "length", REQUIRED, "smallest nominal ball radius [m]", lo=0, lo_open=True),
+    Param("rmax", "length", REQUIRED, "largest nominal ball radius [m]", lo=0, lo_open=True),
+    Param("density", "density", REQUIRED, "ball density rho [kg/m^3]", lo=0, lo_open=True),
+    *FLAT_JOINT.values(),
+)
+ASSIGNMENT_KEYS = schema(
+    Param("kind", None, "single", "how balls get their phase", choices=ASSIGNMENTS),
+    Param("fractions", None, None, "random: area fraction of each phase (list, sums to 1)"),
+    Param("phase", None, 1, "rods: the inclusion phase (name or index); the others' balls are phase 0"),
+    Param("length", "length", None, "rods: length [m] (default 0.4 x width)", lo=0, lo_open=True),
+    Param("width", "length", None, "rods: width [m] (default 3 mean ball diameters of phase 0)", lo=0, lo_open=True),
+    Param("angle", "angle", 0.0, "rods: angle to the loading (y) axis [deg]; 0 = parallel to loading"),
+    Param("fraction", "dimensionless", 0.15, "rods: area fraction of the specimen covered by rods [-]", lo=0, hi=1,
+          hi_open=True),
+    Param("function", None, None, "function: 'module:name' (or a Python callable) f(x, y) -> phase index array"),
+)
 TOP_KEYS = ("method", "seed")
 
 
@@ -250,27 +259,6 @@ def apply_set(raw, name, value):
 
 
 # ---------------------------------------------------------------- validation
-def _quantity(key, value, dim, where):
-    label = f"{where}{key}"
-    if dim is None:
-        return value
-    if dim == "count":
-        v = parse_quantity(value, "count", label) if isinstance(value, str) else value
-        if isinstance(v, bool) or float(v) != int(float(v)) or int(float(v)) < 1:
-            raise ValueError(f"{label}: {value!r} is not an integer >= 1")
-        return int(float(v))
-    v = parse_quantity(value, dim, label)
-    if not math.isfinite(v):
-        raise ValueError(f"{label}: {value!r} is not finite")
-    return v
-
-
-def _positive(label, v, allow_zero=False):
-    if (v < 0) if allow_zero else (v <= 0):
-        raise ValueError(f"{label}: {v!r} must be {'>= 0' if allow_zero else '> 0'}")
-    return v
-
-
 def _fmt_len(v):
     return f"{v * 1e3:.4g} mm"
 
@@ -296,25 +284,28 @@ def _phase(raw_phase, i):
     if not isinstance(raw_phase, dict):
         raise ValueError(f"phases[{i}]: expected a table of phase parameters, got {raw_phase!r}")
     name = str(raw_phase.get("name", f"phase{i}"))
-    where = f"phase {name!r}: " if name else ""
     unknown = sorted(set(raw_phase) - set(PHASE_KEYS))
     if unknown:
-        raise ValueError(f"{where}unknown parameter(s) {unknown}; known: {sorted(PHASE_KEYS)}")
+        raise ValueError(f"phase {name!r}: unknown parameter(s) {unknown}; known: {sorted(PHASE_KEYS)}")
     vals = {}
     for key in ("rmin", "rmax", "density"):
-        dim = PHASE_KEYS[key][0]
         if key not in raw_phase:
-            raise ValueError(f"{key}: missing ({PHASE_KEYS[key][2]}) in phase {name!r}")
-        vals[key] = _positive(f"{key} (phase {name!r})", _quantity(key, raw_phase[key], dim, ""))
+            raise ValueError(f"{key}: missing ({PHASE_KEYS[key].doc}) in phase {name!r}")
+        try:
+            vals[key] = PHASE_KEYS[key].parse(raw_phase[key])
+        except ValueError as exc:
+            raise ValueError(f"{exc} (phase {name!r})") from None
     if vals["rmin"] > vals["rmax"]:
         raise ValueError(f"rmin: {_fmt_len(vals['rmin'])} is larger than rmax {_fmt_len(vals['rmax'])} "
                          f"(phase {name!r})")  # fmt: skip
-    fj_in = {k: raw_phase[k] for k in FLAT_JOINT_PARAMS if k in raw_phase}
     try:
-        p = validate_flat_joint_params(fj_in, 1)
+        given = Material({k: raw_phase[k] for k in FLAT_JOINT if k in raw_phase})
     except ValueError as exc:
         raise ValueError(f"{exc} (phase {name!r})") from None
-    fj = {k: (int(v[0]) if k == "fj_nr" else float(v[0])) for k, v in p.items()}
+    missing = [k for k, p in FLAT_JOINT.items() if p.required and k not in given]
+    if missing:
+        raise ValueError(f"missing flat-joint parameter {missing[0]} ({FLAT_JOINT[missing[0]].doc}) (phase {name!r})")
+    fj = {k: given.get(k, p.default) for k, p in FLAT_JOINT.items()}
     return Phase(name=name, rmin=vals["rmin"], rmax=vals["rmax"], density=vals["density"], fj=fj)
 
 
@@ -333,6 +324,19 @@ def check_top(raw):
         raise ValueError(f"phases: expected a list of tables ([[phases]]), got {raw['phases']!r}")
 
 
+def parse_seed(seed):
+    """A packing seed as an int in [0, 2^63 - 1] (ValueError otherwise); text and whole floats are read too."""
+    if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+        seed = int(seed)  # exact: no detour through a float
+        if not 0 <= seed <= INT64_MAX:
+            raise ValueError(f"seed: {seed} is outside [0, 2^63 - 1]")
+        return seed
+    try:
+        return SEED.parse(seed)
+    except ValueError:
+        raise ValueError(f"seed: {seed!r} is not a whole number in [0, 2^63 - 1]") from None
+
+
 def validate(raw, seed=None, preset=None):
     """Check a raw configuration and return a :class:`GenesisConfig` (ValueError naming the field)."""
     check_top(raw)
@@ -346,48 +350,28 @@ def validate(raw, seed=None, preset=None):
     method = str(raw.get("method", "pack"))
     if method not in METHODS:
         raise ValueError(f"method: {method!r} is not one of {list(METHODS)}")
-    seed = raw.get("seed", 0) if seed is None else seed
-    try:
-        seed = int(seed)
-        if seed < 0:
-            raise ValueError
-    except (TypeError, ValueError):
-        raise ValueError(f"seed: {seed!r} is not an integer >= 0") from None
+    seed = parse_seed(raw.get("seed", 0) if seed is None else seed)
 
     sp = raw.get("specimen", {}) or {}
-    shape = str(sp.get("shape", "rectangle"))
-    if shape not in SHAPES:
-        raise ValueError(f"shape: {shape!r} is not one of {list(SHAPES)}")
+    shape = SPECIMEN_KEYS["shape"].parse(str(sp.get("shape", "rectangle")))
     if "width" not in sp:
         raise ValueError("width: missing (specimen width or disk diameter)")
-    width = _positive("width", _quantity("width", sp["width"], "length", ""))
+    width = SPECIMEN_KEYS["width"].parse(sp["width"])
     if shape == "disk":
         height = width
     else:
         if "height" not in sp:
             raise ValueError("height: missing (specimen height)")
-        height = _positive("height", _quantity("height", sp["height"], "length", ""))
+        height = SPECIMEN_KEYS["height"].parse(sp["height"])
 
     gen = {}
-    for key, (dim, default, _) in GENESIS_KEYS.items():
-        v = (raw.get("genesis", {}) or {}).get(key, default)
-        gen[key] = v if v is None else _quantity(key, v, dim, "")
-    if not 0.0 < gen["porosity"] < 1.0:
-        raise ValueError(f"porosity: {gen['porosity']!r} is outside (0, 1)")
-    _positive("pressure", gen["pressure"])
-    if not 0.0 < gen["pressure_tol"] < 0.5:
-        raise ValueError(f"pressure_tol: {gen['pressure_tol']!r} is outside (0, 0.5)")
-    _positive("ratio_limit", gen["ratio_limit"])
-    _positive("gap", gen["gap"], allow_zero=True)
-    _positive("rearrange_ratio", gen["rearrange_ratio"])
-    if not 0.0 < gen["unload"] < 1.0:
-        raise ValueError(f"unload: {gen['unload']!r} is outside (0, 1)")
-    _positive("fire_dtmax", gen["fire_dtmax"])
-    if gen["pack_emod"] is not None:
-        _positive("pack_emod", gen["pack_emod"])
-    rule = gen["contact_rule"]
-    if not callable(rule) and rule not in CONTACT_RULES:
-        raise ValueError(f"contact_rule: {rule!r} is not one of {list(CONTACT_RULES)} (or a callable)")
+    given = raw.get("genesis", {}) or {}
+    for key, p in GENESIS_KEYS.items():
+        v = given.get(key, p.default)
+        if key == "contact_rule" and callable(v):
+            gen[key] = v  # a Python rule(params_p, params_q) -> dict
+        else:
+            gen[key] = None if v is None else p.parse(v)
 
     raw_phases = raw.get("phases") or []
     if not raw_phases:
@@ -412,9 +396,7 @@ def validate(raw, seed=None, preset=None):
 
 def _assignment(a, cfg):
     n = len(cfg.phases)
-    kind = str(a.get("kind", "single" if n == 1 else "random"))
-    if kind not in ASSIGNMENTS:
-        raise ValueError(f"assignment.kind: {kind!r} is not one of {list(ASSIGNMENTS)}")
+    kind = ASSIGNMENT_KEYS["kind"].parse(str(a.get("kind", "single" if n == 1 else "random")), "assignment.")
     out = Assignment(kind=kind)
     if kind == "single":
         if n != 1:
@@ -443,17 +425,12 @@ def _assignment(a, cfg):
         if out.phase == 0:
             raise ValueError("assignment.phase: the inclusion phase must not be phase 0 (the matrix)")
         p0 = cfg.phases[0]
-        length = a.get("length")
-        width = a.get("width")
-        q = lambda k, v: _quantity(k, v, "length", "assignment.")  # noqa: E731
-        out.length = 0.4 * cfg.width if length is None else q("length", length)
-        out.width = 3.0 * (p0.rmin + p0.rmax) if width is None else q("width", width)
-        _positive("assignment.length", out.length)
-        _positive("assignment.width", out.width)
-        out.angle = _quantity("angle", a.get("angle", 0.0), "angle", "assignment.")
-        out.fraction = _quantity("fraction", a.get("fraction", 0.15), "dimensionless", "assignment.")
-        if not 0.0 <= out.fraction < 1.0:
-            raise ValueError(f"assignment.fraction: {out.fraction!r} is outside [0, 1)")
+        keys = ASSIGNMENT_KEYS
+        length, width = a.get("length"), a.get("width")
+        out.length = 0.4 * cfg.width if length is None else keys["length"].parse(length, "assignment.")
+        out.width = 3.0 * (p0.rmin + p0.rmax) if width is None else keys["width"].parse(width, "assignment.")
+        out.angle = keys["angle"].parse(a.get("angle", 0.0), "assignment.")
+        out.fraction = keys["fraction"].parse(a.get("fraction", 0.15), "assignment.")
     else:
         if a.get("function") is None:
             raise ValueError("assignment.function: missing ('module:name' of f(x, y) -> phase index array)")

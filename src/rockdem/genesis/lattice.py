@@ -1,10 +1,14 @@
 """Regular packings: the triangular (hexagonal) lattice and a jittered variant.
 
-The jittered lattice is a quick stand-in for a dense random packing (used by the
-engine benchmark); genesis proper lives in :mod:`rockdem.genesis.pack`.
+The jittered lattice is a quick stand-in for a dense random packing (the benchmarks,
+the tests, the JIT warm-up); genesis proper lives in :mod:`rockdem.genesis.pack`.
 """
 
 import numpy as np
+
+from ..engine import System
+from ..kernels.neighbors import candidate_pairs
+from ..specimen import Specimen
 
 
 def hex_lattice(nx, ny, radius, spacing=None):
@@ -23,8 +27,6 @@ def hex_lattice(nx, ny, radius, spacing=None):
 
 def lattice_pairs(pos, radius, max_gap):
     """Pairs (a < b) of balls whose surface gap is <= max_gap [m], sorted."""
-    from ..kernels.neighbors import candidate_pairs
-
     r = np.broadcast_to(np.asarray(radius, float), (pos.shape[0],)).copy()
     a, b, _ = candidate_pairs(np.ascontiguousarray(pos, float), r, float(max_gap) + 1e-12)
     gap = np.linalg.norm(pos[b] - pos[a], axis=1) - r[a] - r[b]
@@ -56,3 +58,34 @@ def jittered_lattice(width, height, rmin, rmax, seed=0, jitter=0.05):
         ratio = np.linalg.norm(pos[b] - pos[a], axis=1) / (radius[a] + radius[b])
         radius *= min(1.0, float(ratio.min()) * (1.0 - 1e-9))
     return pos, radius
+
+
+# the thesis-parametric material used by the stand-in specimens
+STANDIN_MATERIAL = {"fj_emod": 20e9, "fj_kratio": 2.0, "fj_ten": 4e6, "fj_coh": 10e6, "fj_fa": 30.0, "fj_fric": 0.5,
+                    "fj_nr": 4}  # fmt: skip
+
+
+def flat_lattice_specimen(width=0.05, height=0.10, rmin=0.3e-3, rmax=0.4e-3, seed=0, gap=0.2e-3,
+                          material=STANDIN_MATERIAL, density=2400.0):  # fmt: skip
+    """A :class:`~rockdem.specimen.Specimen` on a jittered triangular lattice, bonded on every gap <= ``gap``.
+
+    Its top and bottom rows are moved onto two lines, as a vessel leaves them (ragged ends
+    would add a long seating phase). The width is the lattice period (nx x spacing), the
+    height the outline's. A quick stand-in for a genesis specimen (no packing needed).
+    """
+    pos, r = jittered_lattice(width, height, rmin, rmax, seed=seed)
+    rmean2 = (rmin**2 + rmin * rmax + rmax**2) / 3.0  # the spacing jittered_lattice uses
+    spacing = np.sqrt(width * height / (0.9 * width * height / (np.pi * rmean2) * np.sqrt(3.0) / 2.0))
+    pitch = spacing * np.sqrt(3.0) / 2.0
+    top = pos[:, 1] >= pos[:, 1].max() - 0.5 * pitch
+    bot = pos[:, 1] <= pos[:, 1].min() + 0.5 * pitch
+    ytop = float(np.min(pos[top, 1] + r[top]))
+    ybot = float(np.max(pos[bot, 1] - r[bot]))
+    pos[top, 1] = ytop - r[top]
+    pos[bot, 1] = ybot + r[bot]
+    sim = System(pos, r, density, lin_emod=material["fj_emod"], lin_kratio=material["fj_kratio"],
+                 lin_fric=material.get("fj_fric", 0.5))  # fmt: skip
+    sim.add_flat_joints(lattice_pairs(pos, r, gap), **material)
+    nx = round((width - 0.5 * spacing) / spacing)
+    return Specimen.from_system(sim, width=float(nx * spacing), height=float(ytop - ybot),
+                                meta={"seed": seed, "kind": "flat-lattice stand-in"})  # fmt: skip

@@ -34,7 +34,7 @@ import time
 
 import numpy as np
 
-from .. import __version__
+from .._version import __version__
 from ..engine import System
 from ..kernels.laws import linear_normal_stiffness
 from ..measure.circle import circle_stress, mean_stress
@@ -44,6 +44,7 @@ from .config import GenesisConfig, apply_set, check_top, merge_raw, validate
 from .fire import relax_packing
 from .lattice import hex_lattice, lattice_pairs
 from .phases import joint_params, position_rule
+from .presets import preset_config, preset_raw
 from .stats import specimen_stats, touching_pairs
 
 MAX_SCALING_ITERATIONS = 80
@@ -56,8 +57,6 @@ class GenesisError(RuntimeError):
 
 def as_config(config, seed=None, overrides=None):
     """A GenesisConfig from a preset name, a raw dict or a GenesisConfig (+ ``--set``-style overrides)."""
-    from .presets import preset_raw
-
     if isinstance(config, GenesisConfig):
         if overrides:
             raise ValueError("overrides: apply them to the raw configuration, not to a validated GenesisConfig")
@@ -113,6 +112,11 @@ def make_specimen(config, seed=None, overrides=None, progress=None):
     if rods is not None:
         spec.meta["rods"] = rods  # (x, y, ux, uy) of each rod: centre [m] and unit axis
     return spec
+
+
+def make_preset_specimen(name, seed=None, overrides=None, progress=None):
+    """Make the specimen of preset ``name`` (see :func:`make_specimen`)."""
+    return make_specimen(preset_config(name, seed=seed, overrides=overrides), progress=progress)
 
 
 # --------------------------------------------------------------- helpers

@@ -27,7 +27,7 @@ import math
 
 import numpy as np
 
-from ..model.params import FLAT_JOINT_PARAMS
+from ..model.params import FLAT_JOINT
 
 STRENGTHS = ("fj_ten", "fj_coh", "fj_fa", "fj_fric")
 MODULI = ("fj_emod", "fj_kratio")
@@ -133,14 +133,14 @@ def pair_params(pp, pq, p, q, rule):
         return dict(pp)
     if callable(rule):
         out = dict(rule(dict(pp), dict(pq)))
-        missing = set(FLAT_JOINT_PARAMS) - set(out)
+        missing = set(FLAT_JOINT) - set(out)
         if missing:
             raise ValueError(f"contact_rule: the rule returned no {sorted(missing)}")
         return out
     weak, _ = _weaker(pp, pq, p, q)
     out = {}
     if rule == "mean":
-        for k in FLAT_JOINT_PARAMS:
+        for k in FLAT_JOINT:
             out[k] = max(pp[k], pq[k]) if k == "fj_nr" else 0.5 * (pp[k] + pq[k])
         return out
     for k in MODULI:
@@ -162,7 +162,7 @@ def joint_params(cfg, phase, pairs):
     pa = phase[pairs[:, 0]] if pairs.size else np.zeros(0, np.int64)
     pb = phase[pairs[:, 1]] if pairs.size else np.zeros(0, np.int64)
     out = {}
-    for k in FLAT_JOINT_PARAMS:
+    for k in FLAT_JOINT:
         lut = np.array([[table[p, q][k] for q in range(n)] for p in range(n)], float)
         v = lut[pa, pb]
         out[k] = v.astype(np.int64) if k == "fj_nr" else v

@@ -84,10 +84,3 @@ def preset_config(name, seed=None, overrides=None):
     for k, v in (overrides or {}).items():
         apply_set(raw, k, v)
     return validate(merge_raw(None, raw), seed=seed, preset=name)
-
-
-def make_preset_specimen(name, seed=None, overrides=None, progress=None):
-    """Make the specimen of preset ``name`` (see :func:`rockdem.genesis.make_specimen`)."""
-    from .pack import make_specimen
-
-    return make_specimen(preset_config(name, seed=seed, overrides=overrides), progress=progress)

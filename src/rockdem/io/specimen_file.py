@@ -17,8 +17,10 @@ from pathlib import Path
 
 import numpy as np
 
+from .._version import __version__
 from ..specimen import Specimen
 from .atomic import atomic_path
+from .jsontext import to_json
 
 FORMAT = "rockdem-specimen"
 FORMAT_VERSION = 1
@@ -36,22 +38,8 @@ BALL_FIELDS = {  # Specimen attribute -> dtype
 JOINT_FIELDS = {"pairs": np.int64, "gc0": np.float64, "dth0": np.float64, "bonded": np.uint8, "fse": np.float64}
 
 
-def _json_default(o):
-    if isinstance(o, np.integer):
-        return int(o)
-    if isinstance(o, np.floating):
-        return float(o)
-    if isinstance(o, np.bool_):
-        return bool(o)
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    if isinstance(o, Path):
-        return str(o)
-    return repr(o)
-
-
 def _dumps(obj):
-    return json.dumps(obj, default=_json_default, sort_keys=True)
+    return to_json(obj, default=repr, sort_keys=True)
 
 
 def _check(spec):
@@ -84,8 +72,6 @@ def save_specimen(spec, path):
     digest = spec.content_hash()
     with atomic_path(path) as tmp:
         with h5py.File(tmp, "w") as f:
-            from .. import __version__
-
             f.attrs["format"] = FORMAT
             f.attrs["format_version"] = FORMAT_VERSION
             f.attrs["code_version"] = __version__

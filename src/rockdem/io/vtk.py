@@ -27,13 +27,14 @@ and ``NAME_balls.pvd``, ``NAME_bonds.pvd``, ... each kind alone (the one to Glyp
 
 import csv
 import io
-import json
 import os
 from pathlib import Path
 
 import numpy as np
 
 from .atomic import atomic_write_text
+from .runfile import RunFileError, read_run
+from .specimen_file import load_specimen
 
 KINDS = ("balls", "bonds", "cracks", "walls")
 
@@ -211,98 +212,94 @@ def _sigma(snap):
     return None
 
 
-def specimen_phase(f, n):
-    """Per-ball phase of an open run file: /specimen/phase if stored, else from the specimen file the run names
-    (attribute specimen_path) when it is still there with the same content hash; else None."""
-    if "specimen" in f and "phase" in f["specimen"]:
-        return np.asarray(f["specimen/phase"][()], np.int64)
-    path = f.attrs.get("specimen_path")
+def specimen_phase(rec):
+    """Per-ball phase of a run record: /specimen/phase if stored, else from the specimen file the run names
+    (its path in the provenance) when it is still there with the same content hash; else None."""
+    if "phase" in rec.specimen:
+        return np.asarray(rec.specimen["phase"], np.int64)
+    path = rec.info.get("specimen_path")
     if not path or not Path(str(path)).is_file():
         return None
     try:
-        from .specimen_file import load_specimen
-
         spec = load_specimen(str(path))
-        if spec.n_balls != n or spec.content_hash() != str(f.attrs.get("specimen_hash", "")):
-            return None
-        return np.asarray(spec.phase, np.int64)
-    except Exception:  # noqa: BLE001 - best effort: no phases rather than no export
+    except ValueError:
         return None
+    if spec.n_balls != len(rec.specimen["radius"]) or spec.content_hash() != str(rec.info.get("specimen_hash", "")):
+        return None
+    return np.asarray(spec.phase, np.int64)
 
 
 def export_run(run_path, out_dir, name=None):
     """Write every snapshot of a run file as .vtp files plus the .pvd indexes into ``out_dir``.
 
-    Returns {"pvd": path of NAME.pvd, "pvd_kinds": {kind: path}, "files": [paths], "snapshots": [rows]}.
-    Raises rockdem.io.runfile.RunFileError (nothing written) for a missing or foreign file.
+    Returns {"pvd": path of NAME.pvd, "pvd_kinds": {kind: path}, "files": [paths], "snapshots": [rows]}
+    (NAME defaults to the run file's stem). Raises rockdem.io.runfile.RunFileError (nothing
+    written) for a missing or foreign file, or one without snapshots.
     """
-    import h5py
+    rec = read_run(run_path)
+    if not rec.main.snapshots:
+        raise RunFileError(f"run file {str(run_path)!r} has no snapshots to export")
+    return export_record(rec, out_dir, name or Path(run_path).stem)
 
-    from .runfile import RunFileError, read_summary
 
-    read_summary(run_path)  # raises RunFileError
-    run_path = Path(run_path)
-    name = name or run_path.stem
+def export_record(rec, out_dir, name):
+    """:func:`export_run` of a :class:`~rockdem.io.records.RunRecord` already read."""
+    main = rec.main
     out_dir = Path(out_dir)
-    with h5py.File(run_path, "r") as f:
-        if "snapshots" not in f or "specimen" not in f:
-            raise RunFileError(f"run file {str(run_path)!r} has no snapshots")
-        order = json.loads(f["snapshots"].attrs["order"]) if "order" in f["snapshots"].attrs else sorted(
-            f["snapshots"], key=lambda k: (int(f["snapshots"][k].attrs.get("step", 0)), k))  # fmt: skip
-        sp = f["specimen"]
-        radius = sp["radius"][()]
-        bond_a, bond_b = sp["bond_a"][()], sp["bond_b"][()]
-        bond_nr = sp["bond_nr"][()] if "bond_nr" in sp else None
-        phase = specimen_phase(f, len(radius))
-        if phase is None:
-            phase = np.zeros(len(radius), np.int64)
-        cracks = {k: f["cracks"][k][()] for k in f["cracks"]} if "cracks" in f else {}
-        for key in ("x", "y", "angle_deg", "length", "mode", "step"):
-            cracks.setdefault(key, np.zeros(0))
-        series = f["series"] if "series" in f else None
-        pos0 = f["geometry/pos0"][()] if "geometry/pos0" in f else None
-        out_dir.mkdir(parents=True, exist_ok=True)
-        entries, per_kind, files, rows = [], {k: [] for k in KINDS}, [], []
-        seen_steps = set()
-        for k, label in enumerate(order):
-            g = f["snapshots"][label]
-            snap = {key: g[key][()] for key in g}
-            step = int(g.attrs.get("step", 0))
-            time = float(g.attrs.get("time", 0.0))
-            pos = np.asarray(snap["positions"], float)
-            if pos0 is None:
-                pos0 = pos.copy()
-            balls = {"positions": pos, "radius": radius, "phase": phase,
-                     "fragment": snap.get("fragment_id", np.zeros(len(radius), np.int64)),
-                     "velocity": snap.get("velocity", np.zeros_like(pos)),
-                     "rotation": snap.get("theta", np.zeros(len(radius))),
-                     "angular_velocity": snap.get("omega", np.zeros(len(radius))),
-                     "displacement": pos - pos0}  # fmt: skip
-            sig = _sigma(snap)
-            if sig is not None:
-                balls["sigma_1"], balls["sigma_3"], balls["sigma_1_direction"] = sig
-            bonds = _bond_lines(snap, bond_a, bond_b, bond_nr, pos)
-            keep = np.asarray(cracks["step"]) < step  # a crack at step s happened in step s + 1
-            cr = {key: np.asarray(v)[keep] for key, v in cracks.items() if np.ndim(v) == 1 and len(v) == len(keep)}
-            walls = None
-            if "walls_p0" in snap and len(snap["walls_p0"]):
-                walls = {"p0": snap["walls_p0"], "p1": snap["walls_p1"]}
-            names = write_snapshot(out_dir, name, k, balls, bonds, cr, walls)
-            files += [out_dir / v for v in names.values()]
-            sample = int(g.attrs.get("sample", -1))
-            row = {"index": k, "label": label, "step": step, "time": time, "balls": len(radius),
-                   "lines": len(bonds["a"]), "cracks": len(cr["x"])}  # fmt: skip
-            if series is not None and 0 <= sample < series["step"].shape[0]:
-                row["strain_axial"] = float(series["strain_axial"][sample])
-                row["stress_axial"] = float(series["stress_axial"][sample])
-            rows.append(row)
-            if step in seen_steps:  # the same state twice (a peak on a snapshot_every step): one time step
-                continue
-            seen_steps.add(step)
-            for part, kind in enumerate(KINDS):
-                if kind in names:
-                    entries.append((time, part, names[kind], kind))
-                    per_kind[kind].append((time, 0, names[kind]))
+    sp = rec.specimen
+    radius = sp["radius"]
+    bond_a, bond_b = sp["bond_a"], sp["bond_b"]
+    bond_nr = sp.get("bond_nr")
+    phase = specimen_phase(rec)
+    if phase is None:
+        phase = np.zeros(len(radius), np.int64)
+    cracks = dict(main.cracks)
+    for key in ("x", "y", "angle_deg", "length", "mode", "step"):
+        cracks.setdefault(key, np.zeros(0))
+    series = main.series
+    pos0 = main.geometry.get("pos0")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    entries, per_kind, files, rows = [], {k: [] for k in KINDS}, [], []
+    seen_steps = set()
+    for k, snap in enumerate(main.snapshots):
+        attrs = snap["attrs"]
+        label = attrs["label"]
+        step = int(attrs.get("step", 0))
+        time = float(attrs.get("time", 0.0))
+        pos = np.asarray(snap["positions"], float)
+        if pos0 is None:
+            pos0 = pos.copy()
+        balls = {"positions": pos, "radius": radius, "phase": phase,
+                 "fragment": snap.get("fragment_id", np.zeros(len(radius), np.int64)),
+                 "velocity": snap.get("velocity", np.zeros_like(pos)),
+                 "rotation": snap.get("theta", np.zeros(len(radius))),
+                 "angular_velocity": snap.get("omega", np.zeros(len(radius))),
+                 "displacement": pos - pos0}  # fmt: skip
+        sig = _sigma(snap)
+        if sig is not None:
+            balls["sigma_1"], balls["sigma_3"], balls["sigma_1_direction"] = sig
+        bonds = _bond_lines(snap, bond_a, bond_b, bond_nr, pos)
+        keep = np.asarray(cracks["step"]) < step  # a crack at step s happened in step s + 1
+        cr = {key: np.asarray(v)[keep] for key, v in cracks.items() if np.ndim(v) == 1 and len(v) == len(keep)}
+        walls = None
+        if "walls_p0" in snap and len(snap["walls_p0"]):
+            walls = {"p0": snap["walls_p0"], "p1": snap["walls_p1"]}
+        names = write_snapshot(out_dir, name, k, balls, bonds, cr, walls)
+        files += [out_dir / v for v in names.values()]
+        sample = int(attrs.get("sample", -1))
+        row = {"index": k, "label": label, "step": step, "time": time, "balls": len(radius),
+               "lines": len(bonds["a"]), "cracks": len(cr["x"])}  # fmt: skip
+        if "step" in series and 0 <= sample < series["step"].shape[0]:
+            row["strain_axial"] = float(series["strain_axial"][sample])
+            row["stress_axial"] = float(series["stress_axial"][sample])
+        rows.append(row)
+        if step in seen_steps:  # the same state twice (a peak on a snapshot_every step): one time step
+            continue
+        seen_steps.add(step)
+        for part, kind in enumerate(KINDS):
+            if kind in names:
+                entries.append((time, part, names[kind], kind))
+                per_kind[kind].append((time, 0, names[kind]))
     pvd = out_dir / f"{name}.pvd"
     kinds = {}
     for kind, ent in per_kind.items():

@@ -29,3 +29,18 @@ def pjit(func=None, **kw):
 
 
 prange = numba.prange
+
+
+def set_threads(n=None):
+    """Use ``n`` Numba threads (None: all; at most NUMBA_NUM_THREADS); returns the count in use.
+
+    ValueError if ``n`` is not a whole number >= 1. Results do not depend on it.
+    """
+    limit = numba.config.NUMBA_NUM_THREADS
+    if n is not None:
+        if isinstance(n, bool) or int(n) != n or n < 1:
+            raise ValueError(f"threads: {n!r} must be a whole number >= 1")
+        numba.set_num_threads(min(int(n), limit))
+    else:
+        numba.set_num_threads(limit)
+    return numba.get_num_threads()

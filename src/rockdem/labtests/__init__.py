@@ -1,51 +1,55 @@
-"""Laboratory tests on a specimen: unconfined compression and direct tension.
+"""Laboratory tests on a specimen: unconfined compression and direct tension (docs/labtests.md).
 
     from rockdem.labtests import compression_test, tension_test
     job = compression_test(specimen, out="run.h5", speed="5mm/s", fj_ten="5MPa")
     job.summary()            # the dict `rockdem ucs --json` prints
     job.main.series_arrays() # the time series; job.main.result: macro properties, stages, ...
 
-See :mod:`rockdem.labtests.base` (the loop), :mod:`.compression`, :mod:`.tension`,
-:mod:`.params` (parameter names and defaults) and docs/labtests.md.
+Modules: :mod:`.driver` (the loop), :mod:`.recorders` (sampling, snapshots,
+checkpoints, progress, warnings, stop rules), :mod:`.analysis` (results of a record),
+:mod:`.geometry`, :mod:`.compression`, :mod:`.tension`, :mod:`.job` (run files,
+resume), :mod:`.params` (the TEST schema).
 """
 
+from ..model.params import Material, load_material
 from .compression import CompressionTest
-from .job import Job, resume, run_labtest
-from .params import TEST_PARAMS, full_test_params, load_material, split_parameters
+from .job import FinishedJob, Job, load_job, resume, run_labtest
+from .params import TEST, TestParams, split_parameters
 from .tension import TensionTest
 
 
-def _split(kwargs):
-    test, fj = split_parameters(kwargs)
-    return test, fj
+def _run(test, specimen, out, check_rate, material, progress, specimen_info, parameters):
+    params, fj = split_parameters(parameters)
+    mat = Material({**dict(material or {}), **fj})
+    return run_labtest(test, specimen, TestParams(params), mat, out=out, check_rate=check_rate, progress=progress,
+                       specimen_info=specimen_info)  # fmt: skip
 
 
 def compression_test(specimen, *, out=None, check_rate=False, material=None, progress=None, specimen_info=None,
                      **parameters):  # fmt: skip
     """Unconfined compression; ``parameters``: test parameters and fj_* overrides (units allowed)."""
-    test, fj = _split(parameters)
-    return run_labtest("ucs", specimen, test, {**(material or {}), **fj}, out=out, check_rate=check_rate,
-                       progress=progress, specimen_info=specimen_info)  # fmt: skip
+    return _run("ucs", specimen, out, check_rate, material, progress, specimen_info, parameters)
 
 
 def tension_test(specimen, *, out=None, check_rate=False, material=None, progress=None, specimen_info=None,
                  **parameters):  # fmt: skip
     """Direct tension; ``parameters``: test parameters and fj_* overrides (units allowed)."""
-    test, fj = _split(parameters)
-    return run_labtest("tension", specimen, test, {**(material or {}), **fj}, out=out, check_rate=check_rate,
-                       progress=progress, specimen_info=specimen_info)  # fmt: skip
+    return _run("tension", specimen, out, check_rate, material, progress, specimen_info, parameters)
 
 
 __all__ = [
-    "TEST_PARAMS",
+    "TEST",
     "CompressionTest",
+    "FinishedJob",
     "Job",
+    "Material",
     "TensionTest",
+    "TestParams",
     "compression_test",
-    "full_test_params",
+    "load_job",
     "load_material",
     "resume",
     "run_labtest",
     "split_parameters",
     "tension_test",
-]  # fmt: skip
+]

@@ -1,8 +1,8 @@
-"""Unconfined (uniaxial) compression test (specimens-and-tests.md 2.1).
+"""Unconfined (uniaxial) compression test (docs/model.md 7.1).
 
-Two frictionless platens (walls) touch the top and bottom of the specimen's
-ball outline; there are no side walls. Each platen moves toward the centre at
-``speed``. Series (compression positive unless said otherwise):
+Two frictionless platens (walls) touch the top and bottom of the specimen's ball
+outline; there are no side walls. Each platen moves toward the centre at ``speed``.
+Series (compression positive unless said otherwise):
 
 - strain_axial = (total platen approach) / H0, H0 the initial platen gap;
 - stress_axial = (F_top + F_bottom) / (2 W t), W the specimen width, t = 1 m
@@ -15,13 +15,11 @@ ball outline; there are no side walls. Each platen moves toward the centre at
 
 import numpy as np
 
-from .base import LabTest
+from .driver import COMMON_COLUMNS, LabTest
 
-COLUMNS = ("step", "time", "dt", "strain_axial", "stress_axial", "stress_top", "stress_bottom", "force_mismatch",
-           "stress_circle_axial", "strain_circle_axial", "strain_circle_lateral", "strain_lateral", "circle_stress",
-           "circle_strain", "circle_strain_rate", "side_strain_xx", "cracks_tension", "cracks_shear", "cracks_total",
-           "fragments", "bonds_intact", "kinetic_energy", "strain_energy", "energy_ratio",
-           "step_strain_rate")  # fmt: skip
+COLUMNS = COMMON_COLUMNS + ("strain_axial", "stress_axial", "stress_top", "stress_bottom", "force_mismatch",
+                            "stress_circle_axial", "strain_circle_axial", "strain_circle_lateral", "strain_lateral",
+                            "step_strain_rate")  # fmt: skip
 
 
 class CompressionTest(LabTest):
@@ -30,7 +28,7 @@ class CompressionTest(LabTest):
     test = "ucs"
     columns = COLUMNS
 
-    def _setup(self):
+    def setup(self):
         g, sim, v = self.geom, self.sim, self.params["speed"]
         xmin, ymin, xmax, ymax = g["bounds"]
         w = g["width"]
@@ -39,7 +37,7 @@ class CompressionTest(LabTest):
         g["h0"] = ymax - ymin
         g["y0"] = np.array([ymin, ymax])
 
-    def _measure(self, row):
+    def measure(self, row):
         g, sim = self.geom, self.sim
         p0 = sim.walls.p0
         yb, yt = float(p0[g["bottom_wall"], 1]), float(p0[g["top_wall"], 1])
@@ -60,9 +58,9 @@ class CompressionTest(LabTest):
         row["strain_lateral"] = -row["side_strain_xx"]
         row["step_strain_rate"] = 2.0 * self.params["speed"] * row["dt"] / g["h0"]
 
-    def _summary(self):
-        r, s = self.result, self.state
-        m, c = r["macro"], r["macro_circle"]
+    @staticmethod
+    def summary(a, rec):
+        m, c, s = a["macro"], a["macro_circle"], rec.series
         return {
             "ucs_pa": m.peak,
             "young_pa": m.young,
@@ -73,10 +71,10 @@ class CompressionTest(LabTest):
             "strain_at_peak": m.strain_at_peak,
             "sigma_ci_pa": m.sigma_ci,
             "sigma_cd_pa": m.sigma_cd,
-            "cracks_tension": int(self.series["cracks_tension"][-1]),
-            "cracks_shear": int(self.series["cracks_shear"][-1]),
-            "fragments": r["fragments"].count,
-            "steps": int(self.sim.step),
-            "seconds": float(s["seconds"]),
-            "max_step_strain_rate": r["checks"]["max_step_strain_rate"],
+            "cracks_tension": int(s["cracks_tension"][-1]),
+            "cracks_shear": int(s["cracks_shear"][-1]),
+            "fragments": a["fragments"].count,
+            "steps": int(s["step"][-1]),
+            "seconds": float(rec.state["seconds"]),
+            "max_step_strain_rate": a["checks"]["max_step_strain_rate"],
         }

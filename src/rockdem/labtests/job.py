@@ -1,13 +1,12 @@
 """A lab-test job: the test, optionally its half-speed rate check, its run file.
 
 :func:`run_labtest` runs one test on a specimen and writes one run file
-(:mod:`rockdem.io.runfile`); :func:`resume` finishes a run file left by a
-killed job from its last checkpoint, bit-identically.
+(:mod:`rockdem.io.runfile`); :func:`resume` finishes a run file left by a killed job
+from its last checkpoint, bit-identically.
 
-With ``check_rate`` the same test runs again at half the speed after the main
-one (specimens-and-tests.md 2.5); the summary then gains
-``<peak>_half_speed_pa`` and ``rate_change`` (relative change of the peak
-stress, half speed minus full, over full).
+With ``check_rate`` the same test runs again at half the speed after the main one
+(docs/model.md 7.5); the summary then gains ``<peak>_half_speed_pa`` and
+``rate_change`` (relative change of the peak stress, half speed minus full, over full).
 """
 
 import math
@@ -15,25 +14,26 @@ import time
 from datetime import UTC, datetime
 
 from .._version import __version__
+from ..io.jsontext import json_safe
+from ..io.records import RunRecord
+from ..io.runfile import RunFileError, read_run, write_run
+from ..model.params import Material
 from .compression import CompressionTest
-from .params import full_test_params, split_parameters
+from .params import TestParams
 from .tension import TensionTest
 
 TESTS = {"ucs": CompressionTest, "tension": TensionTest}
 PEAK_KEY = {"ucs": "ucs_pa", "tension": "tensile_pa"}
 
 
-def _clean(obj):
-    """JSON-safe copy: NaN/inf -> None, numpy scalars -> Python."""
-    if isinstance(obj, dict):
-        return {k: _clean(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_clean(v) for v in obj]
-    if hasattr(obj, "item") and not isinstance(obj, (str, bytes)):
-        obj = obj.item()
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    return obj
+def with_rate_change(test, summary, half):
+    """``summary`` plus the half-speed peak and ``rate_change`` = (half - full) / full."""
+    out = dict(summary)
+    key = PEAK_KEY[test]
+    full, h = out[key], half[key]
+    out[key.replace("_pa", "_half_speed_pa")] = h
+    out["rate_change"] = (h - full) / full if full else math.nan
+    return out
 
 
 class Job:
@@ -43,6 +43,8 @@ class Job:
     LabTest or None), path (run file or None), phase (index of the running test),
     info (provenance: specimen path, hash, seed, code version, created).
     """
+
+    complete_on_disk = False
 
     def __init__(self, test, main, rate=None, path=None, info=None):
         self.test = test
@@ -58,19 +60,31 @@ class Job:
         return [t for t in (self.main, self.rate) if t is not None]
 
     @property
-    def labels(self):
-        return ["main", "rate_check"][: len(self.tests)]
-
-    @property
     def complete(self):
         return all(t.result is not None for t in self.tests)
+
+    def record(self, checkpoint=False):
+        """The run as a plain :class:`~rockdem.io.records.RunRecord`."""
+        m = self.main
+        sim = m.sim
+        specimen = {"radius": sim.balls.radius, "density": sim.density, "bond_a": sim.fj.a, "bond_b": sim.fj.b,
+                    "bond_rbar": sim.fj.rbar, "bond_nr": sim.fj.nr, "n_balls": sim.n, "n_bonds": int(sim.fj.a.size)}
+        for k in ("width", "height", "h0"):
+            specimen[k] = float(m.geom.get(k, math.nan))
+        done = self.complete and not checkpoint
+        return RunRecord(
+            test=self.test, status="complete" if done else "running", info=json_safe(self.info),
+            summary=self.summary() if self.complete else None,
+            warnings=[w["message"] for t in self.tests for w in t.state.warnings], specimen=specimen,
+            flat_joint=dict(sim.fj_params), main=m.record(snapshots=True, checkpoint=checkpoint),
+            rate_check=self.rate.record(snapshots=False, checkpoint=checkpoint) if self.rate is not None else None,
+            phase=self.phase,
+        )  # fmt: skip
 
     def checkpoint(self):
         if self.path is None:
             return
-        from ..io.runfile import write_run
-
-        write_run(self.path, self, checkpoint=True)
+        write_run(self.path, self.record(checkpoint=True))
         if self.on_checkpoint is not None:
             self.on_checkpoint(self)
 
@@ -83,20 +97,30 @@ class Job:
             if t.result is None:
                 t.run(checkpoint=self.checkpoint, progress=progress)
         if self.path is not None:
-            from ..io.runfile import write_run
-
-            write_run(self.path, self, checkpoint=False)
+            write_run(self.path, self.record())
         return self.summary()
 
     def summary(self):
         """The result dict printed by ``rockdem ucs|tension --json`` (NaN as None)."""
-        out = dict(self.main.result["summary"])
+        out = self.main.result["summary"]
         if self.rate is not None and self.rate.result is not None:
-            key = PEAK_KEY[self.test]
-            full, half = out[key], self.rate.result["summary"][key]
-            out[key.replace("_pa", "_half_speed_pa")] = half
-            out["rate_change"] = (half - full) / full if full else math.nan
-        return _clean(out)
+            out = with_rate_change(self.test, out, self.rate.result["summary"])
+        return json_safe(out)
+
+
+class FinishedJob:
+    """A complete run file opened by :func:`resume`: nothing to run; ``summary()`` from the file."""
+
+    complete = True
+    complete_on_disk = True
+
+    def __init__(self, path, record):
+        self.path = path
+        self.test = record.test
+        self.record = record
+
+    def summary(self):
+        return dict(self.record.summary)
 
 
 def run_labtest(test, specimen, params=None, material=None, *, out=None, check_rate=False, specimen_info=None,
@@ -105,8 +129,8 @@ def run_labtest(test, specimen, params=None, material=None, *, out=None, check_r
 
     Args:
         specimen: a Specimen (unchanged by the test).
-        params: test parameters {name: value} (rockdem.labtests.params.TEST_PARAMS; units allowed).
-        material: flat-joint overrides {fj_*: value} for this run.
+        params: test parameters ({name: value} with units allowed, or TestParams).
+        material: flat-joint overrides ({fj_*: value} or a Material) for this run.
         out: run-file path (None: keep everything in memory, no checkpoints).
         check_rate: also run at half the speed and report the change of the peak.
         specimen_info: provenance stored in the run file (path, hash, seed, ...).
@@ -115,10 +139,8 @@ def run_labtest(test, specimen, params=None, material=None, *, out=None, check_r
     """
     if test not in TESTS:
         raise ValueError(f"test: {test!r} is not one of {sorted(TESTS)}")
-    p = full_test_params(params)
-    tp, material = split_parameters(material)
-    if tp:
-        raise ValueError(f"material: {sorted(tp)} are test parameters, not flat-joint parameters")
+    p = TestParams.of(params or {})
+    material = Material.of(material or {})
     info = {
         "code_version": __version__,
         "created_utc": datetime.now(UTC).isoformat(timespec="seconds"),
@@ -128,9 +150,7 @@ def run_labtest(test, specimen, params=None, material=None, *, out=None, check_r
     }
     cls = TESTS[test]
     main = cls(specimen, p, material, specimen_info=info)
-    rate = None
-    if check_rate:
-        rate = cls(specimen, {**p, "speed": 0.5 * p["speed"]}, material, specimen_info=info)
+    rate = cls(specimen, p.replace(speed=0.5 * p["speed"]), material, specimen_info=info) if check_rate else None
     job = Job(test, main, rate, path=out, info=info)
     t0 = time.perf_counter()
     job.run(progress=progress, on_checkpoint=on_checkpoint, on_warning=on_warning)
@@ -138,14 +158,29 @@ def run_labtest(test, specimen, params=None, material=None, *, out=None, check_r
     return job
 
 
+def load_job(path):
+    """The job saved in run file ``path``: a :class:`Job` at its checkpoint, or a :class:`FinishedJob`."""
+    rec = read_run(path, snapshots=False, checkpoint=True)
+    if rec.complete:
+        if rec.summary is None:
+            raise RunFileError(f"run file {str(path)!r} is damaged: it is complete but has no summary")
+        return FinishedJob(path, rec)
+    if rec.main.checkpoint is None:
+        raise RunFileError(f"run file {str(path)!r} is not complete and has no checkpoint to resume from "
+                           "(run with checkpoint_every > 0)")  # fmt: skip
+    cls = TESTS[rec.test]
+    main = cls.from_checkpoint(rec.main.checkpoint)
+    rate = cls.from_checkpoint(rec.rate_check.checkpoint) if rec.rate_check is not None else None
+    job = Job(rec.test, main, rate, path=path, info=rec.info)
+    job.phase = rec.phase
+    return job
+
+
 def resume(path, progress=None, on_checkpoint=None, on_warning=None):
-    """Finish the job of run file ``path`` from its last checkpoint; returns the :class:`Job`.
+    """Finish the job of run file ``path`` from its last checkpoint; returns the job.
 
-    A run file that is already complete is read, not rerun (``job.main`` is then
-    None and ``job.summary()`` comes from the file): see :func:`rockdem.io.runfile.read_summary`.
+    A run file that is already complete is read, not rerun (a :class:`FinishedJob`).
     """
-    from ..io.runfile import load_job
-
     job = load_job(path)
     if job.complete:
         return job

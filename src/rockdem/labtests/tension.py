@@ -1,4 +1,4 @@
-"""Direct tension test (specimens-and-tests.md 2.2).
+"""Direct tension test (docs/model.md 7.2).
 
 No walls. Grip zones: the balls whose centres lie within t_g = grip_fraction x H
 of the top and of the bottom of the outline; each grip moves outward at
@@ -7,7 +7,7 @@ Series (tension and extension positive):
 
 - strain_axial = (grip separation - initial) / H0, H0 the outline height;
 - stress_axial = the central measurement circle's sigma_yy (diameter
-  circle_fraction x W) — the tensile stress of the test;
+  circle_fraction x W): the tensile stress of the test;
 - stress_grip = (F_top + F_bottom) / (2 W t): the grip reaction forces (the
   pull of the rest of the specimen on each grip) over the width
   (stress_grip_top, stress_grip_bottom; force_mismatch between the two);
@@ -19,14 +19,13 @@ Series (tension and extension positive):
 
 import numpy as np
 
-from ..kernels.measure import mean_displacement, sum_rows
-from .base import LabTest
+from ..measure.strain import mean_displacement
+from ..measure.stress import force_sum
+from .driver import COMMON_COLUMNS, LabTest
 
-COLUMNS = ("step", "time", "dt", "strain_axial", "stress_axial", "stress_grip", "stress_grip_top",
-           "stress_grip_bottom", "force_mismatch", "stress_circle_axial", "strain_circle_axial",
-           "strain_circle_lateral", "strain_lateral", "circle_stress", "circle_strain", "circle_strain_rate",
-           "side_strain_xx", "cracks_tension", "cracks_shear", "cracks_total", "fragments", "bonds_intact",
-           "kinetic_energy", "strain_energy", "energy_ratio", "step_strain_rate")  # fmt: skip
+COLUMNS = COMMON_COLUMNS + ("strain_axial", "stress_axial", "stress_grip", "stress_grip_top", "stress_grip_bottom",
+                            "force_mismatch", "stress_circle_axial", "strain_circle_axial", "strain_circle_lateral",
+                            "strain_lateral", "step_strain_rate")  # fmt: skip
 
 
 class TensionTest(LabTest):
@@ -35,7 +34,7 @@ class TensionTest(LabTest):
     test = "tension"
     columns = COLUMNS
 
-    def _setup(self):
+    def setup(self):
         g, sim, v = self.geom, self.sim, self.params["speed"]
         _, ymin, _, ymax = g["bounds"]
         h = g["height"]
@@ -54,13 +53,13 @@ class TensionTest(LabTest):
         pos = sim.balls.pos
         g["separation0"] = float(pos[top, 1].mean() - pos[bot, 1].mean())
 
-    def _measure(self, row):
+    def measure(self, row):
         g, sim = self.geom, self.sim
         pos = sim.balls.pos
         dt_top = mean_displacement(g["pos0"], pos, g["grip_top"])[1]
         dt_bot = mean_displacement(g["pos0"], pos, g["grip_bottom"])[1]
-        ft = -float(sum_rows(sim.balls.force, g["grip_top"])[1])
-        fb = float(sum_rows(sim.balls.force, g["grip_bottom"])[1])
+        ft = -float(force_sum(sim.balls.force, g["grip_top"])[1])
+        fb = float(force_sum(sim.balls.force, g["grip_bottom"])[1])
         w = g["width"]
         mean = 0.5 * (ft + fb)
         row["strain_axial"] = (dt_top - dt_bot) / g["h0"]
@@ -75,18 +74,17 @@ class TensionTest(LabTest):
         row["strain_lateral"] = row["side_strain_xx"]
         row["step_strain_rate"] = 2.0 * self.params["speed"] * row["dt"] / g["h0"]
 
-    def _summary(self):
-        r, s = self.result, self.state
-        m = r["macro"]
-        grip = np.asarray(self.series["stress_grip"])
+    @staticmethod
+    def summary(a, rec):
+        m, s = a["macro"], rec.series
         return {
             "tensile_pa": m.peak,
-            "tensile_grip_pa": float(grip.max()),
+            "tensile_grip_pa": float(np.asarray(s["stress_grip"]).max()),
             "strain_at_peak": m.strain_at_peak,
-            "cracks_tension": int(self.series["cracks_tension"][-1]),
-            "cracks_shear": int(self.series["cracks_shear"][-1]),
-            "fragments": r["fragments"].count,
-            "steps": int(self.sim.step),
-            "seconds": float(s["seconds"]),
-            "max_step_strain_rate": r["checks"]["max_step_strain_rate"],
+            "cracks_tension": int(s["cracks_tension"][-1]),
+            "cracks_shear": int(s["cracks_shear"][-1]),
+            "fragments": a["fragments"].count,
+            "steps": int(s["step"][-1]),
+            "seconds": float(rec.state["seconds"]),
+            "max_step_strain_rate": a["checks"]["max_step_strain_rate"],
         }

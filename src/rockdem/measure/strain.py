@@ -22,7 +22,7 @@ Sign: mechanics convention, extension positive, small strain sym(G).
 import numpy as np
 
 from ..kernels.measure import best_fit_gradient as _fit
-from ..kernels.measure import mean_displacement
+from ..kernels.measure import mean_displacement as _mean_displacement
 
 
 def _ids(ids):
@@ -36,6 +36,11 @@ def best_fit_gradient(ref, cur, ids):
     fewer than 3 balls or they are collinear.
     """
     return _fit(np.ascontiguousarray(ref, float), np.ascontiguousarray(cur, float), _ids(ids))
+
+
+def mean_displacement(ref, cur, ids):
+    """Mean of cur - ref over the balls ``ids`` (2,) [m] (fixed order)."""
+    return _mean_displacement(np.ascontiguousarray(ref, float), np.ascontiguousarray(cur, float), _ids(ids))
 
 
 def balls_in_circle(pos, center, radius):
@@ -102,6 +107,6 @@ class SideStrain:
 
     def strain(self, pos):
         pos = np.ascontiguousarray(pos, float)
-        dl = mean_displacement(self.ref, pos, self.left)[0]
-        dr = mean_displacement(self.ref, pos, self.right)[0]
+        dl = _mean_displacement(self.ref, pos, self.left)[0]
+        dr = _mean_displacement(self.ref, pos, self.right)[0]
         return (dr - dl) / self.span

@@ -11,12 +11,14 @@ lab-test outputs report compression positive where a user expects it and say so.
 - :func:`ball_stress`: per-ball stress (section 4), sum over the ball's contacts
   of (contact point - centre) (x) force on the ball, over the ball's volume
   pi R^2 t; symmetrised. Ball-wall contacts count (frictionless walls).
+- :func:`ball_stress_from_slots`: the same from a snapshot's saved slots;
+- :func:`force_sum`: the total force on a set of balls (a grip);
 - :func:`principal_stresses`: eigenvalues and the direction of the larger one.
 """
 
 import numpy as np
 
-from ..kernels.measure import ball_stress_sums, circle_force_branch_sum
+from ..kernels.measure import ball_stress_sums, circle_force_branch_sum, sum_rows
 
 
 def circle_stress_slots(sim, center, radius):
@@ -37,9 +39,23 @@ def ball_stress(sim):
         return np.zeros((sim.n, 2, 2))
     wball = wc.ball if wc is not None else np.zeros(0, np.int64)
     wout = wc.out if wc is not None else np.zeros((0, 3))
-    s = ball_stress_sums(sim.n, b.pos, b.radius, fj.a, fj.b, fj.out, lin.a, lin.b, lin.out, wball, wout)
-    s /= (np.pi * b.radius**2)[:, None, None]
+    return ball_stress_from_slots(b.pos, b.radius, fj.a, fj.b, fj.out, lin.a, lin.b, lin.out, wball, wout)
+
+
+def ball_stress_from_slots(pos, radius, fa, fb, fout, la, lb, lout, wball, wout):
+    """(N, 2, 2) per-ball stress [Pa], tension positive, from saved contact slots (a snapshot).
+
+    fa, fb, fout: flat-joint pairs and slots (force on b, moments); la, lb, lout: linear
+    pairs and slots; wball, wout: ball-wall contacts (force on the ball).
+    """
+    s = ball_stress_sums(pos.shape[0], pos, radius, fa, fb, fout, la, lb, lout, wball, wout)
+    s /= (np.pi * radius**2)[:, None, None]
     return 0.5 * (s + np.swapaxes(s, 1, 2))
+
+
+def force_sum(force, ids):
+    """Sum of ``force`` (N, 2) [N] over the balls ``ids`` (fixed order), (2,) [N]."""
+    return sum_rows(force, np.ascontiguousarray(ids, dtype=np.int64))
 
 
 def principal_stresses(tensor):

@@ -1,86 +1,259 @@
-"""Flat-joint and contact parameters: names, units, defaults, validation.
+"""Parameters: one schema type for material, lab-test and genesis parameters (docs/model.md 2.2).
 
-Names follow PFC's (physics.md 2.2). At this boundary angles are in degrees;
-the kernels get radians (tan of the friction angle).
+A :class:`Param` states a parameter's name, unit family (``dimension``), default, allowed
+range and meaning; :meth:`Param.parse` turns a number (SI) or a text with a unit
+(``"0.2mm"``, ``"10GPa"``, ``"30deg"``) into an SI value, or raises a one-line
+ValueError that names the parameter and says what is allowed. Schemas are dicts of
+Params: :data:`FLAT_JOINT` (fj_*, here), ``rockdem.labtests.params.TEST`` and the
+genesis tables of ``rockdem.genesis.config``.
+
+:class:`Values` is a validated, read-only mapping over one schema. It is built once,
+where input enters (the command line, a TOML file, a Python call), and trusted
+downstream: :meth:`Values.of` returns an instance unchanged. :class:`Material` holds
+flat-joint values (fj_fa in degrees; the kernels get tan(phi_b)).
 """
+
+import math
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
 from .units import parse_quantity
 
-# name: (dimension, default or None if required, description)
-FLAT_JOINT_PARAMS = {
-    "fj_emod": ("pressure", None, "effective modulus E* [Pa]"),
-    "fj_kratio": ("dimensionless", None, "normal-to-shear stiffness ratio kappa* [-]"),
-    "fj_ten": ("pressure", None, "tensile strength sigma_c [Pa]"),
-    "fj_coh": ("pressure", None, "cohesion c [Pa]"),
-    "fj_fa": ("angle", 30.0, "friction angle phi_b [deg]"),
-    "fj_fric": ("dimensionless", 0.5, "friction coefficient after breakage [-]"),
-    "fj_nr": ("count", 4, "elements per interface [-]"),
-    "fj_rmul": ("dimensionless", 1.0, "radius multiplier lambda [-]"),
-}
-
-_POSITIVE = {"fj_emod", "fj_kratio", "fj_rmul"}
-_NONNEGATIVE = {"fj_ten", "fj_coh", "fj_fric"}
+REQUIRED = object()  # default of a parameter that must be given
+INT64_MAX = 2**63 - 1
 
 
-def _finite_array(name, value, n, dimension):
-    if isinstance(value, str):
-        value = parse_quantity(value, dimension, name)
-    arr = np.asarray(value, dtype=np.float64)
-    if arr.ndim == 0:
-        arr = np.full(n, float(arr))
-    if arr.shape != (n,):
-        raise ValueError(f"{name}: expected a scalar or {n} values, got shape {arr.shape}")
-    bad = ~np.isfinite(arr)
-    if bad.any():
-        raise ValueError(f"{name}: value {float(arr[bad][0])!r} is not finite")
-    return arr
+def _fmt(v):
+    return f"{v:g}" if isinstance(v, float) else str(v)
+
+
+@dataclass(frozen=True)
+class Param:
+    """One parameter: name, unit family, default, allowed range, meaning.
+
+    ``dimension``: a key of :data:`rockdem.model.units.UNITS` ("length", "pressure",
+    "angle", "speed", "density", "time", "dimensionless", "count") or None for a text
+    choice (``choices``). Range: lo <= v <= hi, strict where ``lo_open`` / ``hi_open``.
+    ``integer``: the SI value must be a whole number (returned as int).
+    """
+
+    name: str
+    dimension: str | None
+    default: object = REQUIRED
+    doc: str = ""
+    lo: float | None = None
+    hi: float | None = None
+    lo_open: bool = False
+    hi_open: bool = False
+    integer: bool = False
+    choices: tuple | None = None
+
+    @property
+    def required(self):
+        return self.default is REQUIRED
+
+    def allowed(self):
+        """The allowed range as text, e.g. ``(0, 1)`` or ``>= 1``."""
+        if self.choices is not None:
+            return "one of " + ", ".join(map(str, self.choices))
+        lo, hi = self.lo, self.hi
+        if lo is not None and hi is not None:
+            return f"{'(' if self.lo_open else '['}{_fmt(lo)}, {_fmt(hi)}{')' if self.hi_open else ']'}"
+        if lo is not None:
+            return f"{'>' if self.lo_open else '>='} {_fmt(lo)}"
+        if hi is not None:
+            return f"{'<' if self.hi_open else '<='} {_fmt(hi)}"
+        return "any finite value"
+
+    def _bad(self, value, why, where):
+        return ValueError(f"{where}{self.name}: {value!r} {why} ({self.doc}; allowed: {self.allowed()})")
+
+    def check(self, v, value=None, where=""):
+        """Range check of an SI value ``v`` (``value``: what the user typed, for the message)."""
+        shown = v if value is None else value
+        if not math.isfinite(v):
+            raise self._bad(shown, "is not finite", where)
+        if self.lo is not None and (v <= self.lo if self.lo_open else v < self.lo):
+            raise self._bad(shown, "is too small", where)
+        if self.hi is not None and (v >= self.hi if self.hi_open else v > self.hi):
+            raise self._bad(shown, "is too large", where)
+        if self.integer and v != round(v):
+            raise self._bad(shown, "is not a whole number", where)
+        return v
+
+    def parse(self, value, where=""):
+        """``value`` (number or unit text) in SI, checked; an int for integer parameters."""
+        if self.choices is not None:
+            if value not in self.choices:
+                raise self._bad(value, "is not allowed", where)
+            return value
+        v = parse_quantity(value, self.dimension, f"{where}{self.name}")
+        self.check(v, value, where)
+        return int(v) if self.integer else float(v)
+
+    def parse_array(self, value, n, where=""):
+        """A scalar (or unit text) broadcast to n values, or n values; checked; float64 (int64 if integer)."""
+        if isinstance(value, str):
+            value = parse_quantity(value, self.dimension, f"{where}{self.name}")
+        arr = np.asarray(value, dtype=np.float64)
+        if arr.ndim == 0:
+            arr = np.full(n, float(arr))
+        if arr.shape != (n,):
+            raise ValueError(f"{where}{self.name}: expected a scalar or {n} values, got shape {arr.shape}")
+        if arr.size:
+            lo_bad = (arr <= self.lo if self.lo_open else arr < self.lo) if self.lo is not None else False
+            hi_bad = (arr >= self.hi if self.hi_open else arr > self.hi) if self.hi is not None else False
+            bad = ~np.isfinite(arr) | lo_bad | hi_bad
+            if self.integer:
+                bad |= arr != np.round(arr)
+            if np.any(bad):
+                self.check(float(arr[np.flatnonzero(bad)[0]]), where=where)
+        return arr.astype(np.int64) if self.integer else arr
+
+
+def schema(*params):
+    """{name: Param} of the given parameters."""
+    return {p.name: p for p in params}
+
+
+def unknown_names(schema_, names, extra=()):
+    """ValueError listing the names that are not in the schema (or ``extra``)."""
+    bad = sorted(k for k in names if k not in schema_ and k not in extra)
+    if bad:
+        return ValueError(f"unknown parameter(s) {bad}; known: {sorted(schema_)}")
+    return None
+
+
+class Values(Mapping):
+    """Validated SI values of one schema (read-only). Subclasses set ``SCHEMA`` and ``DEFAULTS``.
+
+    ``Values(raw)`` parses and checks every value of ``raw`` (unknown names raise); with
+    ``DEFAULTS`` True missing names take their defaults (a missing required one raises).
+    """
+
+    SCHEMA = {}
+    DEFAULTS = False
+    WHERE = ""
+
+    def __init__(self, raw=None, **kw):
+        raw = {**dict(raw or {}), **kw}
+        err = unknown_names(self.SCHEMA, raw)
+        if err:
+            raise err
+        data = {}
+        for name, p in self.SCHEMA.items():
+            if name in raw:
+                data[name] = p.parse(raw[name], self.WHERE)
+            elif self.DEFAULTS:
+                if p.required:
+                    raise ValueError(f"{self.WHERE}{name}: missing ({p.doc})")
+                data[name] = p.default
+        self._data = data
+
+    @classmethod
+    def of(cls, values):
+        """``values`` as this type: an instance is returned unchanged (already validated)."""
+        return values if isinstance(values, cls) else cls(values)
+
+    def __getitem__(self, k):
+        return self._data[k]
+
+    def __iter__(self):
+        return iter(self._data)
+
+    def __len__(self):
+        return len(self._data)
+
+    def replace(self, **changes):
+        """A copy with some values changed (validated)."""
+        return type(self)({**self._data, **changes})
+
+    def __repr__(self):
+        return f"{type(self).__name__}({self._data!r})"
+
+
+# ------------------------------------------------------------------ flat joints
+FLAT_JOINT = schema(
+    Param("fj_emod", "pressure", REQUIRED, "effective modulus E* [Pa]", lo=0, lo_open=True),
+    Param("fj_kratio", "dimensionless", REQUIRED, "normal-to-shear stiffness ratio kappa* [-]", lo=0, lo_open=True),
+    Param("fj_ten", "pressure", REQUIRED, "tensile strength sigma_c [Pa]", lo=0),
+    Param("fj_coh", "pressure", REQUIRED, "cohesion c [Pa]", lo=0),
+    Param("fj_fa", "angle", 30.0, "friction angle phi_b [deg]", lo=0, hi=90, hi_open=True),
+    Param("fj_fric", "dimensionless", 0.5, "friction coefficient after breakage [-]", lo=0),
+    Param("fj_nr", "count", 4, "elements per interface [-]", lo=1, hi=64, integer=True),
+    Param("fj_rmul", "dimensionless", 1.0, "radius multiplier lambda [-]", lo=0, lo_open=True),
+)
+
+
+class Material(Values):
+    """Flat-joint values {fj_*: SI value} (fj_fa in degrees, fj_nr int); any subset of FLAT_JOINT."""
+
+    SCHEMA = FLAT_JOINT
+
+
+def flat_joint_arrays(params, n, require_all=True):
+    """Per-contact flat-joint parameters: {name: (n,) array} (fj_nr int64), checked.
+
+    ``params`` maps names to scalars, unit strings or arrays of n; a :class:`Material`
+    is already checked and only broadcast. Missing required names raise unless
+    ``require_all`` is False (then they are absent); with ``require_all`` missing
+    optional names take their defaults.
+    """
+    err = unknown_names(FLAT_JOINT, params)
+    if err:
+        raise ValueError(f"flat joints: {err}")
+    trusted = isinstance(params, Material)
+    out = {}
+    for name, p in FLAT_JOINT.items():
+        if name in params and trusted:
+            out[name] = np.full(n, params[name], np.int64 if p.integer else np.float64)
+        elif name in params:
+            out[name] = p.parse_array(params[name], n)
+        elif require_all:
+            if p.required:
+                raise ValueError(f"missing flat-joint parameter {name} ({p.doc})")
+            out[name] = p.parse_array(p.default, n)
+    return out
 
 
 def positive_array(name, value, n, dimension="dimensionless", allow_zero=False):
-    """``value`` (scalar or n values) as a float array; ValueError naming ``name`` if not > 0."""
-    arr = _finite_array(name, value, n, dimension)
-    bad = arr < 0 if allow_zero else arr <= 0
-    if bad.any():
-        word = "negative" if allow_zero else "zero or negative"
-        raise ValueError(f"{name}: {word} value {float(arr[bad][0])!r} (must be {'>= 0' if allow_zero else '> 0'})")
-    return arr
+    """``value`` (scalar or n values) as a float array, > 0 (>= 0 with ``allow_zero``); ValueError naming it."""
+    p = Param(name, dimension, doc=name, lo=0.0, lo_open=not allow_zero)
+    return p.parse_array(value, n)
 
 
-def validate_flat_joint_params(params, n, require_all=True):
-    """Check names, units and ranges; return {name: array of n} (fj_nr int64).
+SEED = Param("seed", "count", 0, "packing seed, a whole number", lo=0, hi=INT64_MAX, integer=True)
 
-    ``params`` maps names to scalars, unit strings or arrays of n. Missing
-    required names raise unless ``require_all`` is False (then they are absent).
+
+def load_material(path):
+    """Flat-joint values from a TOML file: top-level fj_* keys, or a [material] / [flat_joint] table.
+
+    Values are numbers (SI; fj_fa in degrees) or text with units ("20GPa"); ``name``,
+    ``description``, ``source``, ``units`` and ``note`` are ignored. Returns a
+    :class:`Material`; a missing file, bad TOML, unknown names or bad values raise
+    ValueError naming the file.
     """
-    unknown = sorted(set(params) - set(FLAT_JOINT_PARAMS))
-    if unknown:
-        raise ValueError(f"unknown flat-joint parameter(s) {unknown}; known: {sorted(FLAT_JOINT_PARAMS)}")
-    out = {}
-    for name, (dim, default, _) in FLAT_JOINT_PARAMS.items():
-        if name in params:
-            value = params[name]
-        elif default is not None and require_all:
-            value = default
-        elif require_all:
-            raise ValueError(f"missing flat-joint parameter {name} ({FLAT_JOINT_PARAMS[name][2]})")
-        else:
-            continue
-        if name in _POSITIVE:
-            arr = positive_array(name, value, n, dim)
-        elif name in _NONNEGATIVE:
-            arr = positive_array(name, value, n, dim, allow_zero=True)
-        elif name == "fj_fa":
-            arr = _finite_array(name, value, n, dim)
-            bad = (arr < 0) | (arr >= 90)
-            if bad.any():
-                raise ValueError(f"fj_fa: {float(arr[bad][0])!r} degrees is outside [0, 90)")
-        else:  # fj_nr
-            arr = _finite_array(name, value, n, dim)
-            if (arr < 1).any() or (arr != np.round(arr)).any():
-                bad = arr[(arr < 1) | (arr != np.round(arr))][0]
-                raise ValueError(f"fj_nr: {float(bad)!r} is not an integer >= 1")
-            arr = arr.astype(np.int64)
-        out[name] = arr
-    return out
+    path = Path(path)
+    try:
+        data = tomllib.loads(path.read_text())
+    except FileNotFoundError:
+        raise ValueError(f"material file {str(path)!r} does not exist") from None
+    except IsADirectoryError:
+        raise ValueError(f"material file {str(path)!r} is a directory") from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise ValueError(f"material file {str(path)!r} is not valid TOML: {exc}") from None
+    table = data
+    for key in ("material", "flat_joint"):
+        if isinstance(data.get(key), dict):
+            table = {**{k: v for k, v in data.items() if not isinstance(v, dict)}, **data[key]}
+            break
+    table = {k: v for k, v in table.items() if not isinstance(v, dict)}
+    meta = {"name", "description", "source", "units", "note"}
+    try:
+        return Material({k: v for k, v in table.items() if k not in meta})
+    except ValueError as exc:
+        raise ValueError(f"material file {str(path)!r}: {exc}") from None

@@ -20,7 +20,7 @@ Figures (PNG, in the report folder):
 - ``specimen_phase.png``: coloured by phase (only for specimens with more than one phase;
   the phases come from /specimen/phase, or from the specimen file the run names).
 
-Everything is read from the run file (docs/run-file.md) with h5py. Per-ball stresses
+Everything is read from the run file (docs/run-file.md) by rockdem.io.runfile.read_run. Per-ball stresses
 come from the snapshot's ``ball_stress``; a run file without it gets them from the
 snapshot's joint and contact forces (:func:`ball_stress_from_forces`).
 """
@@ -30,10 +30,10 @@ import json
 import math
 from pathlib import Path
 
-import h5py
 import numpy as np
 
 from ..io.atomic import atomic_write_text
+from ..io.runfile import read_run
 from ..io.vtk import specimen_phase
 from . import labtest as F
 
@@ -41,95 +41,49 @@ FIGURES = ("stress_strain", "specimen_cracks", "fragments", "principal_stress", 
 
 
 # ------------------------------------------------------------------ reading
-def check_run_file(path):
-    """Raise :class:`rockdem.io.runfile.RunFileError` unless ``path`` is a rockdem run file; returns its status."""
-    from ..io.runfile import RunFileError, read_summary
-
-    try:
-        status, _ = read_summary(path)
-    except RunFileError:
-        raise
-    except (OSError, KeyError, ValueError) as exc:  # a damaged file (RunFileError is a ValueError: caught above)
-        raise RunFileError(f"{str(path)!r} cannot be read as a rockdem run file ({exc})") from None
-    return status
-
-
-def _attrs(obj):
-    out = {}
-    for k, v in obj.attrs.items():
-        if isinstance(v, bytes):
-            v = v.decode()
-        elif isinstance(v, np.ndarray):
-            v = v.tolist()
-        elif hasattr(v, "item"):
-            v = v.item()
-        out[k] = v
-    return out
-
-
-def _json_attr(obj, name, default=None):
-    v = obj.attrs.get(name)
-    if v is None:
-        return default
-    try:
-        return json.loads(v)
-    except (TypeError, ValueError):
-        return default
-
-
-def _group(f, name):
-    return {k: f[name][k][()] for k in f[name] if isinstance(f[name][k], h5py.Dataset)} if name in f else {}
-
-
-def snapshot_labels(f):
-    """Snapshot labels of an open run file, in step order."""
-    if "snapshots" not in f:
-        return []
-    order = _json_attr(f["snapshots"], "order")
-    if not order:
-        order = sorted(f["snapshots"], key=lambda k: (int(f["snapshots"][k].attrs.get("step", 0)), k))
-    return [k for k in order if k in f["snapshots"]]
-
-
-def read_snapshot(f, label):
-    """One snapshot of an open run file as a dict of arrays (+ ``attrs``)."""
-    g = f["snapshots"][label]
-    out = {k: g[k][()] for k in g if isinstance(g[k], h5py.Dataset)}
-    out["attrs"] = _attrs(g)
-    return out
+def _stages(analysis):
+    """The stages as {field: array} (stage, present, strain_start, ...), and their names."""
+    stages = (analysis or {}).get("stages") or []
+    if not stages:
+        return {}, None
+    keys = [k for k in stages[0] if k != "name"]
+    return {k: np.asarray([st[k] for st in stages]) for k in keys}, [st.get("name", "") for st in stages]
 
 
 def read_report_data(path):
     """Everything the report draws, from a run file (raises RunFileError for a missing/foreign file)."""
-    status = check_run_file(path)
-    with h5py.File(path, "r") as f:
-        d = {
-            "path": Path(path),
-            "status": status,
-            "attrs": _attrs(f),
-            "summary": _json_attr(f, "summary"),
-            "warnings": _json_attr(f, "warnings", []),
-            "info": _json_attr(f, "info", {}),
-            "series": _group(f, "series"),
-            "cracks": _group(f, "cracks"),
-            "specimen": _group(f, "specimen"),
-            "specimen_attrs": _attrs(f["specimen"]) if "specimen" in f else {},
-            "parameters": _attrs(f["parameters"]) if "parameters" in f else {},
-            "material": _attrs(f["parameters/material"]) if "parameters/material" in f else {},
-            "flat_joint": _group(f, "parameters/flat_joint"),
-            "geometry": _group(f, "geometry"),
-            "geometry_attrs": _attrs(f["geometry"]) if "geometry" in f else {},
-            "stages": _group(f, "analysis/stages"),
-            "stage_names": _json_attr(f["analysis/stages"], "names") if "analysis/stages" in f else None,
-            "fragments": _group(f, "analysis/fragments"),
-            "checks": _attrs(f["analysis/checks"]) if "analysis/checks" in f else {},
-            "labels": snapshot_labels(f),
-            "phase": specimen_phase(f, len(f["specimen/radius"])) if "specimen/radius" in f else None,
-        }
-        labels = d["labels"]
-        d["snapshots"] = {lab: read_snapshot(f, lab) for lab in {"start", "peak", "end"} & set(labels)}
-        if labels and "end" not in d["snapshots"]:  # a checkpoint file: the latest snapshot stands for "end"
-            d["snapshots"]["end"] = read_snapshot(f, labels[-1])
+    rec = read_run(path)
+    main = rec.main
+    stages, names = _stages(main.analysis)
+    sp = rec.specimen
+    d = {
+        "path": Path(path),
+        "status": rec.status,
+        "attrs": {"test": rec.test, **{k: rec.info.get(k) for k in ("seed", "specimen_path", "specimen_hash",
+                                                                      "code_version", "created_utc")
+                                         if rec.info.get(k) is not None}},
+        "summary": rec.summary,
+        "warnings": rec.warnings,
+        "info": rec.info,
+        "series": main.series,
+        "cracks": main.cracks,
+        "specimen": {k: v for k, v in sp.items() if isinstance(v, np.ndarray)},
+        "specimen_attrs": {k: v for k, v in sp.items() if not isinstance(v, np.ndarray)},
+        "parameters": main.parameters,
+        "material": main.material,
+        "flat_joint": rec.flat_joint,
+        "geometry": {k: v for k, v in main.geometry.items() if isinstance(v, np.ndarray)},
+        "stages": stages,
+        "stage_names": names,
+        "fragments": (main.analysis or {}).get("fragments", {}),
+        "checks": (main.analysis or {}).get("checks", {}),
+        "labels": main.labels,
+        "phase": specimen_phase(rec),
+    }
+    by_label = {s["attrs"]["label"]: s for s in main.snapshots}
+    d["snapshots"] = {lab: by_label[lab] for lab in ("start", "peak", "end") if lab in by_label}
+    if main.snapshots and "end" not in d["snapshots"]:  # a checkpoint file: the latest snapshot stands for "end"
+        d["snapshots"]["end"] = main.snapshots[-1]
     return d
 
 
@@ -513,12 +467,17 @@ def default_report_dir(run_path):
 
 
 def write_run_report(run_path, out_dir=None):
-    """Write the report of one run file; returns {"html": path, "dir": path, "figures": {name: path}}.
+    """Write the report of one run file; returns {"html": path, "dir": path, "figures": {name: path}, ...}.
 
     Raises RunFileError (nothing written) if the file is missing or not a run file.
     """
     d = read_report_data(run_path)
-    out_dir = Path(out_dir) if out_dir is not None else default_report_dir(run_path)
+    return write_report(d, Path(out_dir) if out_dir is not None else default_report_dir(run_path))
+
+
+def write_report(d, out_dir):
+    """Write the report of the run data ``d`` (:func:`read_report_data`) into ``out_dir``."""
+    out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     figs = make_figures(d, out_dir)
     page = out_dir / "index.html"

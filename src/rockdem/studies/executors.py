@@ -1,7 +1,7 @@
 """Where a study's tasks run: a local process pool (default) or Dask distributed.
 
 Both yield results as tasks finish. Workers x Numba threads never exceed the
-cores of a machine. The JIT cache is warmed in the driver first (a tiny run) so
+cores of a machine. The JIT cache is warmed in the driver first (:mod:`.warmup`) so
 workers load compiled kernels instead of compiling them all at once.
 """
 
@@ -13,14 +13,6 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 
 from .tasks import read_result, run_task
-
-
-def warm_jit_cache():
-    """Compile (or load) every engine kernel by running a tiny bonded system."""
-    from ..bench import bonded_specimen
-
-    sim = bonded_specimen(width=0.004, height=0.004, rmin=0.3e-3, rmax=0.4e-3, speed=0.5)
-    sim.run(20)
 
 
 def cores():

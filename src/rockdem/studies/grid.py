@@ -12,16 +12,16 @@ TOML::
     [fixed]                    # optional: values shared by every material
     fj_fa = "30deg"
 
-Names are flat-joint parameters (rockdem.model.params.FLAT_JOINT_PARAMS) or test
-parameters (rockdem.labtests.params.TEST_PARAMS). Values accept units.
+Names are flat-joint parameters (rockdem.model.params.FLAT_JOINT) or test
+parameters (rockdem.labtests.params.TEST). Values accept units.
 """
 
 import itertools
 import tomllib
 from pathlib import Path
 
-from ..labtests.params import TEST_PARAMS, test_param
-from ..model.params import FLAT_JOINT_PARAMS, validate_flat_joint_params
+from ..labtests.params import TEST
+from ..model.params import FLAT_JOINT
 
 # Thesis Table 3.1: 4 x 3 x 3 x 3 = 108 materials.
 THESIS_GRID = {
@@ -40,12 +40,10 @@ QUICK_GRID = {
 
 def _si(name, value):
     """One value of parameter ``name`` in SI (degrees for fj_fa), validated."""
-    if name in FLAT_JOINT_PARAMS:
-        arr = validate_flat_joint_params({name: value}, 1, require_all=False)[name]
-        return arr[0].item()
-    if name in TEST_PARAMS:
-        return test_param(name, value)
-    known = sorted(FLAT_JOINT_PARAMS) + sorted(TEST_PARAMS)
+    for table in (FLAT_JOINT, TEST):
+        if name in table:
+            return table[name].parse(value)
+    known = sorted(FLAT_JOINT) + sorted(TEST)
     raise ValueError(f"unknown parameter {name!r} in the grid; known: {known}")
 
 
@@ -99,8 +97,3 @@ class Grid:
         return {"axes": self.axes, "fixed": self.fixed}
 
 
-def split_params(params):
-    """Split a material dict into (flat-joint overrides, test options)."""
-    fj = {k: v for k, v in params.items() if k in FLAT_JOINT_PARAMS}
-    test = {k: v for k, v in params.items() if k in TEST_PARAMS}
-    return fj, test

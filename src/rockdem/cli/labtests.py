@@ -12,67 +12,11 @@ and exits with status 2 before anything is written.
 """
 
 import math
-import sys
-import time
 from pathlib import Path
 
 import typer
 
-from .common import emit_json, fail, parse_sets
-
-
-class ProgressLine:
-    """One carriage-return status line on stderr: strain, stress, cracks, ETA (terminals only)."""
-
-    def __init__(self, stream=None, every=0.25):
-        self.stream = stream or sys.stderr
-        self.every = every
-        self.last = 0.0
-        self.width = 0
-
-    def __call__(self, info):
-        now = time.monotonic()
-        if now - self.last < self.every and not info["stopped"]:
-            return
-        self.last = now
-        eta = _eta(info)
-        unit = "MPa"
-        line = (f"{info['test']:7s} step {info['step']:>9,d}  strain {100 * info['strain']:.4f}%  "
-                f"stress {info['stress'] / 1e6:8.3f} {unit}  peak {max(info['peak'], 0) / 1e6:8.3f} {unit}  "
-                f"cracks {info['cracks']:>7,d}  {eta}")  # fmt: skip
-        pad = max(0, self.width - len(line))
-        self.width = len(line)
-        self.stream.write("\r" + line + " " * pad)
-        self.stream.flush()
-
-    def close(self):
-        if self.width:
-            self.stream.write("\n")
-            self.stream.flush()
-            self.width = 0
-
-
-def _eta(info):
-    """Remaining time: after the peak from the stress drop still to go; before it, an upper bound from max_strain."""
-    sec = info["seconds"]
-    if info["stopped"]:
-        return f"done in {_hms(sec)}"
-    if info["post_peak"] and info["peak"] > 0:
-        drop = (info["peak"] - info["stress"]) / (info["peak"] * (1.0 - info["stop_fraction"]))
-        since = sec - info["peak_seconds"]
-        if 0.05 < drop < 1.0 and since > 0:
-            return f"ETA {_hms(since * (1.0 - drop) / drop)}"
-        return "ETA --"
-    if info["strain"] > 0:
-        return f"ETA <= {_hms(sec * (info['max_strain'] - info['strain']) / info['strain'])}"
-    return "ETA --"
-
-
-def _hms(s):
-    if not math.isfinite(s):
-        return "--"
-    s = round(s)
-    return f"{s // 3600}:{s % 3600 // 60:02d}:{s % 60:02d}" if s >= 3600 else f"{s // 60}:{s % 60:02d}"
+from .common import emit_json, execute, fail, parse_sets, use_threads
 
 
 def _length_or_fraction(name, value, ref, ref_name):
@@ -108,18 +52,16 @@ def _load_specimen(path):
 def _prepare(specimen_path, out, sets, material_file, stop_fraction, speed, grip_thickness, circle_size,
              max_strain, checkpoint_every, snapshot_every, sample_every):  # fmt: skip
     """Validate everything before any work: (specimen, test params, flat-joint overrides)."""
-    from ..labtests.params import full_test_params, load_material, split_parameters
+    from ..labtests.params import TEST, TestParams, split_parameters
+    from ..model.params import Material, load_material
 
-    values = parse_sets(sets)
-    test_p, fj = split_parameters(values)
-    material = load_material(material_file) if material_file is not None else {}
-    material.update(fj)
+    test_p, fj = split_parameters(parse_sets(sets))
+    material = Material({**(load_material(material_file) if material_file is not None else {}), **fj})
     for name, v in (("stop_fraction", stop_fraction), ("speed", speed), ("max_strain", max_strain),
                     ("checkpoint_every", checkpoint_every), ("snapshot_every", snapshot_every),
                     ("sample_every", sample_every)):  # fmt: skip
         if v is not None:
-            test_p[name] = v
-    full_test_params(test_p)  # bad values fail before the specimen is read
+            test_p[name] = TEST[name].parse(v)
     out = Path(out)
     if out.exists() and out.is_dir():
         raise ValueError(f"output {str(out)!r} is a directory")
@@ -132,10 +74,7 @@ def _prepare(specimen_path, out, sets, material_file, stop_fraction, speed, grip
         test_p["grip_fraction"] = _length_or_fraction("grip_thickness", grip_thickness, spec.height, "height")
     if circle_size is not None:
         test_p["circle_fraction"] = _length_or_fraction("circle_size", circle_size, spec.width, "width")
-    full_test_params(test_p)  # raises on bad values
-    if spec.n_bonds and material:
-        spec.with_params(**material)  # raises on values the specimen cannot take
-    return spec, test_p, material
+    return spec, TestParams(test_p), material
 
 
 def _print_result(test, summary, json_out):
@@ -156,36 +95,6 @@ def _print_result(test, summary, json_out):
                f"max step strain rate {summary['max_step_strain_rate']:.3g}")  # fmt: skip
     if "rate_change" in summary and summary["rate_change"] is not None:
         typer.echo(f"rate check: half speed changes the peak by {100 * summary['rate_change']:+.2f}%")
-
-
-def _execute(run, out):
-    """Run ``run(progress, on_warning)`` with a progress line on a terminal; errors -> exit 1."""
-    from ..engine import SimulationBlowup
-
-    progress = ProgressLine() if sys.stderr.isatty() else None
-
-    def warn(msg):
-        if progress is not None:
-            progress.close()
-        typer.echo(f"warning: {msg}", err=True)
-
-    try:
-        job = run(progress, warn)
-    except SimulationBlowup as exc:
-        if progress is not None:
-            progress.close()
-        fail(str(exc), code=1)
-    except KeyboardInterrupt:
-        if progress is not None:
-            progress.close()
-        if out is not None and Path(out).exists():
-            typer.echo(f"interrupted: `rockdem resume {out}` continues from the last checkpoint", err=True)
-        else:
-            typer.echo("interrupted before the first checkpoint: nothing was written", err=True)
-        raise typer.Exit(130)
-    if progress is not None:
-        progress.close()
-    return job
 
 
 def _lab_command(test):
@@ -216,20 +125,15 @@ def _lab_command(test):
             spec, test_p, mat = _prepare(specimen, out, sets, material, stop_fraction, speed, grip_thickness,
                                          circle_size, max_strain, checkpoint_every, snapshot_every,
                                          sample_every)  # fmt: skip
-            if threads is not None and threads < 1:
-                raise ValueError(f"--threads {threads}: must be >= 1")
+            use_threads(threads)
         except ValueError as exc:
             fail(str(exc))
-        if threads is not None:
-            import numba
-
-            numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
         from ..labtests.job import run_labtest
 
         info = {"specimen_path": str(Path(specimen).resolve())}
-        job = _execute(lambda progress, warn: run_labtest(test, spec, test_p, mat, out=out, check_rate=check_rate,
-                                                          specimen_info=info, progress=progress,
-                                                          on_warning=warn), out)  # fmt: skip
+        job = execute(lambda progress, warn: run_labtest(test, spec, test_p, mat, out=out, check_rate=check_rate,
+                                                         specimen_info=info, progress=progress,
+                                                         on_warning=warn), out)  # fmt: skip
         _print_result(test, job.summary(), json_out)
 
     command.__doc__ = {
@@ -250,19 +154,15 @@ def register(app):
         json_out: bool = typer.Option(False, "--json", help="Print one JSON object only."),
     ):
         """Finish a killed ucs/tension run from its last checkpoint (bit-identical to an uninterrupted run)."""
-        from ..io.runfile import RunFileError, load_job
+        from ..labtests.job import load_job
 
         try:
             job = load_job(run_file)
-        except RunFileError as exc:
+            use_threads(threads)
+        except ValueError as exc:
             fail(str(exc))
-        if threads is not None:
-            import numba
-
-            numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
         if job.complete:
             typer.echo(f"{run_file}: the run is already complete", err=True)
         else:
-            _execute(lambda progress, warn: job.run(progress=progress, on_warning=warn), run_file)
-        test = "ucs" if "ucs_pa" in job.summary() else "tension"
-        _print_result(test, job.summary(), json_out)
+            execute(lambda progress, warn: job.run(progress=progress, on_warning=warn), run_file)
+        _print_result(job.test, job.summary(), json_out)

@@ -1,7 +1,7 @@
 """Genesis benchmark: the time to make the thesis-parametric specimen (target < 60 s on 2 cores).
 
-    python -m rockdem.bench_genesis                      # thesis-parametric, 2 threads, 1 repeat
-    python -m rockdem.bench_genesis --preset small --threads 1,2 --repeats 3
+    python benchmarks/genesis.py                      # thesis-parametric, 2 threads, 1 repeat
+    python benchmarks/genesis.py --preset small --threads 1,2 --repeats 3
 
 Prints one JSON object per thread count: preset, seed, threads, balls, bonds,
 porosity, coordination, bonds_per_ball, pressure_pa, pressure_error,
@@ -16,11 +16,11 @@ import time
 
 import numba
 
+from rockdem.genesis import make_preset_specimen
+
 
 def genesis_benchmark(preset="thesis-parametric", seed=1, threads=(2,), repeats=1):
     """Yield one result dict per thread count (see the module docstring)."""
-    from .genesis import make_preset_specimen
-
     t0 = time.perf_counter()
     make_preset_specimen("small", seed=seed)  # compile / load the JIT cache; never timed
     compile_s = time.perf_counter() - t0
@@ -55,7 +55,7 @@ def genesis_benchmark(preset="thesis-parametric", seed=1, threads=(2,), repeats=
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="python -m rockdem.bench_genesis", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="python benchmarks/genesis.py", description=__doc__.splitlines()[0])
     ap.add_argument("--preset", default="thesis-parametric")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--threads", default="2", help="comma-separated Numba thread counts (default 2)")

@@ -35,7 +35,8 @@ def register(app):
         from ..studies import labdata
         from ..studies.calibrate import Calibration
         from ..studies.calibration_run import make_evaluator, write_outputs
-        from ..studies.executors import make_executor, warm_jit_cache
+        from ..studies.executors import make_executor
+        from ..studies.warmup import warm_jit_cache
 
         try:
             if mode not in ("sequential", "joint"):

@@ -1,7 +1,9 @@
-"""Engine throughput benchmark (issue 2): a bonded ~11,600-disk specimen between platens.
+"""Engine throughput: a bonded ~11,600-disk specimen between closing platens, ball-steps per second.
 
-Prints one JSON object per thread count with balls, contacts, bonds, threads,
-steps, seconds, steps_per_s, ball_steps_per_s and compile_seconds.
+    python benchmarks/engine.py            # one JSON object per thread count (1, 2)
+
+Each row: balls, contacts, bonds, threads, steps, seconds (the fastest of ``repeats``
+timed blocks), steps_per_s, ball_steps_per_s, compile_seconds (the first, untimed call).
 """
 
 import json
@@ -10,8 +12,9 @@ import time
 import numba
 import numpy as np
 
-from .engine import System
-from .genesis.lattice import jittered_lattice, lattice_pairs
+from rockdem import System
+from rockdem.genesis import make_preset_specimen
+from rockdem.genesis.lattice import jittered_lattice, lattice_pairs
 
 MATERIAL = dict(fj_emod=20e9, fj_kratio=2.0, fj_ten=4e6, fj_coh=10e6, fj_fa=30.0, fj_fric=0.5, fj_nr=4)
 
@@ -31,8 +34,6 @@ def bonded_specimen(width=0.05, height=0.10, rmin=0.3e-3, rmax=0.4e-3, gap=0.2e-
 
 def genesis_system(seed=1, speed=5e-3):
     """The thesis-parametric genesis specimen (~11,600 disks) between two platens closing at ``speed`` each."""
-    from .genesis import make_preset_specimen
-
     spec = make_preset_specimen("thesis-parametric", seed=seed).with_params(**MATERIAL)
     sim = spec.to_system()
     xmin, ymin, xmax, ymax = spec.bounds()

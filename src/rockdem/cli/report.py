@@ -51,8 +51,7 @@ def register(app):
     ):
         """HTML report with figures (stress-strain + cracks + stages, cracks, fragments, principal stresses,
         rosette) and tables (macro properties, parameters) of a run file; or a study's report."""
-        from ..io.runfile import RunFileError
-        from ..plot.report import check_run_file, default_report_dir, write_run_report
+        from ..plot.report import default_report_dir, read_report_data, write_report
 
         if path.is_dir():
             if (path / "study.json").exists():
@@ -60,12 +59,12 @@ def register(app):
                 return
             fail(f"{str(path)!r} is a directory but not a study directory (no study.json)")
         try:
-            check_run_file(path)
-        except RunFileError as exc:
+            data = read_report_data(path)
+        except ValueError as exc:
             fail(str(exc))
         target = out if out is not None else default_report_dir(path)
         _check_out_dir(target)
-        res = write_run_report(path, target)
+        res = write_report(data, target)
         if json_out:
             emit_json({"kind": "run", "html": str(res["html"]), "dir": str(res["dir"]),
                        "figures": {k: str(v) for k, v in res["figures"].items()}})  # fmt: skip

@@ -24,14 +24,13 @@ a fifth of the steps).
 import html
 import json
 import math
-import sys
 import time
 from pathlib import Path
 from typing import Optional
 
 import typer
 
-from .common import emit_json, fail
+from .common import emit_json, execute, fail, use_threads
 
 MATERIAL_TOML = """# The demo's flat-joint material: a thesis material, one point of the thesis's parametric
 # grid (Table 3.1). The other fj_* (friction angle, friction, elements per joint) are the
@@ -48,8 +47,8 @@ SEED = 1
 
 
 def _make_specimen(seed):
-    """The genesis preset (public API): rockdem.genesis.presets.make_preset_specimen."""
-    from ..genesis.presets import make_preset_specimen
+    """The genesis preset (public API): rockdem.genesis.make_preset_specimen."""
+    from ..genesis import make_preset_specimen
 
     return make_preset_specimen(PRESET, seed=seed)
 
@@ -114,22 +113,14 @@ def register(app):
 
         if out.exists() and not out.is_dir():
             fail(f"output {str(out)!r} exists and is not a directory")
-        if threads is not None and threads < 1:
-            fail(f"--threads {threads}: must be >= 1")
         try:
-            from ..genesis.presets import make_preset_specimen  # noqa: F401
-            from ..io.specimen_file import save_specimen
-        except ImportError as exc:
-            fail(f"the demo needs rockdem.genesis.presets and rockdem.io.specimen_file ({exc})", code=1)
-        if threads is not None:
-            import numba
-
-            numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
-        from ..engine import SimulationBlowup
+            use_threads(threads)
+        except ValueError as exc:
+            fail(str(exc))
+        from ..io.specimen_file import save_specimen
         from ..io.vtk import export_run
         from ..labtests import load_material, run_labtest
         from ..plot.report import write_run_report
-        from .labtests import ProgressLine
 
         say = (lambda msg: typer.echo(msg, err=True)) if json_out else typer.echo
         t0 = time.perf_counter()
@@ -137,7 +128,6 @@ def register(app):
         mat_path = out / "material.toml"
         atomic_write_text(mat_path, MATERIAL_TOML)
         material = load_material(mat_path)
-        material.pop("name", None)
         say(f"specimen: preset {PRESET!r}, seed {seed} ...")
         spec = _make_specimen(seed)
         spec_path = out / "specimen.h5"
@@ -152,26 +142,10 @@ def register(app):
         for test in ("ucs", "tension"):
             t1 = time.perf_counter()
             say(f"{test}: running ...")
-            progress = ProgressLine() if sys.stderr.isatty() and not json_out else None
-
-            def warn(msg, progress=progress):
-                if progress is not None:
-                    progress.close()
-                typer.echo(f"warning: {msg}", err=True)
-
             run_path = out / f"{test}.h5"
-            try:
-                job = run_labtest(test, spec, params, material, out=run_path,
-                                  specimen_info={"specimen_path": str(spec_path.resolve())}, progress=progress,
-                                  on_warning=warn)  # fmt: skip
-            except SimulationBlowup as exc:
-                fail(str(exc), code=1)
-            except KeyboardInterrupt:
-                typer.echo("\ninterrupted", err=True)
-                raise typer.Exit(130)
-            finally:
-                if progress is not None:
-                    progress.close()
+            job = execute(lambda progress, warn, test=test, run_path=run_path: run_labtest(
+                test, spec, params, material, out=run_path, specimen_info={"specimen_path": str(spec_path.resolve())},
+                progress=progress, on_warning=warn), run_path, show_progress=not json_out)  # fmt: skip
             summaries[test] = job.summary()
             rep = write_run_report(run_path, out / f"{test}_report")
             vtk = export_run(run_path, out / f"{test}_vtk")

@@ -93,15 +93,12 @@ def register(app):
         from ..genesis.pack import GenesisError, as_config, make_specimen
         from ..io.specimen_file import save_specimen
 
-        overrides = parse_sets(sets)
-        if seed is not None and seed < 0:
-            fail(f"--seed {seed}: must be >= 0")
         if out.exists() and out.is_dir():
             fail(f"output {str(out)!r} is a directory")
         if not out.parent.exists():
             fail(f"output folder {str(out.parent)!r} does not exist")
         try:
-            cfg = as_config(read_source(source), seed=seed, overrides=overrides)
+            cfg = as_config(read_source(source), seed=seed, overrides=parse_sets(sets))
         except ValueError as exc:
             fail(str(exc))
         say = None if json_out else (lambda msg: typer.echo(msg, err=True))

@@ -31,26 +31,21 @@ def register(app):
     ):
         """ParaView export: balls (radius, phase, fragment, velocity, stresses), bonds (state, force) and
         cracks of every snapshot as .vtp files, indexed by .pvd files."""
-        import h5py
-
-        from ..io.runfile import RunFileError, read_summary
-        from ..io.vtk import export_run
+        from ..io.runfile import read_run
+        from ..io.vtk import export_record
 
         try:
-            read_summary(run_file)
-            with h5py.File(run_file, "r") as f:
-                if "snapshots" not in f or not len(f["snapshots"]) or "specimen" not in f:
-                    raise RunFileError(f"run file {str(run_file)!r} has no snapshots to export")
-        except RunFileError as exc:
+            rec = read_run(run_file)
+        except ValueError as exc:
             fail(str(exc))
-        except (OSError, KeyError, ValueError) as exc:
-            fail(f"{str(run_file)!r} cannot be read as a rockdem run file ({exc})")
+        if not rec.main.snapshots:
+            fail(f"run file {str(run_file)!r} has no snapshots to export")
         target = out if out is not None else default_vtk_dir(run_file)
         if target.exists() and not target.is_dir():
             fail(f"output {str(target)!r} exists and is not a directory")
         if not target.exists() and not target.parent.exists():
             fail(f"output folder {str(target.parent)!r} does not exist")
-        res = export_run(run_file, target)
+        res = export_record(rec, target, run_file.stem)
         if json_out:
             emit_json({"pvd": str(res["pvd"]), "pvd_kinds": {k: str(v) for k, v in res["pvd_kinds"].items()},
                        "files": len(res["files"]), "snapshots": res["snapshots"], "csv": str(res["csv"])})  # fmt: skip

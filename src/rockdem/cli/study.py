@@ -28,7 +28,8 @@ def register(app):
     ):
         """Run (or resume) a parametric study; writes run files, results table, figures and a report."""
         from ..studies import grid as G
-        from ..studies.executors import make_executor, warm_jit_cache
+        from ..studies.executors import make_executor
+        from ..studies.warmup import warm_jit_cache
         from ..studies.parametric import Study, parse_tests, print_progress
         from ..studies.report import write_study_outputs
 
@@ -71,7 +72,7 @@ def register(app):
 
 def _preset_specimen(out, preset, seed):
     """Generate the preset specimen into OUT/specimen.h5 once (reused on resume)."""
-    from ..genesis.presets import make_preset_specimen
+    from ..genesis import make_preset_specimen
     from ..io.specimen_file import save_specimen
 
     out = Path(out)

@@ -1,1 +1,0 @@
-"""CLI command groups: each module defines ``register(app)`` adding its commands."""

@@ -9,12 +9,12 @@ timed blocks), steps_per_s, ball_steps_per_s, compile_seconds (the first, untime
 import json
 import time
 
-import numba
 import numpy as np
 
 from rockdem import System
 from rockdem.genesis import make_preset_specimen
 from rockdem.genesis.lattice import jittered_lattice, lattice_pairs
+from rockdem.kernels.jit import set_threads
 
 MATERIAL = dict(fj_emod=20e9, fj_kratio=2.0, fj_ten=4e6, fj_coh=10e6, fj_fa=30.0, fj_fric=0.5, fj_nr=4)
 
@@ -55,7 +55,7 @@ def engine_benchmark(threads=(1, 2), steps=2000, seed=1, repeats=3, specimen="ge
     base = make(seed=seed)
     state = base.state_dict()
     for nt in threads:
-        numba.set_num_threads(nt)
+        set_threads(nt)
         sim = System.from_state_dict(state)
         t0 = time.perf_counter()
         sim.run(1)  # compile or load the cache; never timed below

@@ -17,6 +17,7 @@ import time
 import numba
 
 from rockdem.genesis import make_preset_specimen
+from rockdem.kernels.jit import set_threads
 
 
 def genesis_benchmark(preset="thesis-parametric", seed=1, threads=(2,), repeats=1):
@@ -25,7 +26,7 @@ def genesis_benchmark(preset="thesis-parametric", seed=1, threads=(2,), repeats=
     make_preset_specimen("small", seed=seed)  # compile / load the JIT cache; never timed
     compile_s = time.perf_counter() - t0
     for nt in threads:
-        numba.set_num_threads(min(int(nt), numba.config.NUMBA_NUM_THREADS))
+        set_threads(nt)
         best, cpu, spec = float("inf"), None, None
         for _ in range(max(1, int(repeats))):
             t = time.perf_counter()

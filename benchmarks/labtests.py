@@ -13,6 +13,7 @@ import time
 import numba
 
 from rockdem.genesis.lattice import flat_lattice_specimen
+from rockdem.kernels.jit import set_threads
 from rockdem.labtests.job import run_labtest
 
 MATERIAL = {"fj_emod": 20e9, "fj_kratio": 2.0, "fj_ten": 4e6, "fj_coh": 10e6}
@@ -27,7 +28,7 @@ def labtest_benchmark(specimen, speed=5e-3, threads=None, stop_fraction=0.9, tes
                       progress=None):  # fmt: skip
     """Run the benchmark tests on ``specimen``; returns a dict with steps, seconds and results per test."""
     if threads is not None:
-        numba.set_num_threads(int(threads))
+        set_threads(threads)
     warm = flat_lattice_specimen(0.004, 0.008)
     for test in tests:  # compile or load the JIT cache outside the timing
         run_labtest(test, warm, {"max_steps": 200}, MATERIAL)

@@ -37,7 +37,7 @@ def make_pair(ra=1.0e-3, rb=0.7e-3, angle_deg=30.0, density=2600.0, damping=0.0,
 
 
 def joint(sim, c=0):
-    """Constants of flat joint ``c`` from the user's inputs (parameters and radii), physics.md 2.2.
+    """Constants of flat joint ``c`` from the user's inputs (parameters and radii), docs/model.md 2.2.
 
     Computed here, not read from sim.fj, so that the tests check the engine's own numbers:
     k_n = E* / (R_a + R_b) [Pa/m], k_s = k_n / kappa*, Rbar = lambda min(R_a, R_b), l = 2 Rbar / N_r,
@@ -55,7 +55,7 @@ def joint(sim, c=0):
 
 
 def frame(sim, c=0):
-    """Current contact frame of flat-joint slot ``c``: n, t, d, r_a, r_b, u_n, theta_rel (physics.md 2.2)."""
+    """Current contact frame of flat-joint slot ``c``: n, t, d, r_a, r_b, u_n, theta_rel (docs/model.md 2.2)."""
     fj, b = sim.fj, sim.balls
     ia, ib = fj.a[c], fj.b[c]
     br = b.pos[ib] - b.pos[ia]
@@ -78,7 +78,7 @@ def resultants(sim, f, c=0):
     """(F_n tension positive, F_s on b along t, M_a, M_b, M_c) of slot ``c`` from sim.fj.out in frame ``f``.
 
     out holds the force on b = -F_n n + F_s t and the moments on a and b;
-    M_c = M_b + r_b F_s (physics.md "Resultants").
+    M_c = M_b + r_b F_s (docs/model.md 2.2, "Resultants").
     """
     out = sim.fj.out[c]
     fb = out[:2]

@@ -1,6 +1,6 @@
 """Plain NumPy twins of every jitted kernel in rockdem.kernels (the "naive" versions).
 
-Each function here is written from physics.md (and the kernels' documented
+Each function here is written from docs/model.md (and the kernels' documented
 decisions), not copied from the kernel: where a closed form could be written
 another way it is (e.g. the compression-only element integral uses the exact
 trapezoid/Simpson forms of a linear stress; the fully bonded interface is
@@ -87,7 +87,7 @@ def _resultants(fn, fs, mc, n, t, ra, rb):
 
 # ------------------------------------------------------------------ forces
 def flat_joint_forces(balls, fj, dt):
-    """Reference of kernels.forces.flat_joint_forces: always the element sums of physics.md 2.2."""
+    """Reference of kernels.forces.flat_joint_forces: always the element sums of docs/model.md 2.2."""
     nbreak = 0
     ndel = 0
     for c in range(fj.a.size):
@@ -95,7 +95,7 @@ def flat_joint_forces(balls, fj, dt):
         _, n, t, gc, ra, rb = _frame(balls.pos, balls.radius, ia, ib)
         ds = _shear_motion(balls, ia, ib, t, ra, rb, dt)
         if not fj.active[c]:
-            # deleted joint: the pair's linear contact (physics.md 2.1)
+            # deleted joint: the pair's linear contact (docs/model.md 2.1)
             fn_lin = max(0.0, -fj.lkn[c] * gc) if gc < 0.0 else 0.0
             fs = coulomb_cap(fj.fse[c, 0] - fj.lks[c] * ds, fj.lmu[c] * fn_lin) if gc < 0.0 else 0.0
             fj.fse[c, 0] = fs
@@ -325,7 +325,7 @@ def wall_candidates(pos, radius, p0, p1, skin):
 
 # ------------------------------------------------------------------- cracks
 def collect_cracks(balls, fj, step, time, stress, strain, ci, cf, n):
-    """One record per flagged element (joint order, then element), physics.md 5; clears the flags."""
+    """One record per flagged element (joint order, then element), docs/model.md 5; clears the flags."""
     for c in np.flatnonzero(fj.flag):
         fj.flag[c] = 0
         ia, ib = int(fj.a[c]), int(fj.b[c])

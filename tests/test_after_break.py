@@ -1,4 +1,4 @@
-"""A flat joint after breakage (physics.md section 6, test 4; 2.2 "Unbonded element", "Lifetime").
+"""A flat joint after breakage (docs/model.md section 6, test 4; 2.2 "Unbonded element", "Lifetime").
 
 An interface whose elements are all broken carries no tension, slides with
 Coulomb friction mu = fj_fric (per element |F_s,e| <= mu max(0, -F_n,e)), and
@@ -11,7 +11,7 @@ part [xi_0, Rbar] (theta > 0, xi_0 = u_n / theta) gives
 
 whatever the element boundaries are. When it is open at both ends it is
 deleted, and a later touch uses the linear model; the last tests check that
-model (physics.md 2.1) on its own: collisions, a wall bounce, rolling and
+model (docs/model.md 2.1) on its own: collisions, a wall bounce, rolling and
 sliding on a frictional wall.
 
 The joints are broken the physical way: sheared (both balls spinning
@@ -164,7 +164,7 @@ def test_broken_interface_resists_rotation_in_partial_contact(pair_kit, nr):
 
 
 # ---------------------------------------------------------------------------------------------
-# The linear model (physics.md 2.1): what a deleted joint becomes, and every ball-wall contact.
+# The linear model (docs/model.md 2.1): what a deleted joint becomes, and every ball-wall contact.
 
 
 def test_linear_collision_is_elastic_with_the_linear_stiffness():
@@ -217,7 +217,7 @@ def test_disk_on_a_frictional_wall_rolls_or_slides(push_over_mu_press):
 
     Rolling without slip needs friction T/3 (disk, I = m R^2 / 2): a = 2T/(3m), alpha = -a/R.
     If T/3 > mu P it slides: a = (T - mu P)/m, alpha = -mu P R / I. (Contact-point signs:
-    physics.md 2, delta_s with the wall as b.)
+    docs/model.md 2, delta_s with the wall as b.)
     """
     r, rho, mu = 1e-3, 2600.0, 0.4
     sim = System([[0.0, r]], r, rho, damping=0.0, timestep=2e-8)

@@ -1,4 +1,4 @@
-"""Analysis functions on synthetic curves with known answers (specimens-and-tests.md 3-4)."""
+"""Analysis functions on synthetic curves with known answers (docs/model.md 8-9)."""
 
 import itertools
 

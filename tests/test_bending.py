@@ -1,4 +1,4 @@
-"""Bending of one flat joint (physics.md section 6, test 3, and "Resultants").
+"""Bending of one flat joint (docs/model.md section 6, test 3, and "Resultants").
 
 Two equal balls with fixed centres spin in opposite directions (a at -w, b at
 +w), so the relative rotation theta_rel = theta_b - theta_a grows by 2 w dt per

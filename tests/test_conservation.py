@@ -1,4 +1,4 @@
-"""Conservation laws (physics.md section 6, tests 6 and 7).
+"""Conservation laws (docs/model.md section 6, tests 6 and 7).
 
 Energy: with damping off and no breakage the flat-joint cluster is a
 Hamiltonian system integrated by leapfrog. Velocities live at half steps, so

@@ -1,4 +1,4 @@
-"""Results do not depend on the thread count, and the same input gives the same output (DESIGN.md).
+"""Results do not depend on the thread count, and the same input gives the same output (docs/model.md 3).
 
 Each contact writes only its own slot and each ball gathers its contacts in a
 fixed order, so a run with breakage is bit-identical on 1 and 2 Numba threads.

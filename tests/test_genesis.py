@@ -1,4 +1,4 @@
-"""Specimen genesis (specimens-and-tests.md 1, docs/genesis.md): cloud, packing quality,
+"""Specimen genesis (docs/genesis.md, docs/genesis.md): cloud, packing quality,
 reproducibility, bonds, phases, presets, bad input. Small specimens only."""
 
 import math

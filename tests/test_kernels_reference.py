@@ -1,4 +1,4 @@
-"""Every jitted kernel against its NumPy twin in tests/reference.py (physics.md section 6, test 8).
+"""Every jitted kernel against its NumPy twin in tests/reference.py (docs/model.md section 6, test 8).
 
 The states are random: jittered packings with per-joint random parameters
 (N_r 1..5, radius multiplier, strengths), partly broken and deleted joints,

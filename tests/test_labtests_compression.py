@@ -1,4 +1,4 @@
-"""Unconfined compression (specimens-and-tests.md 2.1, 2.4, 2.5, 3, 4).
+"""Unconfined compression (docs/model.md 7.1, 2.4, 2.5, 3, 4).
 
 Loading speed: the tests use 10 mm/s on 20 mm tall specimens (step strain rate
 about 4e-8, against the thesis's 1.1e-8 on a 100 mm specimen). What keeps a

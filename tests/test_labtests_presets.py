@@ -33,7 +33,7 @@ def test_small_preset_ucs_stress_measures_and_rate_check():
     spec = make_preset_specimen("small")
     job = compression_test(spec, speed="10mm/s", check_rate=True)
     out = job.summary()
-    assert abs(out["rate_change"]) < 0.02  # specimens-and-tests.md 2.5: half the rate, UCS within 2%
+    assert abs(out["rate_change"]) < 0.02  # docs/model.md 7.5: half the rate, UCS within 2%
     s = job.main.series_arrays()
     p, c = s["stress_axial"], s["stress_circle_axial"]
     ip = int(np.argmax(p))

@@ -1,4 +1,4 @@
-"""Direct tension (specimens-and-tests.md 2.2). Speed and threads as in test_labtests_compression."""
+"""Direct tension (docs/model.md 7.2). Speed and threads as in test_labtests_compression."""
 
 import numpy as np
 import pytest

@@ -1,4 +1,4 @@
-"""Elastic constants of a bonded triangular lattice (physics.md section 6, test 5).
+"""Elastic constants of a bonded triangular lattice (docs/model.md section 6, test 5).
 
 A regular triangular (hexagonal) lattice of equal disks with spacing d = 2R, every
 neighbour pair joined by a spring of axial stiffness K_n and shear stiffness K_s

@@ -1,4 +1,4 @@
-"""The scalar contact laws of rockdem.kernels.laws against physics.md 2.2 (analytic facts).
+"""The scalar contact laws of rockdem.kernels.laws against docs/model.md 2.2 (analytic facts).
 
 - coulomb_cap: |F_s| <= cap with the sign kept;
 - unbonded_element: the integral of sigma = k_n min(g, 0) over the element, checked

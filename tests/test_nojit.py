@@ -1,4 +1,4 @@
-"""NUMBA_DISABLE_JIT=1 runs the kernels as plain Python (DESIGN.md): a small physics test must pass so.
+"""NUMBA_DISABLE_JIT=1 runs the kernels as plain Python (rockdem.kernels.jit): a small physics test must pass so.
 
 The environment variable must be set before Numba is imported, hence a subprocess.
 """

@@ -1,4 +1,4 @@
-"""Two bonded balls pulled apart and sheared (physics.md section 6, tests 1 and 2).
+"""Two bonded balls pulled apart and sheared (docs/model.md section 6, tests 1 and 2).
 
 The joint's interface is 2 Rbar long (Rbar = fj_rmul * min(R_a, R_b)), t = 1 m,
 with stress stiffness k_n = fj_emod / (R_a + R_b) and k_s = k_n / fj_kratio:
@@ -21,7 +21,7 @@ import pytest
 
 from rockdem.state import MODE_SHEAR, MODE_TENSION
 
-RTOL = 1e-9  # physics.md 6.1
+RTOL = 1e-9  # docs/model.md 6.1
 
 
 def joint_constants(pair_kit, sim):
@@ -202,7 +202,7 @@ def test_shear_ramp_linear_then_breaks(pair_kit, fa, sigma):
 
 
 def test_shear_force_follows_the_rotating_contact_frame(pair_kit):
-    """A loaded joint turned rigidly by 90 degrees carries the same forces in its own frame (physics.md 2)."""
+    """A loaded joint turned rigidly by 90 degrees carries the same forces in its own frame (docs/model.md 2)."""
     sim, f0 = _preload(pair_kit, -2e6, 30.0)
     _, ks, _, _, w = joint_constants(pair_kit, sim)
     # a little shear slip (well below the strength), then stop

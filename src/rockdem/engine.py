@@ -475,7 +475,7 @@ class System:
 
     @property
     def cracks(self):
-        """Crack records as a dict of arrays (physics.md 5); mode 1 tension, 2 shear."""
+        """Crack records as a dict of arrays (docs/model.md 5); mode 1 tension, 2 shear."""
         return self.cracks_since(0)
 
     def cracks_since(self, start):

@@ -88,7 +88,7 @@ class Specimen:
         and/or keyword values (scalars, unit text or per-joint arrays).
 
         Unknown names raise ValueError. Changing fj_emod or fj_kratio also sets the
-        linear-contact modulus or ratio of every ball (physics.md 2.1 defaults);
+        linear-contact modulus or ratio of every ball (docs/model.md 2.1 defaults);
         fj_fric sets the linear friction. Changing fj_nr resets the element
         state to all bonded with zero shear.
         """

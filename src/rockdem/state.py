@@ -110,7 +110,7 @@ WallContacts = namedtuple(
 SIM_DT, SIM_TIME, SIM_ALPHA, SIM_SKIN, SIM_GX, SIM_GY, SIM_STRESS, SIM_STRAIN, SIM_WALLDISP, SIM_SAFETY = range(10)
 SIM_SIZE = 10
 
-# Crack record columns (physics.md 5): integer and float parts.
+# Crack record columns (docs/model.md 5): integer and float parts.
 CRACK_INT_FIELDS = ("step", "mode", "ball_a", "ball_b", "contact", "element")
 CRACK_FLOAT_FIELDS = ("time", "x", "y", "angle_deg", "length", "stress", "strain")
 MODE_TENSION, MODE_SHEAR = 1, 2

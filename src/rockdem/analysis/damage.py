@@ -1,5 +1,5 @@
 """Damage: crack counts over a test, the five crack-development stages, rosettes
-(specimens-and-tests.md section 4). Plain arrays in, plain arrays/dicts out.
+(docs/model.md section 9). Plain arrays in, plain arrays/dicts out.
 
 Crack-development stages of the crack-count curve (as in the thesis's
 homogeneous study), bounded by strains read from the stress-strain curve:

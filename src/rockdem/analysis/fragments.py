@@ -1,4 +1,4 @@
-"""Fragments (specimens-and-tests.md section 4): connected components of balls
+"""Fragments (docs/model.md section 9): connected components of balls
 joined by contacts that still have at least one bonded element.
 
 Balls that had no bond at all at the start of the test (loose grains left by the

@@ -1,4 +1,4 @@
-"""Macro properties of a stress-strain curve (specimens-and-tests.md section 3).
+"""Macro properties of a stress-strain curve (docs/model.md section 8).
 
 Works on plain arrays, so the same code reads simulated curves and lab data.
 Conventions (rock mechanics): axial stress and axial strain **compression

@@ -1,4 +1,4 @@
-"""The ``rockdem`` command line (docs: README.md, docs/labtests.md, docs/genesis.md, docs/studies.md).
+"""The ``rockdem`` command line (README.md; docs/labtests.md, docs/genesis.md, docs/studies.md).
 
 One module per command group; each adds its commands to :data:`app` in ``register(app)``.
 Helpers shared by the commands (errors, ``--set``, threads, progress, running a job)

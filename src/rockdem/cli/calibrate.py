@@ -6,7 +6,7 @@ from typing import List, Optional
 
 import typer
 
-from .common import emit_json, fail, parse_sets
+from .common import emit_json, fail, parse_sets, preset_specimen
 
 
 def register(app):
@@ -31,7 +31,7 @@ def register(app):
         json_out: bool = typer.Option(False, "--json", help="Print the result as JSON only."),
     ):
         """Calibrate fj_kratio, fj_ten, fj_emod, fj_coh to UCS, sigma_t, E (and nu) targets."""
-        from ..labtests.params import split_parameters
+        from ..labtests.params import TEST, split_parameters
         from ..studies import labdata
         from ..studies.calibrate import Calibration
         from ..studies.calibration_run import make_evaluator, write_outputs
@@ -51,14 +51,13 @@ def register(app):
                     targets[prop] = labdata.target_value(text, prop)
             if not targets:
                 raise ValueError("give at least one target: --ucs, --young, --tensile, --poisson or a --lab-* file")
-            test_p, fj_p = split_parameters(parse_sets(sets))
+            test_raw, fj_p = split_parameters(parse_sets(sets))
+            test_p = {k: TEST[k].parse(v) for k, v in test_raw.items()}  # fixed test options, SI
             if (specimen is None) == (preset is None):
                 raise ValueError("give --specimen FILE.h5 or --preset NAME (one of them)")
             spec_path = specimen
             if spec_path is None:
-                from .study import _preset_specimen
-
-                spec_path = _preset_specimen(out, preset, seed)
+                spec_path = preset_specimen(out, preset, seed)
             from ..io.specimen_file import load_specimen
 
             spec = load_specimen(spec_path)

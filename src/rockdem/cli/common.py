@@ -126,3 +126,16 @@ def execute(run, out=None, show_progress=True):
     finally:
         if progress is not None:
             progress.close()
+
+
+def preset_specimen(out, preset, seed):
+    """Generate the preset specimen into OUT/specimen.h5 once (reused when a study or calibration resumes)."""
+    from ..genesis import make_preset_specimen
+    from ..io.specimen_file import save_specimen
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / "specimen.h5"
+    if not path.exists():
+        save_specimen(make_preset_specimen(preset, seed=seed), path)
+    return path

@@ -51,8 +51,8 @@ def _load_specimen(path):
 
 def _prepare(specimen_path, out, sets, material_file, stop_fraction, speed, grip_thickness, circle_size,
              max_strain, checkpoint_every, snapshot_every, sample_every):  # fmt: skip
-    """Validate everything before any work: (specimen, test params, flat-joint overrides)."""
-    from ..labtests.params import TEST, TestParams, split_parameters
+    """Validate everything before any work, once: (specimen, TestParams, Material)."""
+    from ..labtests.params import TestParams, split_parameters
     from ..model.params import Material, load_material
 
     test_p, fj = split_parameters(parse_sets(sets))
@@ -61,7 +61,8 @@ def _prepare(specimen_path, out, sets, material_file, stop_fraction, speed, grip
                     ("checkpoint_every", checkpoint_every), ("snapshot_every", snapshot_every),
                     ("sample_every", sample_every)):  # fmt: skip
         if v is not None:
-            test_p[name] = TEST[name].parse(v)
+            test_p[name] = v
+    params = TestParams(test_p)  # every value checked once, before the specimen is read
     out = Path(out)
     if out.exists() and out.is_dir():
         raise ValueError(f"output {str(out)!r} is a directory")
@@ -71,10 +72,11 @@ def _prepare(specimen_path, out, sets, material_file, stop_fraction, speed, grip
     if out.resolve() == Path(specimen_path).resolve():
         raise ValueError("the run file must not overwrite the specimen file")
     if grip_thickness is not None:
-        test_p["grip_fraction"] = _length_or_fraction("grip_thickness", grip_thickness, spec.height, "height")
+        params = params.replace(grip_fraction=_length_or_fraction("grip_thickness", grip_thickness, spec.height,
+                                                                  "height"))  # fmt: skip
     if circle_size is not None:
-        test_p["circle_fraction"] = _length_or_fraction("circle_size", circle_size, spec.width, "width")
-    return spec, TestParams(test_p), material
+        params = params.replace(circle_fraction=_length_or_fraction("circle_size", circle_size, spec.width, "width"))
+    return spec, params, material
 
 
 def _print_result(test, summary, json_out):

@@ -5,7 +5,7 @@ from typing import Optional
 
 import typer
 
-from .common import emit_json, fail
+from .common import emit_json, fail, preset_specimen
 
 
 def register(app):
@@ -49,7 +49,7 @@ def register(app):
         try:
             spec_path = specimen
             if spec_path is None:
-                spec_path = _preset_specimen(out, preset or ("small" if quick else "thesis-parametric"), seed)
+                spec_path = preset_specimen(out, preset or ("small" if quick else "thesis-parametric"), seed)
             study = Study(out, the_grid, test_list, spec_path)
         except ValueError as e:
             if hasattr(ex, "close"):
@@ -68,16 +68,3 @@ def register(app):
         else:
             typer.echo(f"{summary['done']}/{summary['total']} runs done, {summary['failed']} failed; "
                        f"table {outputs['csv']}, report {outputs['html']}")  # fmt: skip
-
-
-def _preset_specimen(out, preset, seed):
-    """Generate the preset specimen into OUT/specimen.h5 once (reused on resume)."""
-    from ..genesis import make_preset_specimen
-    from ..io.specimen_file import save_specimen
-
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    path = out / "specimen.h5"
-    if not path.exists():
-        save_specimen(make_preset_specimen(preset, seed=seed), path)
-    return path

@@ -78,7 +78,7 @@ def _positions(rng, cfg, margin):
 
 
 def make_cloud(cfg, seed=None, phase_fn=None):
-    """The cloud (specimens-and-tests.md 1, step 2): (pos (N, 2), radius (N,), phase (N,)).
+    """The cloud (docs/genesis.md, step 2): (pos (N, 2), radius (N,), phase (N,)).
 
     Radii are uniform in each phase's [rmin, rmax], centres uniform at random in the
     vessel (overlaps allowed, each ball inside it), and the total disk area is

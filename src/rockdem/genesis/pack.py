@@ -1,4 +1,4 @@
-"""Specimen genesis (specimens-and-tests.md 1; docs/genesis.md): cloud, rearrangement,
+"""Specimen genesis (docs/genesis.md; docs/genesis.md): cloud, rearrangement,
 grain scaling, bonding, relaxation.
 
     from rockdem.genesis import make_specimen

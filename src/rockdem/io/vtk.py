@@ -1,5 +1,5 @@
 """ParaView output: VTK XML PolyData (``.vtp``, ASCII data arrays) per snapshot, indexed
-by ``.pvd`` collections (DESIGN.md output conventions; docs/report-and-vtk.md).
+by ``.pvd`` collections (docs/report-and-vtk.md).
 
 Each snapshot ``k`` writes separate datasets, so that they can be shown and filtered apart:
 

@@ -1,4 +1,4 @@
-"""Gather contact forces per ball and integrate (physics.md section 3)."""
+"""Gather contact forces per ball and integrate (docs/model.md section 3)."""
 
 import math
 
@@ -13,6 +13,21 @@ def _damp(f, v, alpha):
     if v < 0.0:
         return f + alpha * abs(f)
     return f
+
+
+@njit(inline="always")
+def _gather_pairs(fx, fy, m, i, out, row, tstart, tidx):
+    """Add ball i's share of a pair family's slots to (fx, fy, m): as a (-F, M_a), then as b (+F, M_b)."""
+    for c in range(row[i], row[i + 1]):
+        fx -= out[c, 0]
+        fy -= out[c, 1]
+        m += out[c, 2]
+    for k in range(tstart[i], tstart[i + 1]):
+        c = tidx[k]
+        fx += out[c, 0]
+        fy += out[c, 1]
+        m += out[c, 3]
+    return fx, fy, m
 
 
 @njit
@@ -100,27 +115,8 @@ def _gather_and_integrate(
     nmoved = 0
     nbad = 0
     for i in prange(n):
-        fx = 0.0
-        fy = 0.0
-        m = 0.0
-        for c in range(frow[i], frow[i + 1]):
-            fx -= fout[c, 0]
-            fy -= fout[c, 1]
-            m += fout[c, 2]
-        for k in range(ftstart[i], ftstart[i + 1]):
-            c = ftidx[k]
-            fx += fout[c, 0]
-            fy += fout[c, 1]
-            m += fout[c, 3]
-        for c in range(lrow[i], lrow[i + 1]):
-            fx -= lout[c, 0]
-            fy -= lout[c, 1]
-            m += lout[c, 2]
-        for k in range(ltstart[i], ltstart[i + 1]):
-            c = ltidx[k]
-            fx += lout[c, 0]
-            fy += lout[c, 1]
-            m += lout[c, 3]
+        fx, fy, m = _gather_pairs(0.0, 0.0, 0.0, i, fout, frow, ftstart, ftidx)
+        fx, fy, m = _gather_pairs(fx, fy, m, i, lout, lrow, ltstart, ltidx)
         for k in range(wstart[i], wstart[i + 1]):
             fx += wout[k, 0]
             fy += wout[k, 1]

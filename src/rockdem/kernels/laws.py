@@ -220,7 +220,7 @@ def flat_joint_law(c, un, th, ds, kn, ks, ten, coh, tanfa, fric, rbar, le, nr, b
     (a break sets ``event[c, e]`` to 1 tension or 2 shear). While every element is bonded the
     sums have closed forms (F_n = k_n 2Rbar t u_n, M_c = -k_n t theta (2Rbar)^3 / 12), and
     the element with the largest sigma (lowest tau_c) is the only one that can break
-    first: that fast path is used unless it would break (docs/model.md, decisions).
+    first: that fast path is used unless it would break (docs/model.md 10).
 
     Returns (F_n tension positive [N], F_s on b [N], M_c on b about the contact point
     [N m], element breaks, elements still bonded).

@@ -15,6 +15,28 @@ from .jit import njit
 from .laws import fj_interface_stiffness, lever_arms, unit_normal
 
 
+@njit(inline="always")
+def _loaded_pair(pos, radius, a, b, out, c):
+    """Slot ``c`` of a ball-pair family: (loaded, fx, fy, ia, ib, lx, ly, d, r_a, r_b).
+
+    fx, fy: the force on b [N]; (lx, ly) = x_b - x_a and its length d [m]; r_a, r_b the
+    centre-to-contact distances [m]. ``loaded`` is False for a slot without force (or d = 0).
+    """
+    fx = out[c, 0]
+    fy = out[c, 1]
+    ia = a[c]
+    ib = b[c]
+    lx = pos[ib, 0] - pos[ia, 0]
+    ly = pos[ib, 1] - pos[ia, 1]
+    if fx == 0.0 and fy == 0.0:
+        return False, fx, fy, ia, ib, lx, ly, 0.0, 0.0, 0.0
+    d = math.sqrt(lx * lx + ly * ly)
+    if d <= 0.0:
+        return False, fx, fy, ia, ib, lx, ly, d, 0.0, 0.0
+    arm_a, arm_b = lever_arms(radius[ia], radius[ib], d - radius[ia] - radius[ib])
+    return True, fx, fy, ia, ib, lx, ly, d, arm_a, arm_b
+
+
 @njit
 def circle_force_branch_sum(pos, radius, fa, fb, fout, la, lb, lout, cx, cy, r):
     """sum_c F_i L_j [N m] over ball-ball slots whose contact point lies in the circle.
@@ -29,19 +51,10 @@ def circle_force_branch_sum(pos, radius, fa, fb, fout, la, lb, lout, cx, cy, r):
         b = fb if fam == 0 else lb
         out = fout if fam == 0 else lout
         for c in range(a.shape[0]):
-            fx = out[c, 0]
-            fy = out[c, 1]
-            if fx == 0.0 and fy == 0.0:
+            loaded, fx, fy, ia, ib, lx, ly, d, arm_a, _ = _loaded_pair(pos, radius, a, b, out, c)
+            if not loaded:
                 continue
-            ia = a[c]
-            ib = b[c]
-            lx = pos[ib, 0] - pos[ia, 0]
-            ly = pos[ib, 1] - pos[ia, 1]
-            d = math.sqrt(lx * lx + ly * ly)
-            if d <= 0.0:
-                continue
-            ra, _ = lever_arms(radius[ia], radius[ib], d - radius[ia] - radius[ib])
-            f = ra / d
+            f = arm_a / d
             px = pos[ia, 0] + f * lx - cx
             py = pos[ia, 1] + f * ly - cy
             if px * px + py * py > r2:
@@ -205,16 +218,9 @@ def ball_stress_sums(n, pos, radius, fa, fb, fout, la, lb, lout, wball, wout):
         b = fb if fam == 0 else lb
         out = fout if fam == 0 else lout
         for c in range(a.shape[0]):
-            fx = out[c, 0]
-            fy = out[c, 1]
-            if fx == 0.0 and fy == 0.0:
+            loaded, fx, fy, ia, ib, lx, ly, d, arm_a, arm_b = _loaded_pair(pos, radius, a, b, out, c)
+            if not loaded:
                 continue
-            ia = a[c]
-            ib = b[c]
-            lx = pos[ib, 0] - pos[ia, 0]
-            ly = pos[ib, 1] - pos[ia, 1]
-            d = math.sqrt(lx * lx + ly * ly)
-            arm_a, arm_b = lever_arms(radius[ia], radius[ib], d - radius[ia] - radius[ib])
             ra = arm_a / d
             rb = arm_b / d
             # offsets: a -> contact = +ra L, b -> contact = -rb L; force on b = +F, on a = -F

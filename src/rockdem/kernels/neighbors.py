@@ -1,4 +1,4 @@
-"""Contact detection: a cell list with a skin (physics.md section 2).
+"""Contact detection: a cell list with a skin (docs/model.md section 2).
 
 Candidate ball pairs are those with d < R_a + R_b + skin at build time; ball-wall
 candidates those with gap < skin. The engine rebuilds when any ball (or wall)

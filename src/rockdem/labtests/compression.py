@@ -15,7 +15,7 @@ Series (compression positive unless said otherwise):
 
 import numpy as np
 
-from .driver import COMMON_COLUMNS, LabTest
+from .driver import COMMON_COLUMNS, LabTest, common_summary
 
 COLUMNS = COMMON_COLUMNS + ("strain_axial", "stress_axial", "stress_top", "stress_bottom", "force_mismatch",
                             "stress_circle_axial", "strain_circle_axial", "strain_circle_lateral", "strain_lateral",
@@ -60,7 +60,7 @@ class CompressionTest(LabTest):
 
     @staticmethod
     def summary(a, rec):
-        m, c, s = a["macro"], a["macro_circle"], rec.series
+        m, c = a["macro"], a["macro_circle"]
         return {
             "ucs_pa": m.peak,
             "young_pa": m.young,
@@ -71,10 +71,5 @@ class CompressionTest(LabTest):
             "strain_at_peak": m.strain_at_peak,
             "sigma_ci_pa": m.sigma_ci,
             "sigma_cd_pa": m.sigma_cd,
-            "cracks_tension": int(s["cracks_tension"][-1]),
-            "cracks_shear": int(s["cracks_shear"][-1]),
-            "fragments": a["fragments"].count,
-            "steps": int(s["step"][-1]),
-            "seconds": float(rec.state["seconds"]),
-            "max_step_strain_rate": a["checks"]["max_step_strain_rate"],
+            **common_summary(a, rec),
         }

@@ -94,6 +94,19 @@ def _snapshot_raw(sim, label, sample, seq):
     }
 
 
+def common_summary(a, rec):
+    """The summary keys every test reports: crack counts, fragments, steps, seconds, the largest step strain rate."""
+    s = rec.series
+    return {
+        "cracks_tension": int(s["cracks_tension"][-1]),
+        "cracks_shear": int(s["cracks_shear"][-1]),
+        "fragments": a["fragments"].count,
+        "steps": int(s["step"][-1]),
+        "seconds": float(rec.state["seconds"]),
+        "max_step_strain_rate": a["checks"]["max_step_strain_rate"],
+    }
+
+
 class LabTest:
     """Base class of the tests; subclasses set ``test``, ``columns`` and implement ``setup``,
     ``measure`` and ``summary``.
@@ -144,7 +157,8 @@ class LabTest:
 
     @staticmethod
     def summary(analysis, record):
-        """The result dict (``--json``) from the analysis and the record."""
+        """The result dict (``--json``) from the analysis and the record (the test's keys, then
+        :func:`common_summary`'s)."""
         raise NotImplementedError
 
     # ------------------------------------------------------------ series

@@ -49,13 +49,15 @@ def known_parameters():
 
 
 def split_parameters(values):
-    """{name: value (number or unit text)} -> ({test name: SI value}, :class:`Material`).
+    """{name: value (number or unit text)} -> ({test name: value as given}, :class:`Material`).
 
-    Unknown names raise ValueError listing the known ones.
+    The flat-joint values are validated here (a Material); the test values are checked
+    where the :class:`TestParams` is built (once, with the other options). Unknown names
+    raise ValueError listing the known ones.
     """
     values = dict(values or {})
     unknown = sorted(k for k in values if k not in TEST and k not in FLAT_JOINT)
     if unknown:
         raise ValueError(f"unknown parameter(s) {unknown}; known: {known_parameters()}")
-    test = {k: TEST[k].parse(v) for k, v in values.items() if k in TEST}
+    test = {k: v for k, v in values.items() if k in TEST}
     return test, Material({k: v for k, v in values.items() if k in FLAT_JOINT})

@@ -144,7 +144,7 @@ def periodic_label(step):
 
 
 class QuasiStaticWarning(Recorder):
-    """Warns (once per test) when the step strain rate exceeds the quasi-static limit (docs/model.md 8)."""
+    """Warns (once per test) when the step strain rate exceeds the quasi-static limit (docs/model.md 7.5)."""
 
     name = "quasi_static_warning"
     events = ("start", "sample")

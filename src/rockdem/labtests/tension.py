@@ -21,7 +21,7 @@ import numpy as np
 
 from ..measure.strain import mean_displacement
 from ..measure.stress import force_sum
-from .driver import COMMON_COLUMNS, LabTest
+from .driver import COMMON_COLUMNS, LabTest, common_summary
 
 COLUMNS = COMMON_COLUMNS + ("strain_axial", "stress_axial", "stress_grip", "stress_grip_top", "stress_grip_bottom",
                             "force_mismatch", "stress_circle_axial", "strain_circle_axial", "strain_circle_lateral",
@@ -81,10 +81,5 @@ class TensionTest(LabTest):
             "tensile_pa": m.peak,
             "tensile_grip_pa": float(np.asarray(s["stress_grip"]).max()),
             "strain_at_peak": m.strain_at_peak,
-            "cracks_tension": int(s["cracks_tension"][-1]),
-            "cracks_shear": int(s["cracks_shear"][-1]),
-            "fragments": a["fragments"].count,
-            "steps": int(s["step"][-1]),
-            "seconds": float(rec.state["seconds"]),
-            "max_step_strain_rate": a["checks"]["max_step_strain_rate"],
+            **common_summary(a, rec),
         }

@@ -1,4 +1,4 @@
-"""Measurement circles (specimens-and-tests.md 2.4): average stress in a circle.
+"""Measurement circles (docs/model.md 7.4): average stress in a circle.
 
 sigma_ij = -(1/V) sum_c F_i^(c) L_j^(c), V = pi r^2 t (t = 1 m), over the
 contacts whose contact point lies inside the circle; F^(c) is the force on

@@ -1,4 +1,4 @@
-"""Energies for the quasi-static check (specimens-and-tests.md 2.5)."""
+"""Energies for the quasi-static check (docs/model.md 7.5)."""
 
 from ..kernels.measure import contact_strain_energy
 

@@ -1,4 +1,4 @@
-"""Strains of a running test (specimens-and-tests.md 2.1, 2.4).
+"""Strains of a running test (docs/model.md 7.1, 2.4).
 
 Measurement-circle strain: the strain rate is the best-fit velocity gradient
 of the balls in the circle, L = (sum dv dX^T)(sum dX dX^T)^-1 (dv, dX: ball

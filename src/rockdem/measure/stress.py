@@ -4,7 +4,7 @@ Sign: mechanics convention, **tension positive** (as :mod:`rockdem.measure.circl
 lab-test outputs report compression positive where a user expects it and say so.
 
 - :func:`circle_stress_slots`: the measurement-circle average
-  sigma_ij = -(1/V) sum_c F_i L_j (specimens-and-tests.md 2.4) over the contacts
+  sigma_ij = -(1/V) sum_c F_i L_j (docs/model.md 7.4) over the contacts
   whose contact point lies inside, V = pi r^2 t; the same numbers as
   :func:`rockdem.measure.circle.circle_stress` but read straight from the slots
   (no neighbour rebuild, fixed summation order, fast enough for every sample).

@@ -169,8 +169,13 @@ class Values(Mapping):
         return len(self._data)
 
     def replace(self, **changes):
-        """A copy with some values changed (validated)."""
-        return type(self)({**self._data, **changes})
+        """A copy with some values changed (only the changes are parsed and checked)."""
+        err = unknown_names(self.SCHEMA, changes)
+        if err:
+            raise err
+        new = object.__new__(type(self))
+        new._data = {**self._data, **{k: self.SCHEMA[k].parse(v, self.WHERE) for k, v in changes.items()}}
+        return new
 
     def __repr__(self):
         return f"{type(self).__name__}({self._data!r})"

@@ -1,4 +1,4 @@
-"""Figures of one laboratory test (specimens-and-tests.md section 5), from plain arrays.
+"""Figures of one laboratory test (docs/report-and-vtk.md), from plain arrays.
 
 - :func:`stress_strain_figure`: axial stress vs axial strain with the crack count on a
   second axis (by mode) and the crack-development stage bounds;

@@ -1,5 +1,5 @@
 """The report of one lab-test run file: an HTML page with the figures of
-specimens-and-tests.md section 5 and tables of the results and parameters.
+docs/report-and-vtk.md and tables of the results and parameters.
 
     from rockdem.plot.report import write_run_report
     out = write_run_report("ucs.h5")            # -> ucs_report/index.html + PNGs

@@ -16,7 +16,7 @@ LABELS = {
     "poisson": ("Poisson's ratio [-]", 1.0), "ucs_over_tensile": ("UCS / sigma_t [-]", 1.0),
 }  # fmt: skip
 
-# (property, x parameter, line parameter): the figures studies.md asks for.
+# (property, x parameter, line parameter): the figures of docs/studies.md section 1.
 STANDARD_FIGURES = [
     ("young_pa", "fj_emod", "fj_kratio"),
     ("poisson", "fj_kratio", "fj_emod"),

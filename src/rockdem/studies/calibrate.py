@@ -1,4 +1,4 @@
-"""Automatic calibration of flat-joint parameters to lab targets (studies.md section 2).
+"""Automatic calibration of flat-joint parameters to lab targets (docs/studies.md section 2).
 
 Targets (SI): any of ``young`` (E), ``ucs``, ``tensile`` (sigma_t), ``poisson`` (nu).
 Parameters adjusted: fj_emod (for E), fj_coh (for UCS), fj_ten (for sigma_t),

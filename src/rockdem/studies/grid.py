@@ -1,4 +1,4 @@
-"""Parameter grids for parametric studies (studies.md section 1).
+"""Parameter grids for parametric studies (docs/studies.md section 1).
 
 A grid maps parameter names to lists of values; the study runs the full
 factorial, in a fixed order (the last name varies fastest). A grid file is

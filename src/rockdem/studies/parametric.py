@@ -1,4 +1,4 @@
-"""The parametric study (studies.md section 1): one packing, a grid of materials,
+"""The parametric study (docs/studies.md section 1): one packing, a grid of materials,
 a compression and/or tension test per material, resumable.
 
 Study directory layout::

@@ -55,9 +55,9 @@ def run_task(task):
             return done
         t0 = time.perf_counter()
         try:
-            import numba
+            from ..kernels.jit import set_threads
 
-            numba.set_num_threads(max(1, min(int(task.get("threads", 1)), numba.config.NUMBA_NUM_THREADS)))
+            set_threads(int(task.get("threads", 1)))
             from .simulate import simulate
 
             props = simulate(task)

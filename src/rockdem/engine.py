@@ -66,11 +66,13 @@ def _make_fj(a, b, n, nrmax):
         gc0=z(),
         dth0=z(),
         active=np.ones(f, np.uint8),
+        intact=np.zeros(f, np.uint8),
         lkn=z(),
         lks=z(),
         lmu=z(),
         bonded=np.zeros((f, nrmax), np.uint8),
         fse=np.zeros((f, nrmax)),
+        fs1=np.zeros(f),
         event=np.zeros((f, nrmax), np.int8),
         flag=np.zeros(f, np.uint8),
         out=np.zeros((f, 4)),
@@ -407,11 +409,37 @@ class System:
         self.wc = S.WallContacts(ball, wall, kn, ks, mu, fs, np.zeros((ball.size, 3)), start)
 
     # ------------------------------------------------------------------- run
+    def _intact_in(self):
+        """Mark the intact joints (active, every element bonded, one shear force) for the fast law."""
+        fj = self.fj
+        if fj.a.size == 0:
+            return
+        valid = np.arange(fj.bonded.shape[1])[None, :] < fj.nr[:, None]
+        fs = fj.fse[:, :1]
+        intact = (fj.active != 0) & np.all((fj.bonded != 0) | ~valid, axis=1) & np.all((fj.fse == fs) | ~valid, axis=1)
+        fj.intact[:] = intact
+        fj.fs1[:] = fs[:, 0]
+
+    def _intact_out(self):
+        """Write the intact joints' shear force back into their elements (``fse`` is whole between runs)."""
+        fj = self.fj
+        rows = np.flatnonzero(fj.intact)
+        if rows.size:
+            valid = np.arange(fj.bonded.shape[1])[None, :] < fj.nr[rows, None]
+            fj.fse[rows] = np.where(valid, fj.fs1[rows, None], fj.fse[rows])
+
     def run(self, nsteps):
         """Advance ``nsteps`` steps; raises SimulationBlowup on instability."""
         nsteps = int(nsteps)
         if nsteps < 0:
             raise ValueError(f"nsteps: {nsteps} must be >= 0")
+        self._intact_in()
+        try:
+            self._run(nsteps)
+        finally:
+            self._intact_out()
+
+    def _run(self, nsteps):
         done = 0
         while done < nsteps:
             if self._stale:
@@ -550,7 +578,11 @@ class System:
         get = lambda group, typ: typ(**{f: np.array(state[f"{group}/{f}"]) for f in typ._fields})  # noqa: E731
         self.balls = get("balls", S.Balls)
         self.walls = get("walls", S.Walls)
-        self.fj = get("fj", S.FlatJoints)
+        fields = {f: np.array(state[f"fj/{f}"]) for f in S.FlatJoints._fields if f"fj/{f}" in state}
+        nf = fields["a"].size
+        fields.setdefault("intact", np.zeros(nf, np.uint8))  # derived at each run (older checkpoints lack them)
+        fields.setdefault("fs1", np.zeros(nf))
+        self.fj = S.FlatJoints(**fields)
         self.lin = get("lin", S.Linear)
         self.wc = get("wc", S.WallContacts)
         self.fj_params = {k.split("/", 1)[1]: np.array(v) for k, v in state.items() if k.startswith("fj_params/")}

@@ -62,11 +62,13 @@ FlatJoints = namedtuple(
         "gc0",  # (F,) surface gap at installation [m]
         "dth0",  # (F,) theta_b - theta_a at installation [rad]
         "active",  # (F,) uint8, 0 once deleted (all elements broken and open): the slot is then linear
+        "intact",  # (F,) uint8, 1 while every element is bonded with one shear force fs1 (the fast law)
         "lkn",  # (F,) normal stiffness of the pair's linear contact after deletion [N/m]
         "lks",  # (F,) its shear stiffness [N/m]
         "lmu",  # (F,) its friction coefficient [-]
         "bonded",  # (F, R) uint8 per element
         "fse",  # (F, R) element shear force (on b, along t) [N]; after deletion [:, 0] is the linear one
+        "fs1",  # (F,) the element shear force of an intact joint [N] (fse holds it too between runs)
         "event",  # (F, R) int8 break this step: 1 tension, 2 shear (cleared when recorded)
         "flag",  # (F,) uint8 any event this step
         "out",  # (F, 4) force on b (x, y) [N], moment on a, on b [N m]

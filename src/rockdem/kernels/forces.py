@@ -1,23 +1,36 @@
-"""Force loops: one ``prange`` loop per contact family applying its law from :mod:`.laws`.
+"""Force loops: every contact family applying its law from :mod:`.laws`, in one parallel region.
 
 Each contact writes its own output slot (no races; the balls gather later), so the
 results do not depend on the thread count. Families (docs/model.md 2):
 
-- flat joints (``FlatJoints``): :func:`.laws.flat_joint_law`; a deleted joint's slot
-  holds the pair's linear contact (:func:`.laws.linear_law`);
+- flat joints (``FlatJoints``): an intact joint (every element bonded, equal element
+  shears) uses :func:`.laws.fj_intact_law` on its one shear value ``fs1``; any other
+  (or one whose outer element breaks) :func:`.laws.flat_joint_law` on its per-element
+  shears ``fse``; a deleted joint's slot holds the pair's linear contact (:func:`.laws.linear_law`);
 - linear ball-ball candidates (``Linear``): :func:`.laws.linear_law`;
 - ball-wall candidates (``WallContacts``): :func:`.laws.linear_law`, the wall as body b.
 
-Each public kernel takes the state tuples and calls a parallel kernel on plain
-arrays: a Numba parfor can silently lose writes made through tuple members.
+:func:`contact_forces` runs all three in one ``prange`` over F + C + K slots (one
+parallel region per step instead of three); :func:`flat_joint_forces`,
+:func:`linear_forces` and :func:`wall_forces` run one family (the tests use them). Each
+slot function is the one home of its family's loop body.
+
+Ball and contact indices are read as unsigned (they are never negative): Numba then
+skips the negative-index wrap-around on every array access of the hot loops.
+
+Each public kernel takes the state tuples and calls a parallel kernel on plain arrays:
+a Numba parfor can silently lose writes made through tuple members.
 """
 
 import math
+
+import numpy as np
 
 from .geometry import segment_offset
 from .jit import njit, pjit, prange
 from .laws import (
     fj_interface_open,
+    fj_intact_law,
     flat_joint_law,
     lever_arms,
     linear_law,
@@ -27,105 +40,108 @@ from .laws import (
 )
 
 
-@njit
-def flat_joint_forces(balls, fj, dt):
-    """Update every flat-joint slot; returns (element breaks, joints deleted) this step.
+@njit(inline="always")
+def _joint_kinematics(c, pos, vel, radius, theta, omega, fa, fb, dt):
+    """(n_x, n_y, t_x, t_y, g_c, r_a, r_b, delta_s, theta_b - theta_a) of flat-joint slot ``c``."""
+    ia = np.uint64(fa[c])
+    ib = np.uint64(fb[c])
+    dx = pos[ib, 0] - pos[ia, 0]
+    dy = pos[ib, 1] - pos[ia, 1]
+    d = math.sqrt(dx * dx + dy * dy)
+    nx, ny, tx, ty = unit_normal_inv(dx, dy, 1.0 / d)
+    gc = d - radius[ia] - radius[ib]
+    ra, rb = lever_arms(radius[ia], radius[ib], gc)
+    ds = relative_shear(vel[ib, 0] - vel[ia, 0], vel[ib, 1] - vel[ia, 1], tx, ty, omega[ia] * ra + omega[ib] * rb,
+                        dt)  # fmt: skip
+    return nx, ny, tx, ty, gc, ra, rb, ds, theta[ib] - theta[ia]
+
+
+@njit(inline="always")
+def _fj_slot(c, kin, active, intact, gc0, dth0, fkn, fks, ften, fcoh, ftanfa, ffric, frbar, fle, fnr, lkn, lks, lmu,
+             fbonded, ffse, fs1, fevent, fflag, fout):  # fmt: skip
+    """Flat-joint slot ``c`` over one step (``kin`` from :func:`_joint_kinematics`); returns
+    (element breaks, 1 if the joint was deleted else 0).
 
     Resultants: force on b = -F_n n + F_s t, M_b = M_c - r_b F_s, M_a = -M_c - r_a F_s.
     A joint whose elements are all broken and whose interface is open at both ends is
-    deleted (active = 0). Its slot then holds the linear contact of the same pair (with
-    fresh shear force), so a pair that touches again is not missed and the linear
-    candidate list never needs the pair.
+    deleted (active = 0); its slot then holds the linear contact of the same pair.
     """
-    return _flat_joint_forces(
-        balls.pos, balls.vel, balls.radius, balls.theta, balls.omega,
-        fj.a, fj.b, fj.active, fj.gc0, fj.dth0, fj.kn, fj.ks, fj.ten, fj.coh, fj.tanfa, fj.fric,
-        fj.rbar, fj.le, fj.nr, fj.lkn, fj.lks, fj.lmu, fj.bonded, fj.fse, fj.event, fj.flag, fj.out, dt,
-    )  # fmt: skip
-
-
-@pjit
-def _flat_joint_forces(pos, vel, radius, theta, omega, fa, fb, active, gc0, dth0, fkn, fks, ften, fcoh, ftanfa,
-                       ffric, frbar, fle, fnr, lkn, lks, lmu, fbonded, ffse, fevent, fflag, fout, dt):  # fmt: skip
-    nbreak = 0
-    ndel = 0
-    for c in prange(fa.shape[0]):
-        ia = fa[c]
-        ib = fb[c]
-        dx = pos[ib, 0] - pos[ia, 0]
-        dy = pos[ib, 1] - pos[ia, 1]
-        d = math.sqrt(dx * dx + dy * dy)
-        nx, ny, tx, ty = unit_normal_inv(dx, dy, 1.0 / d)
-        gc = d - radius[ia] - radius[ib]
-        ra, rb = lever_arms(radius[ia], radius[ib], gc)
-        ds = relative_shear(vel[ib, 0] - vel[ia, 0], vel[ib, 1] - vel[ia, 1], tx, ty,
-                            omega[ia] * ra + omega[ib] * rb, dt)  # fmt: skip
-        if active[c] == 0:  # deleted joint: the pair's linear contact
-            fs = 0.0
-            fn_lin = 0.0
-            if gc < 0.0:
-                fn_lin, fs = linear_law(lkn[c], lks[c], lmu[c], gc, ffse[c, 0], ds)
-            ffse[c, 0] = fs
-            fout[c, 0] = fn_lin * nx + fs * tx
-            fout[c, 1] = fn_lin * ny + fs * ty
-            fout[c, 2] = -ra * fs
-            fout[c, 3] = -rb * fs
-            continue
+    nx, ny, tx, ty, gc, ra, rb, ds, dth = kin
+    nb = 0
+    deleted = 0
+    if active[c] == 0:  # deleted joint: the pair's linear contact
+        fs = 0.0
+        fn_lin = 0.0
+        if gc < 0.0:
+            fn_lin, fs = linear_law(lkn[c], lks[c], lmu[c], gc, ffse[c, 0], ds)
+        ffse[c, 0] = fs
+        fout[c, 0] = fn_lin * nx + fs * tx
+        fout[c, 1] = fn_lin * ny + fs * ty
+        fout[c, 2] = -ra * fs
+        fout[c, 3] = -rb * fs
+    else:
         un = gc - gc0[c]
-        th = (theta[ib] - theta[ia]) - dth0[c]
-        fn_sum, fs_sum, mc, nb, nbonded = flat_joint_law(c, un, th, ds, fkn[c], fks[c], ften[c], fcoh[c],
-                                                            ftanfa[c], ffric[c], frbar[c], fle[c], fnr[c],
-                                                            fbonded, ffse, fevent)  # fmt: skip
-        if nb > 0:
-            fflag[c] = 1
-            nbreak += nb
-        if nbonded == 0 and fj_interface_open(un, th, frbar[c]):
-            active[c] = 0
-            ndel += 1
-            for e in range(fnr[c]):
-                ffse[c, e] = 0.0
-            fn_sum = 0.0
-            fs_sum = 0.0
-            mc = 0.0
+        th = dth - dth0[c]
+        nr = fnr[c]
+        holds = False
+        fn_sum = 0.0
+        fs_sum = 0.0
+        mc = 0.0
+        if intact[c] != 0:
+            holds, f_e, fn_sum, fs_sum, mc = fj_intact_law(un, th, ds, fkn[c], fks[c], ften[c], fcoh[c], ftanfa[c],
+                                                           frbar[c], fle[c], nr, fs1[c])  # fmt: skip
+            if holds:
+                fs1[c] = f_e
+            else:  # the outer element is about to break: per-element shears from here on
+                intact[c] = 0
+                for e in range(nr):
+                    ffse[c, e] = fs1[c]
+        if not holds:
+            fn_sum, fs_sum, mc, nb, nbonded = flat_joint_law(c, un, th, ds, fkn[c], fks[c], ften[c], fcoh[c],
+                                                             ftanfa[c], ffric[c], frbar[c], fle[c], nr, fbonded, ffse,
+                                                             fevent)  # fmt: skip
+            if nb > 0:
+                fflag[c] = 1
+            if nbonded == 0 and fj_interface_open(un, th, frbar[c]):
+                active[c] = 0
+                deleted = 1
+                for e in range(nr):
+                    ffse[c, e] = 0.0
+                fn_sum = 0.0
+                fs_sum = 0.0
+                mc = 0.0
         fout[c, 0] = -fn_sum * nx + fs_sum * tx
         fout[c, 1] = -fn_sum * ny + fs_sum * ty
         fout[c, 2] = -mc - ra * fs_sum
         fout[c, 3] = mc - rb * fs_sum
-    return nbreak, ndel
+    return nb, deleted
 
 
-@njit
-def linear_forces(balls, lin, dt):
-    """Linear ball-ball contacts: f_n = k_n max(0, -g_c) pushing apart; Coulomb shear.
+@njit(inline="always")
+def _linear_slot(c, pos, vel, radius, omega, la, lb, lkn, lks, lmu, lfs, lout, dt):
+    """Linear ball-ball slot ``c``: f_n = k_n max(0, -g_c) pushing apart; Coulomb shear.
 
     Force on b = f_n n + F_s t, M_b = -r_b F_s, M_a = -r_a F_s.
     """
-    _linear_forces(balls.pos, balls.vel, balls.radius, balls.omega, lin.a, lin.b, lin.kn, lin.ks, lin.mu, lin.fs,
-                   lin.out, dt)  # fmt: skip
-
-
-@pjit
-def _linear_forces(pos, vel, radius, omega, la, lb, lkn, lks, lmu, lfs, lout, dt):
-    for c in prange(la.shape[0]):
-        ia = la[c]
-        ib = lb[c]
-        dx = pos[ib, 0] - pos[ia, 0]
-        dy = pos[ib, 1] - pos[ia, 1]
-        d2 = dx * dx + dy * dy
-        rsum = radius[ia] + radius[ib]
-        if d2 >= rsum * rsum:
-            lfs[c] = 0.0
-            lout[c, 0] = 0.0
-            lout[c, 1] = 0.0
-            lout[c, 2] = 0.0
-            lout[c, 3] = 0.0
-            continue
+    ia = np.uint64(la[c])
+    ib = np.uint64(lb[c])
+    dx = pos[ib, 0] - pos[ia, 0]
+    dy = pos[ib, 1] - pos[ia, 1]
+    d2 = dx * dx + dy * dy
+    rsum = radius[ia] + radius[ib]
+    if d2 >= rsum * rsum:  # open
+        lfs[c] = 0.0
+        lout[c, 0] = 0.0
+        lout[c, 1] = 0.0
+        lout[c, 2] = 0.0
+        lout[c, 3] = 0.0
+    else:
         d = math.sqrt(d2)
         nx, ny, tx, ty = unit_normal(dx, dy, d)
         gc = d - rsum
         ra, rb = lever_arms(radius[ia], radius[ib], gc)
-        ds = relative_shear(vel[ib, 0] - vel[ia, 0], vel[ib, 1] - vel[ia, 1], tx, ty,
-                            omega[ia] * ra + omega[ib] * rb, dt)  # fmt: skip
+        ds = relative_shear(vel[ib, 0] - vel[ia, 0], vel[ib, 1] - vel[ia, 1], tx, ty, omega[ia] * ra + omega[ib] * rb,
+                            dt)  # fmt: skip
         fn, fs = linear_law(lkn[c], lks[c], lmu[c], gc, lfs[c], ds)
         lfs[c] = fs
         lout[c, 0] = fn * nx + fs * tx
@@ -134,31 +150,23 @@ def _linear_forces(pos, vel, radius, omega, la, lb, lkn, lks, lmu, lfs, lout, dt
         lout[c, 3] = -rb * fs
 
 
-@njit
-def wall_forces(balls, walls, wc, dt):
-    """Ball-wall linear contacts (the wall plays b, the ball a).
+@njit(inline="always")
+def _wall_slot(k, pos, vel, radius, omega, p0, p1, wvel, cball, cwall, ckn, cks, cmu, cfs, cout, dt):
+    """Ball-wall slot ``k`` (the wall plays b, the ball a): the force and moment on the ball.
 
-    n points from the ball centre to the nearest point of the segment; the gap is
-    g_c = d - R. Stores the force and moment on the ball.
+    n points from the ball centre to the nearest point of the segment; the gap is g_c = d - R.
     """
-    _wall_forces(balls.pos, balls.vel, balls.radius, balls.omega, walls.p0, walls.p1, walls.vel, wc.ball, wc.wall,
-                 wc.kn, wc.ks, wc.mu, wc.fs, wc.out, dt)  # fmt: skip
-
-
-@pjit
-def _wall_forces(pos, vel, radius, omega, p0, p1, wvel, cball, cwall, ckn, cks, cmu, cfs, cout, dt):
-    for k in prange(cball.shape[0]):
-        i = cball[k]
-        w = cwall[k]
-        dx, dy = segment_offset(p0, p1, w, pos[i, 0], pos[i, 1])
-        d2 = dx * dx + dy * dy
-        r = radius[i]
-        if d2 >= r * r or d2 == 0.0:
-            cfs[k] = 0.0
-            cout[k, 0] = 0.0
-            cout[k, 1] = 0.0
-            cout[k, 2] = 0.0
-            continue
+    i = np.uint64(cball[k])
+    w = np.uint64(cwall[k])
+    dx, dy = segment_offset(p0, p1, w, pos[i, 0], pos[i, 1])
+    d2 = dx * dx + dy * dy
+    r = radius[i]
+    if d2 >= r * r or d2 == 0.0:  # open
+        cfs[k] = 0.0
+        cout[k, 0] = 0.0
+        cout[k, 1] = 0.0
+        cout[k, 2] = 0.0
+    else:
         d = math.sqrt(d2)
         nx, ny, tx, ty = unit_normal(dx, dy, d)
         gc = d - r
@@ -169,3 +177,91 @@ def _wall_forces(pos, vel, radius, omega, p0, p1, wvel, cball, cwall, ckn, cks, 
         cout[k, 0] = -(fn * nx + fs * tx)
         cout[k, 1] = -(fn * ny + fs * ty)
         cout[k, 2] = -ra * fs
+
+
+# ----------------------------------------------------------------- all families, one region
+@njit
+def contact_forces(balls, walls, fj, lin, wc, dt):
+    """Every contact slot over one step (flat joints, linear pairs, ball-wall); returns (breaks, deletions)."""
+    return _contact_forces(
+        balls.pos, balls.vel, balls.radius, balls.theta, balls.omega,
+        fj.a, fj.b, fj.active, fj.intact, fj.gc0, fj.dth0, fj.kn, fj.ks, fj.ten, fj.coh, fj.tanfa, fj.fric,
+        fj.rbar, fj.le, fj.nr, fj.lkn, fj.lks, fj.lmu, fj.bonded, fj.fse, fj.fs1, fj.event, fj.flag, fj.out,
+        lin.a, lin.b, lin.kn, lin.ks, lin.mu, lin.fs, lin.out,
+        walls.p0, walls.p1, walls.vel, wc.ball, wc.wall, wc.kn, wc.ks, wc.mu, wc.fs, wc.out, dt,
+    )  # fmt: skip
+
+
+@pjit
+def _contact_forces(pos, vel, radius, theta, omega, fa, fb, active, intact, gc0, dth0, fkn, fks, ften, fcoh, ftanfa,
+                    ffric, frbar, fle, fnr, lkn, lks, lmu, fbonded, ffse, fs1, fevent, fflag, fout,
+                    la, lb, llkn, llks, llmu, lfs, lout,
+                    p0, p1, wvel, cball, cwall, ckn, cks, cmu, cfs, cout, dt):  # fmt: skip
+    nf = fa.shape[0]
+    nl = la.shape[0]
+    nbreak = 0
+    ndel = 0
+    for k in prange(nf + nl + cball.shape[0]):
+        if k < nf:
+            kin = _joint_kinematics(k, pos, vel, radius, theta, omega, fa, fb, dt)
+            nb, nd = _fj_slot(k, kin, active, intact, gc0, dth0, fkn, fks, ften, fcoh, ftanfa, ffric, frbar, fle, fnr,
+                              lkn, lks, lmu, fbonded, ffse, fs1, fevent, fflag, fout)  # fmt: skip
+            nbreak += nb
+            ndel += nd
+        elif k < nf + nl:
+            _linear_slot(k - nf, pos, vel, radius, omega, la, lb, llkn, llks, llmu, lfs, lout, dt)
+        else:
+            _wall_slot(k - nf - nl, pos, vel, radius, omega, p0, p1, wvel, cball, cwall, ckn, cks, cmu, cfs, cout, dt)
+    return nbreak, ndel
+
+
+# ----------------------------------------------------------------- one family
+@njit
+def flat_joint_forces(balls, fj, dt):
+    """Update every flat-joint slot; returns (element breaks, joints deleted) this step."""
+    return _flat_joint_forces(
+        balls.pos, balls.vel, balls.radius, balls.theta, balls.omega,
+        fj.a, fj.b, fj.active, fj.intact, fj.gc0, fj.dth0, fj.kn, fj.ks, fj.ten, fj.coh, fj.tanfa, fj.fric,
+        fj.rbar, fj.le, fj.nr, fj.lkn, fj.lks, fj.lmu, fj.bonded, fj.fse, fj.fs1, fj.event, fj.flag, fj.out, dt,
+    )  # fmt: skip
+
+
+@pjit
+def _flat_joint_forces(pos, vel, radius, theta, omega, fa, fb, active, intact, gc0, dth0, fkn, fks, ften, fcoh,
+                       ftanfa, ffric, frbar, fle, fnr, lkn, lks, lmu, fbonded, ffse, fs1, fevent, fflag, fout,
+                       dt):  # fmt: skip
+    nbreak = 0
+    ndel = 0
+    for c in prange(fa.shape[0]):
+        kin = _joint_kinematics(c, pos, vel, radius, theta, omega, fa, fb, dt)
+        nb, nd = _fj_slot(c, kin, active, intact, gc0, dth0, fkn, fks, ften, fcoh, ftanfa, ffric, frbar, fle, fnr, lkn,
+                          lks, lmu, fbonded, ffse, fs1, fevent, fflag, fout)  # fmt: skip
+        nbreak += nb
+        ndel += nd
+    return nbreak, ndel
+
+
+@njit
+def linear_forces(balls, lin, dt):
+    """Every linear ball-ball slot (:func:`_linear_slot`)."""
+    _linear_forces(balls.pos, balls.vel, balls.radius, balls.omega, lin.a, lin.b, lin.kn, lin.ks, lin.mu, lin.fs,
+                   lin.out, dt)  # fmt: skip
+
+
+@pjit
+def _linear_forces(pos, vel, radius, omega, la, lb, lkn, lks, lmu, lfs, lout, dt):
+    for c in prange(la.shape[0]):
+        _linear_slot(c, pos, vel, radius, omega, la, lb, lkn, lks, lmu, lfs, lout, dt)
+
+
+@njit
+def wall_forces(balls, walls, wc, dt):
+    """Every ball-wall slot (:func:`_wall_slot`)."""
+    _wall_forces(balls.pos, balls.vel, balls.radius, balls.omega, walls.p0, walls.p1, walls.vel, wc.ball, wc.wall,
+                 wc.kn, wc.ks, wc.mu, wc.fs, wc.out, dt)  # fmt: skip
+
+
+@pjit
+def _wall_forces(pos, vel, radius, omega, p0, p1, wvel, cball, cwall, ckn, cks, cmu, cfs, cout, dt):
+    for k in prange(cball.shape[0]):
+        _wall_slot(k, pos, vel, radius, omega, p0, p1, wvel, cball, cwall, ckn, cks, cmu, cfs, cout, dt)

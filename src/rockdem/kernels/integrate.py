@@ -2,6 +2,8 @@
 
 import math
 
+import numpy as np
+
 from .jit import njit, pjit, prange
 
 
@@ -18,12 +20,12 @@ def _damp(f, v, alpha):
 @njit(inline="always")
 def _gather_pairs(fx, fy, m, i, out, row, tstart, tidx):
     """Add ball i's share of a pair family's slots to (fx, fy, m): as a (-F, M_a), then as b (+F, M_b)."""
-    for c in range(row[i], row[i + 1]):
+    for c in range(np.uint64(row[i]), np.uint64(row[i + 1])):
         fx -= out[c, 0]
         fy -= out[c, 1]
         m += out[c, 2]
-    for k in range(tstart[i], tstart[i + 1]):
-        c = tidx[k]
+    for k in range(np.uint64(tstart[i]), np.uint64(tstart[i + 1])):
+        c = np.uint64(tidx[k])
         fx += out[c, 0]
         fy += out[c, 1]
         m += out[c, 3]
@@ -117,7 +119,7 @@ def _gather_and_integrate(
     for i in prange(n):
         fx, fy, m = _gather_pairs(0.0, 0.0, 0.0, i, fout, frow, ftstart, ftidx)
         fx, fy, m = _gather_pairs(fx, fy, m, i, lout, lrow, ltstart, ltidx)
-        for k in range(wstart[i], wstart[i + 1]):
+        for k in range(np.uint64(wstart[i]), np.uint64(wstart[i + 1])):
             fx += wout[k, 0]
             fy += wout[k, 1]
             m += wout[k, 2]

@@ -198,6 +198,28 @@ def unbonded_element(kn, ge, th, le):
 
 
 @njit(inline="always")
+def fj_intact_law(un, th, ds, kn, ks, ten, coh, tanfa, rbar, le, nr, fs):
+    """An intact flat joint (every element bonded, the element shears equal to ``fs`` [N]) over one step.
+
+    The closed forms of :func:`flat_joint_law`'s fast path: F_s,e = fs - k_s A_e delta_s for
+    every element, F_n = k_n 2Rbar t u_n, M_c = -k_n t theta (2Rbar)^3 / 12, F_s = sum_e F_s,e.
+    Returns (holds, new element shear [N], F_n [N], F_s [N], M_c [N m]); ``holds`` is False
+    when the outermost element would break (nothing is then updated and the caller runs
+    the element law), with the same check and the same arithmetic as the fast path.
+    """
+    dfs = -ks * le * ds
+    f_e = fs + dfs
+    sig_max = kn * (un + abs(th) * (rbar - 0.5 * le))
+    if bonded_breaks(sig_max, max(0.0, abs(f_e)) * (1.0 / le), ten, coh, tanfa) != 0:
+        return False, fs, 0.0, 0.0, 0.0
+    fs_sum = 0.0
+    for _ in range(nr):
+        fs_sum += f_e
+    w = 2.0 * rbar
+    return True, f_e, kn * w * un, fs_sum, -kn * th * (w * w * w) * (1.0 / 12.0)
+
+
+@njit(inline="always")
 def _all_bonded(bonded, c, nr):
     for e in range(nr):
         if bonded[c, e] == 0:

@@ -2,14 +2,15 @@
 
 Order of operations in one step (positions at t, velocities at t - dt/2):
 
-1. flat-joint forces, element breakage and joint deletion;
-2. linear ball-ball forces (pairs without a flat-joint slot);
-3. ball-wall forces, then the wall reaction forces;
-4. crack records for the elements that broke in 1;
-5. gather per ball, damping, centred-difference update of v, x, omega, theta;
-6. walls move by their prescribed velocity; time and step advance;
-7. blow-up check; time step recomputed if joints were deleted;
-8. return to Python for a neighbour rebuild if anything moved more than skin/2.
+1. contact forces, one parallel region: flat joints (element breakage, joint
+   deletion), linear ball-ball pairs (without a flat-joint slot), ball-wall pairs;
+2. the wall reaction forces (serial: fixed order);
+3. crack records for the elements that broke in 1 (only in a step with breaks);
+4. gather per ball, damping, centred-difference update of v, x, omega, theta (the
+   second parallel region);
+5. walls move by their prescribed velocity; time and step advance;
+6. blow-up check; time step recomputed if joints were deleted;
+7. return to Python for a neighbour rebuild if anything moved more than skin/2.
 """
 
 import numpy as np
@@ -27,7 +28,7 @@ from ..state import (
     SIM_WALLDISP,
 )
 from .cracks import collect_cracks
-from .forces import flat_joint_forces, linear_forces, wall_forces
+from .forces import contact_forces
 from .integrate import gather_and_integrate, move_walls, wall_reactions
 from .jit import njit
 from .timestep import critical_step
@@ -46,9 +47,7 @@ def run_steps(nsteps, balls, walls, fj, lin, wc, sim, istate, ci, cf, auto_dt, b
     dt = sim[SIM_DT]
     half_skin = 0.5 * sim[SIM_SKIN]
     for s in range(nsteps):
-        nbreak, ndel = flat_joint_forces(balls, fj, dt)
-        linear_forces(balls, lin, dt)
-        wall_forces(balls, walls, wc, dt)
+        nbreak, ndel = contact_forces(balls, walls, fj, lin, wc, dt)
         wall_reactions(walls, wc)
         if nbreak > 0:
             istate[1] = collect_cracks(

@@ -203,7 +203,7 @@ def test_gather_and_integrate(seed, alpha, gravity):
     forces.wall_forces(balls, sim.walls, wc, dt)
     half_skin = 0.5 * sim.sim[S.SIM_SKIN]
     b_k, b_r = ref.copy_state(balls), ref.copy_state(balls)
-    got = integrate.gather_and_integrate(b_k, fj, lin, wc, dt, alpha, gravity[0], gravity[1], half_skin, 0.25)
+    got = integrate.gather_and_integrate(b_k, fj, lin, wc, dt, alpha, gravity[0], gravity[1], True, half_skin, 0.25)
     want = ref.gather_and_integrate(b_r, fj, lin, wc, dt, alpha, gravity[0], gravity[1], half_skin, 0.25)
     assert tuple(got) == want
     same_state(b_k, b_r)
@@ -223,7 +223,7 @@ def test_gather_and_integrate_flags_moved_and_bad_balls():
     b.vel[7] = [0.0, 0.3 * b.radius[7] / dt]
     b.omega[9] = np.nan
     b_k, b_r = ref.copy_state(b), ref.copy_state(b)
-    got = integrate.gather_and_integrate(b_k, sim.fj, sim.lin, sim.wc, dt, 0.0, 0.0, 0.0, 1e-9, 0.25)
+    got = integrate.gather_and_integrate(b_k, sim.fj, sim.lin, sim.wc, dt, 0.0, 0.0, 0.0, False, 1e-9, 0.25)
     want = ref.gather_and_integrate(b_r, sim.fj, sim.lin, sim.wc, dt, 0.0, 0.0, 0.0, 1e-9, 0.25)
     assert tuple(got) == want and want[1] == 3 and want[0] == sim.n
     assert integrate.find_bad_ball(b_k, dt, 0.25) == ref.find_bad_ball(b_r, dt, 0.25) == 3
@@ -347,7 +347,7 @@ def test_run_steps_against_reference_loop(seed):
         ref.copy_state(sim.wc), sim.sim.copy(), sim.istate.copy(), sim._crack_int.copy(), sim._crack_float.copy(),
     )  # fmt: skip
     k_args, r_args = args(), args()
-    got = loop.run_steps(5, *k_args, True, 0.25)
+    got = loop.run_steps(5, *k_args, True, 0.25, True)
     want = ref.run_steps(5, *r_args, True, 0.25)
     assert tuple(got) == want
     for k, r in zip(k_args[:5], r_args[:5], strict=True):

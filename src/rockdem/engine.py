@@ -440,6 +440,8 @@ class System:
             self._intact_out()
 
     def _run(self, nsteps):
+        b = self.balls
+        has_ext = bool(self.sim[S.SIM_GX] or self.sim[S.SIM_GY] or np.any(b.ext_force) or np.any(b.ext_moment))
         done = 0
         while done < nsteps:
             if self._stale:
@@ -457,6 +459,7 @@ class System:
                 self._crack_float,
                 self.auto_dt,
                 self.blow_frac,
+                has_ext,
             )
             done += k
             if status == loop.BLOWUP:

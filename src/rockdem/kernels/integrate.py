@@ -33,12 +33,13 @@ def _gather_pairs(fx, fy, m, i, out, row, tstart, tidx):
 
 
 @njit
-def gather_and_integrate(balls, fj, lin, wc, dt, alpha, gx, gy, half_skin, blow_frac):
+def gather_and_integrate(balls, fj, lin, wc, dt, alpha, gx, gy, has_ext, half_skin, blow_frac):
     """Sum the contact slots of every ball, then one centred-difference step.
 
     v(t + dt/2) = v(t - dt/2) + F_damped / m dt, x(t + dt) = x(t) + v(t + dt/2) dt
     (same for theta with I and the moment). Balls with prescribed velocity
-    (fix bit 0) or rotation (bit 1) keep it. The gather order per ball is fixed
+    (fix bit 0) or rotation (bit 1) keep it. External forces and gravity are added only when
+    ``has_ext`` says there are any (the caller checks once per run). The gather order per ball is fixed
     (flat joints as a, as b; linear as a, as b; walls), so results do not depend
     on the thread count.
 
@@ -74,6 +75,7 @@ def gather_and_integrate(balls, fj, lin, wc, dt, alpha, gx, gy, half_skin, blow_
         alpha,
         gx,
         gy,
+        has_ext,
         half_skin,
         blow_frac,
     )
@@ -109,6 +111,7 @@ def _gather_and_integrate(
     alpha,
     gx,
     gy,
+    has_ext,
     half_skin,
     blow_frac,
 ):
@@ -127,9 +130,10 @@ def _gather_and_integrate(
         bforce[i, 1] = fy
         bmoment[i] = m
         mass = bmass[i]
-        fx += ext_force[i, 0] + mass * gx
-        fy += ext_force[i, 1] + mass * gy
-        m += ext_moment[i]
+        if has_ext:
+            fx += ext_force[i, 0] + mass * gx
+            fy += ext_force[i, 1] + mass * gy
+            m += ext_moment[i]
         fix = bfix[i]
         vx = vel[i, 0]
         vy = vel[i, 1]

@@ -37,11 +37,11 @@ DONE, REBUILD, BLOWUP = 0, 1, 2
 
 
 @njit
-def run_steps(nsteps, balls, walls, fj, lin, wc, sim, istate, ci, cf, auto_dt, blow_frac):
+def run_steps(nsteps, balls, walls, fj, lin, wc, sim, istate, ci, cf, auto_dt, blow_frac, has_ext):
     """Advance up to ``nsteps`` steps.
 
     ``sim``: float parameters/state (see rockdem.state.SIM_*); ``istate``:
-    [step, crack count]. Returns (steps done, status, bad ball or -1), status
+    [step, crack count]; ``has_ext``: any external force, moment or gravity. Returns (steps done, status, bad ball or -1), status
     DONE, REBUILD (neighbour lists are stale) or BLOWUP.
     """
     dt = sim[SIM_DT]
@@ -54,7 +54,7 @@ def run_steps(nsteps, balls, walls, fj, lin, wc, sim, istate, ci, cf, auto_dt, b
                 balls, fj, istate[0], sim[SIM_TIME], sim[SIM_STRESS], sim[SIM_STRAIN], ci, cf, istate[1]
             )
         nmoved, bad = gather_and_integrate(
-            balls, fj, lin, wc, dt, sim[SIM_ALPHA], sim[SIM_GX], sim[SIM_GY], half_skin, blow_frac
+            balls, fj, lin, wc, dt, sim[SIM_ALPHA], sim[SIM_GX], sim[SIM_GY], has_ext, half_skin, blow_frac
         )
         sim[SIM_WALLDISP] += move_walls(walls, dt)
         sim[SIM_TIME] += dt

@@ -20,6 +20,7 @@ import numpy as np
 from . import state as S
 from .kernels import loop
 from .kernels.laws import fj_geometry, fj_stiffness, linear_pair_stiffness, wall_normal_stiffness
+from .kernels.forces import mark_intact, spread_intact
 from .kernels.neighbors import candidate_pairs, find_in_rows, wall_candidates
 from .kernels.timestep import critical_step
 from .model.params import flat_joint_arrays, positive_array
@@ -409,35 +410,16 @@ class System:
         self.wc = S.WallContacts(ball, wall, kn, ks, mu, fs, np.zeros((ball.size, 3)), start)
 
     # ------------------------------------------------------------------- run
-    def _intact_in(self):
-        """Mark the intact joints (active, every element bonded, one shear force) for the fast law."""
-        fj = self.fj
-        if fj.a.size == 0:
-            return
-        valid = np.arange(fj.bonded.shape[1])[None, :] < fj.nr[:, None]
-        fs = fj.fse[:, :1]
-        intact = (fj.active != 0) & np.all((fj.bonded != 0) | ~valid, axis=1) & np.all((fj.fse == fs) | ~valid, axis=1)
-        fj.intact[:] = intact
-        fj.fs1[:] = fs[:, 0]
-
-    def _intact_out(self):
-        """Write the intact joints' shear force back into their elements (``fse`` is whole between runs)."""
-        fj = self.fj
-        rows = np.flatnonzero(fj.intact)
-        if rows.size:
-            valid = np.arange(fj.bonded.shape[1])[None, :] < fj.nr[rows, None]
-            fj.fse[rows] = np.where(valid, fj.fs1[rows, None], fj.fse[rows])
-
     def run(self, nsteps):
         """Advance ``nsteps`` steps; raises SimulationBlowup on instability."""
         nsteps = int(nsteps)
         if nsteps < 0:
             raise ValueError(f"nsteps: {nsteps} must be >= 0")
-        self._intact_in()
+        mark_intact(self.fj)  # intact joints step on one shear value (kernels.forces)
         try:
             self._run(nsteps)
         finally:
-            self._intact_out()
+            spread_intact(self.fj)
 
     def _run(self, nsteps):
         b = self.balls

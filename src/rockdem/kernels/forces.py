@@ -265,3 +265,30 @@ def wall_forces(balls, walls, wc, dt):
 def _wall_forces(pos, vel, radius, omega, p0, p1, wvel, cball, cwall, ckn, cks, cmu, cfs, cout, dt):
     for k in prange(cball.shape[0]):
         _wall_slot(k, pos, vel, radius, omega, p0, p1, wvel, cball, cwall, ckn, cks, cmu, cfs, cout, dt)
+
+
+# ----------------------------------------------------------------- intact joints
+@njit
+def mark_intact(fj):
+    """Mark the joints that use the intact law: active, every element bonded, equal element shears.
+
+    ``fs1`` takes their element shear force. Run before stepping (the element arrays may
+    have been changed from Python).
+    """
+    for c in range(fj.a.shape[0]):
+        f = fj.fse[c, 0]
+        ok = fj.active[c] != 0
+        for e in range(fj.nr[c]):
+            if fj.bonded[c, e] == 0 or fj.fse[c, e] != f:
+                ok = False
+        fj.intact[c] = 1 if ok else 0
+        fj.fs1[c] = f
+
+
+@njit
+def spread_intact(fj):
+    """Write each intact joint's shear force ``fs1`` into its elements (``fse`` is whole between runs)."""
+    for c in range(fj.a.shape[0]):
+        if fj.intact[c] != 0:
+            for e in range(fj.nr[c]):
+                fj.fse[c, e] = fj.fs1[c]

@@ -342,18 +342,21 @@ def test_run_steps_against_reference_loop(seed):
     sim.sim[S.SIM_ALPHA] = 0.7
     sim.rebuild()
     sim.set_context(-1e6, 2e-4)
-    args = lambda: (  # noqa: E731
+    cap = int(sim.fj.nr.sum())  # every element could break: the reference's buffers never fill
+    args = lambda rows: (  # noqa: E731
         ref.copy_state(sim.balls), ref.copy_state(sim.walls), ref.copy_state(sim.fj), ref.copy_state(sim.lin),
-        ref.copy_state(sim.wc), sim.sim.copy(), sim.istate.copy(), sim._crack_int.copy(), sim._crack_float.copy(),
+        ref.copy_state(sim.wc), sim.sim.copy(), sim.istate.copy(), np.zeros((rows, len(S.CRACK_INT_FIELDS)), np.int64),
+        np.zeros((rows, len(S.CRACK_FLOAT_FIELDS))),
     )  # fmt: skip
-    k_args, r_args = args(), args()
-    got = loop.run_steps(5, *k_args, True, 0.25, True)
+    k_args, r_args = args(1), args(cap)  # the kernel starts with one row and grows its buffers
+    *got, ci, cf = loop.run_steps(5, *k_args, True, 0.25, True)
     want = ref.run_steps(5, *r_args, True, 0.25)
     assert tuple(got) == want
     for k, r in zip(k_args[:5], r_args[:5], strict=True):
         same_state(k, r, rtol=1e-9)
     close(k_args[5], r_args[5], rtol=1e-12)
     np.testing.assert_array_equal(k_args[6], r_args[6])
-    assert k_args[6][1] > 0  # cracks formed
-    np.testing.assert_array_equal(k_args[7], r_args[7])
-    close(k_args[8], r_args[8], rtol=1e-9)
+    n = k_args[6][1]
+    assert n > 1  # cracks formed, more than the first buffer held
+    np.testing.assert_array_equal(ci[:n], r_args[7][:n])
+    close(cf[:n], r_args[8][:n], rtol=1e-9)

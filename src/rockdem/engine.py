@@ -350,16 +350,7 @@ class System:
         fj.nr[:] = p["fj_nr"]
         fj.rbar[:], fj.le[:] = fj_geometry(p["fj_rmul"], fj.nr, ra, rb)
         fj.lkn[:], fj.lks[:], fj.lmu[:] = linear_pair_law(self.balls, fj.a, fj.b)
-        self._crack_capacity()
 
-    def _crack_capacity(self):
-        cap = int(self.fj.nr.sum()) + 1
-        if self._crack_int.shape[0] < cap:
-            ci = np.zeros((cap, len(S.CRACK_INT_FIELDS)), np.int64)
-            cf = np.zeros((cap, len(S.CRACK_FLOAT_FIELDS)))
-            m = self._crack_int.shape[0]
-            ci[:m], cf[:m] = self._crack_int, self._crack_float
-            self._crack_int, self._crack_float = ci, cf
 
     # ------------------------------------------------------------ neighbours
     def rebuild(self):
@@ -428,7 +419,7 @@ class System:
         while done < nsteps:
             if self._stale:
                 self.rebuild()
-            k, status, bad = loop.run_steps(
+            k, status, bad, self._crack_int, self._crack_float = loop.run_steps(
                 nsteps - done,
                 self.balls,
                 self.walls,
@@ -576,10 +567,6 @@ class System:
         self.density = np.array(state["density"])
         flags = np.asarray(state["flags"])
         self.auto_dt, self._stale, self.blow_frac = bool(flags[0]), bool(flags[1]), float(flags[2])
-        self._crack_int = np.zeros((0, len(S.CRACK_INT_FIELDS)), np.int64)
-        self._crack_float = np.zeros((0, len(S.CRACK_FLOAT_FIELDS)))
-        self._crack_capacity()
-        n = int(self.istate[1])
-        self._crack_int[:n] = state["cracks/int"]
-        self._crack_float[:n] = state["cracks/float"]
+        self._crack_int = np.array(state["cracks/int"], np.int64).reshape(-1, len(S.CRACK_INT_FIELDS))
+        self._crack_float = np.array(state["cracks/float"], np.float64).reshape(-1, len(S.CRACK_FLOAT_FIELDS))
         return self

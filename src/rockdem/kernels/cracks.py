@@ -2,11 +2,14 @@
 
 The force loop only flags broken elements; this pass turns flags into records
 in a fixed order (joint index, then element), so the record list does not
-depend on the thread count. The buffers hold one row per element of the
-specimen: an element breaks at most once, so they never overflow.
+depend on the thread count. The buffers start small and double when full
+(:func:`grow_crack_buffers`): no record is ever dropped, and a specimen pays
+only for the cracks it has.
 """
 
 import math
+
+import numpy as np
 
 from .jit import njit
 from .laws import lever_arms, unit_normal
@@ -61,3 +64,14 @@ def collect_cracks(balls, fj, step, time, stress, strain, ci, cf, n):
             cf[n, 6] = strain
             n += 1
     return n
+
+
+@njit
+def grow_crack_buffers(ci, cf, need):
+    """New (ci, cf) buffers holding the records of the old ones, with room for at least ``need`` rows."""
+    cap = max(need, 2 * ci.shape[0], 256)
+    ci2 = np.zeros((cap, ci.shape[1]), np.int64)
+    cf2 = np.zeros((cap, cf.shape[1]))
+    ci2[: ci.shape[0]] = ci
+    cf2[: cf.shape[0]] = cf
+    return ci2, cf2

@@ -27,7 +27,7 @@ from ..state import (
     SIM_TIME,
     SIM_WALLDISP,
 )
-from .cracks import collect_cracks
+from .cracks import collect_cracks, grow_crack_buffers
 from .forces import contact_forces
 from .integrate import gather_and_integrate, move_walls, wall_reactions
 from .jit import njit
@@ -41,8 +41,9 @@ def run_steps(nsteps, balls, walls, fj, lin, wc, sim, istate, ci, cf, auto_dt, b
     """Advance up to ``nsteps`` steps.
 
     ``sim``: float parameters/state (see rockdem.state.SIM_*); ``istate``:
-    [step, crack count]; ``has_ext``: any external force, moment or gravity. Returns (steps done, status, bad ball or -1), status
-    DONE, REBUILD (neighbour lists are stale) or BLOWUP.
+    [step, crack count]; ``has_ext``: any external force, moment or gravity; ``ci``, ``cf``:
+    the crack-record buffers (grown here when full). Returns (steps done, status, bad ball
+    or -1, ci, cf), status DONE, REBUILD (neighbour lists are stale) or BLOWUP.
     """
     dt = sim[SIM_DT]
     half_skin = 0.5 * sim[SIM_SKIN]
@@ -50,6 +51,8 @@ def run_steps(nsteps, balls, walls, fj, lin, wc, sim, istate, ci, cf, auto_dt, b
         nbreak, ndel = contact_forces(balls, walls, fj, lin, wc, dt)
         wall_reactions(walls, wc)
         if nbreak > 0:
+            if istate[1] + nbreak > ci.shape[0]:
+                ci, cf = grow_crack_buffers(ci, cf, istate[1] + nbreak)
             istate[1] = collect_cracks(
                 balls, fj, istate[0], sim[SIM_TIME], sim[SIM_STRESS], sim[SIM_STRAIN], ci, cf, istate[1]
             )
@@ -60,12 +63,12 @@ def run_steps(nsteps, balls, walls, fj, lin, wc, sim, istate, ci, cf, auto_dt, b
         sim[SIM_TIME] += dt
         istate[0] += 1
         if bad >= 0:
-            return s + 1, BLOWUP, bad
+            return s + 1, BLOWUP, bad, ci, cf
         if ndel > 0 and auto_dt:
             new_dt = critical_step(balls, fj, lin, wc, sim[SIM_SAFETY])
             if new_dt < np.inf:
                 dt = new_dt
                 sim[SIM_DT] = dt
         if nmoved > 0 or sim[SIM_WALLDISP] > half_skin:
-            return s + 1, REBUILD, -1
-    return nsteps, DONE, -1
+            return s + 1, REBUILD, -1, ci, cf
+    return nsteps, DONE, -1, ci, cf

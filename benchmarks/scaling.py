@@ -1,0 +1,126 @@
+"""How the cost grows with the specimen: genesis seconds, engine ball-steps/s and memory per ball.
+
+    python benchmarks/scaling.py [--sizes 1e3,1e4,1e5,1e6] [--steps 300] [--json]
+
+For each target ball count N: a genesis specimen (the ``small`` preset's radii 0.30-0.40 mm,
+porosity 0.1, gap 0.2 mm, the thesis material, in a W x 2W rectangle sized for N balls) is
+made in a fresh process (``genesis_seconds``, wall clock), then loaded in another fresh
+process and run between two closing platens (5 mm/s each): ``ball_steps_per_s`` (the
+fastest of ``--repeats`` timed blocks after an untimed warm-up block), ``state_bytes_per_ball``
+(every array of the System's state) and ``peak_bytes_per_ball`` (the process's peak
+resident memory while it loads the specimen, builds the system and runs, less what it held
+before loading, over N). Each row also says how loaded the machine was (timing.py).
+"""
+
+import argparse
+import json
+import math
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+
+from timing import machine_load  # noqa: E402
+
+CLOUD_AREA_PER_BALL = math.pi * (0.30**2 + 0.30 * 0.40 + 0.40**2) / 3.0 * 1e-6 / 0.9  # [m^2], porosity 0.1
+
+
+def _rss():
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024  # Linux: kB
+
+
+def make(n, path):
+    """Genesis of about ``n`` balls into ``path``; returns seconds and counts (run in its own process)."""
+    from rockdem.genesis import make_specimen
+    from rockdem.io.specimen_file import save_specimen
+
+    w = math.sqrt(n * CLOUD_AREA_PER_BALL / 2.0)
+    make_specimen("small", seed=1, overrides={"width": 0.02, "height": 0.04})  # JIT warm-up, not timed
+    t0 = time.perf_counter()
+    spec = make_specimen("small", seed=1, overrides={"width": w, "height": 2.0 * w,
+                                                     "max_steps": 4000000, "relax_steps": 200000})  # fmt: skip
+    sec = time.perf_counter() - t0
+    save_specimen(spec, path)
+    return {"balls": spec.n_balls, "bonds": spec.n_bonds, "genesis_seconds": round(sec, 2), "width_m": round(w, 4)}
+
+
+def run(path, steps, repeats, threads):
+    """Engine throughput and memory on the specimen in ``path`` (run in its own process)."""
+    import numpy as np
+
+    from rockdem.io.specimen_file import load_specimen
+    from rockdem.kernels.jit import set_threads
+    from rockdem.studies.warmup import warm_jit_cache
+
+    set_threads(threads)
+    warm_jit_cache()
+    before = _rss()
+    spec = load_specimen(path).with_params(fj_emod=20e9, fj_kratio=2.0, fj_ten=4e6, fj_coh=10e6)
+    sim = spec.to_system()
+    xmin, ymin, xmax, ymax = spec.bounds()
+    w = xmax - xmin
+    del spec
+    sim.add_wall((xmin - w, ymin), (xmax + w, ymin), velocity=(0.0, 5e-3))
+    sim.add_wall((xmax + w, ymax), (xmin - w, ymax), velocity=(0.0, -5e-3))
+    sim.run(steps)  # warm-up block: neighbour lists, caches
+    best, load = math.inf, None
+    for _ in range(repeats):
+        t0, l0 = time.perf_counter(), machine_load()
+        sim.run(steps)
+        sec = time.perf_counter() - t0
+        if sec < best:
+            best, load = sec, machine_load(l0, threads)
+    state = sum(np.asarray(v).nbytes for v in sim.state_dict().values())
+    return {"threads": threads, "steps": steps, "seconds": round(best, 4),
+            "ball_steps_per_s": round(sim.n * steps / best), "state_bytes_per_ball": round(state / sim.n),
+            "peak_bytes_per_ball": round((_rss() - before) / sim.n), **load}  # fmt: skip
+
+
+def _child(fn, *args):
+    out = subprocess.run([sys.executable, __file__, "--child", fn, *map(str, args)], capture_output=True, text=True)
+    if out.returncode != 0:
+        raise RuntimeError(f"{fn} failed: {out.stderr[-2000:]}")
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def scaling(sizes=(1e3, 1e4, 1e5, 1e6), steps=300, repeats=3, threads=2):
+    """Yield one row per size (see the module docstring)."""
+    with tempfile.TemporaryDirectory() as d:
+        for n in sizes:
+            path = Path(d) / f"s{int(n)}.h5"
+            row = {"target_balls": int(n), **_child("make", int(n), path)}
+            reps = repeats if n < 5e5 else max(1, repeats - 1)
+            row.update(_child("run", path, steps, reps, threads))
+            path.unlink()
+            yield row
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="benchmarks/scaling.py", description=__doc__.splitlines()[0])
+    ap.add_argument("--sizes", default="1e3,1e4,1e5,1e6")
+    ap.add_argument("--steps", type=int, default=300)
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--json", action="store_true")
+    a = ap.parse_args(argv)
+    for row in scaling(tuple(float(s) for s in a.sizes.split(",")), a.steps, a.repeats, a.threads):
+        print(json.dumps({"benchmark": "scaling", **row}) if a.json else
+              f"scaling: {row['balls']:>8d} balls  genesis {row['genesis_seconds']:8.1f} s  "
+              f"{row['ball_steps_per_s']:.3g} ball-steps/s  state {row['state_bytes_per_ball']} B/ball  "
+              f"peak {row['peak_bytes_per_ball']} B/ball  (load {row['load_1min']:.2f}, cpu/wall "
+              f"{row['cpu_per_wall']:.2f}{', BUSY' if row['busy'] else ''})", flush=True)  # fmt: skip
+
+
+if __name__ == "__main__":
+    if len(sys.argv) > 2 and sys.argv[1] == "--child":
+        fn, args = sys.argv[2], sys.argv[3:]
+        if fn == "make":
+            print(json.dumps(make(int(args[0]), args[1])))
+        else:
+            print(json.dumps(run(args[0], int(args[1]), int(args[2]), int(args[3]))))
+    else:
+        main()

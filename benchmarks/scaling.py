@@ -22,11 +22,26 @@ import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
+
 sys.path.insert(0, str(Path(__file__).parent))
 
 from timing import machine_load  # noqa: E402
 
 CLOUD_AREA_PER_BALL = math.pi * (0.30**2 + 0.30 * 0.40 + 0.40**2) / 3.0 * 1e-6 / 0.9  # [m^2], porosity 0.1
+
+
+def held_bytes(a):
+    """Bytes an array holds (a read-only view of one repeated value holds one value)."""
+    a = np.asarray(a)
+    return int(np.prod([n for n, st in zip(a.shape, a.strides) if st != 0], dtype=np.int64)) * a.itemsize
+
+
+def state_bytes(sim):
+    """Bytes held by a System's arrays: balls, walls, joints, contacts, parameters, crack records."""
+    arrays = [*sim.balls, *sim.walls, *sim.fj, *sim.lin, *sim.wc, *sim.fj_params.values(), sim._crack_int,
+              sim._crack_float, sim.density]  # fmt: skip
+    return sum(held_bytes(a) for a in arrays)
 
 
 def _rss():
@@ -50,8 +65,6 @@ def make(n, path):
 
 def run(path, steps, repeats, threads):
     """Engine throughput and memory on the specimen in ``path`` (run in its own process)."""
-    import numpy as np
-
     from rockdem.io.specimen_file import load_specimen
     from rockdem.kernels.jit import set_threads
     from rockdem.studies.warmup import warm_jit_cache
@@ -74,7 +87,7 @@ def run(path, steps, repeats, threads):
         sec = time.perf_counter() - t0
         if sec < best:
             best, load = sec, machine_load(l0, threads)
-    state = sum(np.asarray(v).nbytes for v in sim.state_dict().values())
+    state = state_bytes(sim)
     return {"threads": threads, "steps": steps, "seconds": round(best, 4),
             "ball_steps_per_s": round(sim.n * steps / best), "state_bytes_per_ball": round(state / sim.n),
             "peak_bytes_per_ball": round((_rss() - before) / sim.n), **load}  # fmt: skip

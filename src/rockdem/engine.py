@@ -23,7 +23,7 @@ from .kernels.laws import fj_geometry, fj_stiffness, linear_pair_stiffness, wall
 from .kernels.forces import mark_intact, spread_intact
 from .kernels.neighbors import candidate_pairs, find_in_rows, wall_candidates
 from .kernels.timestep import critical_step
-from .model.params import flat_joint_arrays, positive_array
+from .model.params import compact, flat_joint_arrays, positive_array
 from .model.units import parse_quantity
 
 
@@ -310,7 +310,7 @@ class System:
         fj.dth0[:] = np.concatenate([old.dth0, th[b] - th[a]])[order]
         fj.active[:] = np.concatenate([old.active, np.ones(k, np.uint8)])[order]
         self.fj_params = {
-            name: np.concatenate([self.fj_params.get(name, np.zeros(0, arr.dtype)), arr])[order]
+            name: compact(np.concatenate([self.fj_params.get(name, np.zeros(0, arr.dtype)), arr])[order])
             for name, arr in p.items()
         }
         self.fj = fj
@@ -561,7 +561,8 @@ class System:
         self.fj = S.FlatJoints(**fields)
         self.lin = get("lin", S.Linear)
         self.wc = get("wc", S.WallContacts)
-        self.fj_params = {k.split("/", 1)[1]: np.array(v) for k, v in state.items() if k.startswith("fj_params/")}
+        self.fj_params = {k.split("/", 1)[1]: compact(np.array(v)) for k, v in state.items()
+                          if k.startswith("fj_params/")}  # fmt: skip
         self.sim = np.array(state["sim"], np.float64)
         self.istate = np.array(state["istate"], np.int64)
         self.density = np.array(state["density"])

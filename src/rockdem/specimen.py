@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .engine import System
-from .model.params import FLAT_JOINT, flat_joint_arrays
+from .model.params import FLAT_JOINT, compact, flat_joint_arrays
 
 
 @dataclass
@@ -78,7 +78,7 @@ class Specimen:
         return cls(
             positions=b.pos.copy(), radius=b.radius.copy(), density=sim.density.copy(), theta=b.theta.copy(),
             phase=kw.pop("phase", np.zeros(sim.n, np.int64)), pairs=np.column_stack([fj.a[keep], fj.b[keep]]),
-            fj_params={k: v[keep].copy() for k, v in sim.fj_params.items()}, gc0=fj.gc0[keep].copy(),
+            fj_params={k: compact(v[keep]) for k, v in sim.fj_params.items()}, gc0=fj.gc0[keep].copy(),
             dth0=fj.dth0[keep].copy(), bonded=fj.bonded[keep].copy(), fse=fj.fse[keep].copy(),
             lin_emod=b.lin_emod.copy(), lin_kratio=b.lin_kratio.copy(), lin_fric=b.lin_fric.copy(), **kw,
         )  # fmt: skip
@@ -97,7 +97,7 @@ class Specimen:
         elif material is not None:
             overrides = material
         p = flat_joint_arrays(overrides, self.n_bonds, require_all=False)
-        new = {k: v.copy() for k, v in self.fj_params.items()}
+        new = dict(self.fj_params)  # arrays are replaced, never written in place
         new.update(p)
         out = Specimen(**{**self.__dict__, "fj_params": new, "meta": dict(self.meta)})
         n = self.n_balls

@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from .._version import __version__
+from ..model.params import compact
 from ..specimen import Specimen
 from .atomic import atomic_path
 from .jsontext import to_json
@@ -162,7 +163,7 @@ def load_specimen(path):
         arrays = {k: _read(f["balls"], k, p, "/balls") for k in BALL_FIELDS}
         arrays.update({k: _read(f["joints"], k, p, "/joints") for k in JOINT_FIELDS})
         params = f["joints"].get("params")
-        fj_params = {k: np.array(params[k]) for k in params} if params is not None else {}
+        fj_params = {k: compact(np.array(params[k])) for k in params} if params is not None else {}
         try:
             meta = json.loads(_text(f, "meta_json", "{}"))
             phases = json.loads(_text(f, "phases_json", "[]"))

@@ -115,6 +115,18 @@ class Param:
         return arr.astype(np.int64) if self.integer else arr
 
 
+def compact(arr):
+    """``arr`` (1-D) as a read-only view of a single value when all its values are equal, else unchanged.
+
+    A material's per-joint parameters are mostly one value repeated: the view costs 8 bytes
+    instead of 8 per joint (docs/model.md 2.2: the parameters may still differ per contact).
+    """
+    a = np.asarray(arr)
+    if a.ndim != 1 or a.size < 2 or a.strides == (0,) or not np.all(a == a[0]):
+        return arr
+    return np.broadcast_to(a[:1].copy(), a.shape)
+
+
 def schema(*params):
     """{name: Param} of the given parameters."""
     return {p.name: p for p in params}
@@ -201,7 +213,8 @@ class Material(Values):
 
 
 def flat_joint_arrays(params, n, require_all=True):
-    """Per-contact flat-joint parameters: {name: (n,) array} (fj_nr int64), checked.
+    """Per-contact flat-joint parameters: {name: (n,) array} (fj_nr int64), checked; a parameter with
+    one value for every contact is a read-only view of that value (:func:`compact`).
 
     ``params`` maps names to scalars, unit strings or arrays of n; a :class:`Material`
     is already checked and only broadcast. Missing required names raise unless
@@ -222,6 +235,8 @@ def flat_joint_arrays(params, n, require_all=True):
             if p.required:
                 raise ValueError(f"missing flat-joint parameter {name} ({p.doc})")
             out[name] = p.parse_array(p.default, n)
+        if name in out:
+            out[name] = compact(out[name])
     return out
 
 

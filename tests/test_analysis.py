@@ -137,7 +137,9 @@ def test_crack_stages_bounds():
     assert all(x["present"] for x in st)
     b = [x["strain_start"] for x in st] + [st[-1]["strain_end"]]
     assert b[0] == 0.0 and b[1] == pytest.approx(0.0015)
-    assert b[2] == pytest.approx(m.strain_cd_linear) and b[3] == pytest.approx(0.003)
+    # stage 2 ends at the reported sigma_cd (one definition for both): here the volumetric reversal
+    assert m.sigma_cd_method == "volumetric" and b[2] == pytest.approx(m.strain_cd) and b[3] == pytest.approx(0.003)
+    assert st[1]["stress_end"] == pytest.approx(m.sigma_cd)
     # collapse: the plateau at 0.3 UCS, entered within 5% of UCS of it (at 0.35 UCS on the drop)
     assert b[4] == pytest.approx(0.003 + 0.0005 * 0.65 / 0.7, abs=1.1e-6)
     assert b[5] == pytest.approx(0.004)

@@ -15,11 +15,11 @@ from labtest_specimens import flat_specimen
 
 from helpers import invoke
 
-UCS_KEYS = ["ucs_pa", "young_pa", "young_secant_pa", "poisson", "young_circle_pa", "poisson_circle",
-            "strain_at_peak", "sigma_ci_pa", "sigma_cd_pa", "cracks_tension", "cracks_shear", "fragments", "steps",
-            "seconds", "max_step_strain_rate"]  # fmt: skip
-TENSION_KEYS = ["tensile_pa", "tensile_grip_pa", "strain_at_peak", "cracks_tension", "cracks_shear", "fragments",
-                "steps", "seconds", "max_step_strain_rate"]  # fmt: skip
+COMMON_KEYS = ["cracks_tension", "cracks_shear", "fragments", "steps", "seconds", "max_step_strain_rate", "stop_reason",
+               "valid", "not_valid_because"]  # fmt: skip
+UCS_KEYS = ["ucs_pa", "young_pa", "young_secant_pa", "poisson", "young_circle_pa", "poisson_circle", "young_elastic_pa",
+            "poisson_elastic", "strain_at_peak", "sigma_ci_pa", "sigma_cd_pa", *COMMON_KEYS]  # fmt: skip
+TENSION_KEYS = ["tensile_pa", "tensile_grip_pa", "strain_at_peak", *COMMON_KEYS]
 ROCKDEM = [sys.executable, "-m", "rockdem.cli"]
 
 

@@ -47,8 +47,10 @@ def _pre_peak(series, lo=0.25):
 def test_summary_keys_and_plausible_values(ucs):
     out = ucs.summary()
     assert list(out) == ["ucs_pa", "young_pa", "young_secant_pa", "poisson", "young_circle_pa", "poisson_circle",
-                         "strain_at_peak", "sigma_ci_pa", "sigma_cd_pa", "cracks_tension", "cracks_shear",
-                         "fragments", "steps", "seconds", "max_step_strain_rate"]  # fmt: skip
+                         "young_elastic_pa", "poisson_elastic", "strain_at_peak", "sigma_ci_pa", "sigma_cd_pa",
+                         "cracks_tension", "cracks_shear", "fragments", "steps", "seconds", "max_step_strain_rate",
+                         "stop_reason", "valid", "not_valid_because"]  # fmt: skip
+    assert out["stop_reason"] == "post_peak" and out["valid"]["ucs_pa"]
     assert 5e6 < out["ucs_pa"] < 1e8
     assert 5e9 < out["young_pa"] < 5e10 and 5e9 < out["young_circle_pa"] < 5e10
     assert 0 < out["sigma_ci_pa"] < out["sigma_cd_pa"] < out["ucs_pa"]

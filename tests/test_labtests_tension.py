@@ -23,7 +23,9 @@ def tension(specimen):
 def test_summary(tension):
     out = tension.summary()
     assert list(out) == ["tensile_pa", "tensile_grip_pa", "strain_at_peak", "cracks_tension", "cracks_shear",
-                         "fragments", "steps", "seconds", "max_step_strain_rate"]  # fmt: skip
+                         "fragments", "steps", "seconds", "max_step_strain_rate", "stop_reason", "valid",
+                         "not_valid_because"]  # fmt: skip
+    assert out["stop_reason"] == "split" and out["valid"] == {k: True for k in out["valid"]}
     assert 0.5e6 < out["tensile_pa"] < 4e6  # below the bond strength fj_ten = 4 MPa
     assert out["tensile_grip_pa"] == pytest.approx(out["tensile_pa"], rel=0.1)
     assert out["cracks_tension"] > 0
@@ -53,18 +55,33 @@ def test_grips_move_apart_rigidly(tension):
     theta0 = t.snapshots["start"]["theta"]
     assert np.array_equal(sim.balls.theta[top], theta0[top]) and np.array_equal(sim.balls.theta[bot], theta0[bot])
     s = t.series_arrays()
-    assert s["strain_axial"][-1] == pytest.approx(2 * move / g["h0"], rel=1e-9)
+    # positions accumulate v dt every step, each addition rounded to the spacing of the coordinates
+    roundoff = sim.step * np.spacing(np.abs(sim.balls.pos).max()) / (2 * move)
+    assert s["strain_axial"][-1] == pytest.approx(2 * move / g["h0"], rel=max(1e-12, roundoff))
 
 
-def test_stop_cracks_fragments(tension):
+def test_runs_until_the_specimen_is_split(tension):
+    """By default a tension test stops at the first sample where no fragment holds balls of both grips."""
     t = tension.main
     s = t.series_arrays()
-    c = s["stress_axial"]
+    assert t.state.stop_reason == "split"
+    end = t.snapshot_record("end")["fragment_id"]
+    g = t.geom
+    top, bottom = set(end[g["grip_top"]]) - {-1}, set(end[g["grip_bottom"]]) - {-1}
+    assert top and bottom and top.isdisjoint(bottom)
+    assert s["fragments"][-1] >= 2 and s["cracks_total"][-1] == t.sim.n_cracks
+    assert np.all(s["fragments"][s["cracks_total"] == 0] == 1)
+    # the sample before the stop was still in one piece between the grips: the stop is the first split
+    assert t.state.peak_sample < len(s["step"]) - 1
+
+
+def test_post_peak_stop_rule(specimen):
+    job = tension_test(specimen, speed="10mm/s", stop_rule="post_peak")
+    t = job.main
+    c = t.series_arrays()["stress_axial"]
     ip = int(np.argmax(c))
     assert t.state.stop_reason == "post_peak"
     assert c[-1] <= 0.9 * c[ip] and np.all(c[ip + 1 : -1] > 0.9 * c[ip])
-    assert s["cracks_total"][-1] == t.sim.n_cracks
-    assert np.all(s["fragments"][s["cracks_total"] == 0] == 1)
 
 
 def test_rerun_is_bit_identical(specimen):
@@ -73,7 +90,7 @@ def test_rerun_is_bit_identical(specimen):
     only measure how busy the machine is."""
     a = tension_test(specimen, speed="50mm/s")
     b = tension_test(specimen, speed="50mm/s")
-    assert a.main.state.stop_reason == "post_peak" and a.main.sim.n_cracks > 0
+    assert a.main.state.stop_reason == "split" and a.main.sim.n_cracks > 0
     sa, sb = a.main.series_arrays(), b.main.series_arrays()
     for k in sa:
         assert np.array_equal(sa[k], sb[k], equal_nan=True), k

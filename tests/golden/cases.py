@@ -92,7 +92,10 @@ def _labtest(test):
     from rockdem.labtests import run_labtest
 
     spec = flat_lattice_specimen(0.006, 0.012, seed=1)
-    job = run_labtest(test, spec, {"speed": "50mm/s", "sample_every": 50}, {"fj_ten": "3MPa"})
+    params = {"speed": "50mm/s", "sample_every": 50}
+    if test == "tension":
+        params["stop_rule"] = "post_peak"  # the stop rule the golden values were recorded with
+    job = run_labtest(test, spec, params, {"fj_ten": "3MPa"})
     t = job.main
     out = {"summary": _clean({k: v for k, v in job.summary().items() if k != "seconds"})}
     out["macro"] = _clean(t.result["macro"].to_dict())

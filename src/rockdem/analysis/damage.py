@@ -5,8 +5,10 @@ Crack-development stages of the crack-count curve (as in the thesis's
 homogeneous study), bounded by strains read from the stress-strain curve:
 
 1. undamaged: from the start to the first crack;
-2. micro-cracks within the linear elastic part: to where the curve leaves the
-   linear fit (``MacroProperties.strain_cd_linear``; the peak if it never does);
+2. micro-cracks within the linear elastic part: to the crack damage stress sigma_cd
+   (``MacroProperties.strain_cd``: the volumetric-strain reversal where there is one,
+   else where the curve leaves the linear fit; the peak if neither) — one definition
+   for both the stage boundary and the reported sigma_cd;
 3. strain hardening (non-linear pre-peak): to the peak;
 4. fragmentation: from the peak through the stress drop;
 5. collapse: the stress roughly constant while damage goes on: from the first
@@ -25,6 +27,9 @@ import numpy as np
 from .macro import value_at
 
 STAGE_NAMES = ("undamaged", "micro-cracking (linear elastic)", "strain hardening", "fragmentation", "collapse")
+# the same five bounds read on a direct-tension curve (no hardening or collapse in tension)
+TENSION_STAGE_NAMES = ("undamaged", "micro-cracking (linear elastic)", "pre-peak crack growth", "post-peak softening",
+                       "residual (separated)")  # fmt: skip
 
 
 def crack_counts(crack_step, crack_mode, sample_step, modes=(1, 2)):
@@ -44,11 +49,12 @@ def crack_counts(crack_step, crack_mode, sample_step, modes=(1, 2)):
     return out
 
 
-def crack_stages(strain, stress, crack_count, props, collapse_tolerance=0.05, collapse_span=0.1):
+def crack_stages(strain, stress, crack_count, props, collapse_tolerance=0.05, collapse_span=0.1, names=STAGE_NAMES):
     """The five stages as a list of dicts (see the module docstring).
 
     strain, stress: (n,) the curve (loading direction positive); crack_count: (n,)
-    cumulative cracks; props: the curve's :class:`~rockdem.analysis.macro.MacroProperties`.
+    cumulative cracks; props: the curve's :class:`~rockdem.analysis.macro.MacroProperties`;
+    names: the stage names (:data:`STAGE_NAMES`, or :data:`TENSION_STAGE_NAMES`).
     Each dict: stage, name, present, strain_start, strain_end, stress_start,
     stress_end, cracks_start, cracks_end.
     """
@@ -60,7 +66,7 @@ def crack_stages(strain, stress, crack_count, props, collapse_tolerance=0.05, co
     b0 = float(e[0])
     eci = props.strain_ci if np.isfinite(props.strain_ci) else end
     b1 = min(max(eci, b0), end)
-    ecd = props.strain_cd_linear if np.isfinite(props.strain_cd_linear) else props.strain_at_peak
+    ecd = props.strain_cd if np.isfinite(props.strain_cd) else props.strain_at_peak
     b2 = min(max(ecd, b1), end)
     b3 = min(max(props.strain_at_peak, b2), end)
     if not np.isfinite(props.strain_ci):  # no cracks: everything is stage 1
@@ -79,12 +85,12 @@ def crack_stages(strain, stress, crack_count, props, collapse_tolerance=0.05, co
         lo, hi = bounds[k], bounds[k + 1]
         stages.append({
             "stage": k + 1,
-            "name": STAGE_NAMES[k],
+            "name": names[k],
             "present": bool(hi > lo),
             "strain_start": lo,
             "strain_end": hi,
-            "stress_start": value_at(e, s, lo),
-            "stress_end": value_at(e, s, hi),
+            "stress_start": value_at(e, s, lo) + 0.0,  # + 0.0: no "-0" stress in tables
+            "stress_end": value_at(e, s, hi) + 0.0,
             "cracks_start": round(value_at(e, cc, lo)) if lo > b0 else int(cc[0]),
             "cracks_end": int(cc[np.flatnonzero(e <= hi)[-1]]) if np.any(e <= hi) else int(cc[0]),
         })  # fmt: skip

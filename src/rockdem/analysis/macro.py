@@ -18,6 +18,13 @@ Definitions (every number is read from the curve it names):
   0.5 peak, both measured from the first point of the curve.
 - Poisson's ratio: -(slope of lateral on axial strain) over the same samples
   (or the same chord).
+- Elastic modulus and Poisson's ratio before crack initiation (``young_elastic``,
+  ``poisson_elastic``): least-squares slopes over the pre-peak samples whose stress is at
+  least ``ELASTIC_FLOOR`` (0.1) x peak and whose strain is below the first crack's (so
+  only the uncracked, elastic part of the curve counts), at most up to 0.6 x peak;
+  NaN with fewer than 3 such samples. The ISRM values above mix elasticity with the
+  dilation of a cracking specimen when the 40-60% window is past crack initiation; these
+  do not. ``elastic_indices``: the samples used.
 - sigma_ci: the stress at the first crack, interpolated on the curve at the
   first crack's strain (``crack_strain``), or at the first sample where the
   cumulative ``crack_count`` is positive.
@@ -37,6 +44,8 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 WINDOW = (0.4, 0.6)
+ELASTIC_FLOOR = 0.1  # the elastic fit starts at this fraction of the peak (start-up and seating below)
+NU_2D_BOUND = 1.0  # isotropic plane-stress elasticity needs -1 < nu < 1 (2D bulk and shear moduli > 0)
 
 
 def _curve(name, values, n=None):
@@ -110,6 +119,9 @@ class MacroProperties:
     strain_cd_linear: float = np.nan
     sigma_cd_volumetric: float = np.nan
     strain_cd_volumetric: float = np.nan
+    young_elastic: float = np.nan
+    poisson_elastic: float = np.nan
+    elastic_indices: list = field(default_factory=list)
 
     @property
     def ucs(self):
@@ -119,6 +131,7 @@ class MacroProperties:
         d = asdict(self)
         d["window"] = list(self.window)
         d["window_indices"] = [int(i) for i in self.window_indices]
+        d["elastic_indices"] = [int(i) for i in self.elastic_indices]
         return d
 
 
@@ -192,6 +205,18 @@ def macro_properties(strain_axial, stress_axial, strain_lateral=None, *, crack_s
     if np.isfinite(eci):
         out.strain_ci = eci
         out.sigma_ci = value_at(strain, stress, eci)
+
+    # elastic part: before the first crack, above the start-up
+    pre = np.arange(ip + 1)
+    keep = (stress[pre] >= ELASTIC_FLOOR * peak) & (stress[pre] <= hi * peak)
+    if np.isfinite(eci):
+        keep &= strain[pre] < eci
+    eidx = pre[keep] if peak > 0 else pre[:0]
+    out.elastic_indices = eidx.tolist()
+    if eidx.size >= 3:
+        out.young_elastic = float(linear_fit(strain[eidx], stress[eidx])[0])
+        if lateral is not None:
+            out.poisson_elastic = float(-linear_fit(strain[eidx], lateral[eidx])[0])
 
     # crack damage: departure from the line
     if np.isfinite(young) and idx.size:

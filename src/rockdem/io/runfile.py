@@ -49,7 +49,7 @@ def _write_analysis(g, test, a):
     mg = g.create_group("macro")
     mg.attrs["summary"] = to_json(a["summary"])
     for k, v in a["summary"].items():
-        mg.attrs[k] = np.nan if v is None else v
+        mg.attrs[k] = to_json(v) if isinstance(v, dict) else (np.nan if v is None else v)
     for name, curve in (("macro", "series/strain_axial, series/stress_axial, series/strain_lateral"),
                         ("macro_circle", "series/strain_circle_axial, series/stress_circle_axial, "
                                          "series/strain_circle_lateral")):  # fmt: skip
@@ -165,7 +165,7 @@ def write_run(path, rec: RunRecord):
             f.attrs["summary"] = to_json(rec.summary)
         pg = f.create_group("parameters")
         for k, v in rec.main.parameters.items():
-            pg.attrs[k] = v
+            pg.attrs[k] = np.nan if v is None else v  # None: the default rule (e.g. quasi_static_limit)
         mg = pg.create_group("material")
         for k, v in rec.main.material.items():
             mg.attrs[k] = v

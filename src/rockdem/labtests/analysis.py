@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from ..analysis.damage import crack_counts, crack_stages, rosette
+from ..analysis.damage import STAGE_NAMES, TENSION_STAGE_NAMES, crack_counts, crack_stages, rosette
 from ..analysis.fragments import fragments
 from ..analysis.macro import macro_properties
 from ..state import MODE_SHEAR, MODE_TENSION
@@ -42,7 +42,8 @@ def analyze(rec, bond_a, bond_b, summary):
     circle = macro_properties(s["strain_circle_axial"], s["stress_circle_axial"], s["strain_circle_lateral"],
                               crack_strain=crack_strain(s, first_t, "strain_circle_axial"),
                               window_index=props.window_indices)  # fmt: skip
-    stages = crack_stages(s["strain_axial"], s["stress_axial"], s["cracks_total"], props)
+    names = TENSION_STAGE_NAMES if rec.test == "tension" else STAGE_NAMES
+    stages = crack_stages(s["strain_axial"], s["stress_axial"], s["cracks_total"], props, names=names)
     end = rec.snapshot("end")
     frag = fragments(len(g["pos0"]), bond_a, bond_b, end["bonded_elements"], g["eligible"])
     ros = {}
@@ -56,7 +57,7 @@ def analyze(rec, bond_a, bond_b, summary):
     loaded = pre[s["stress_axial"][pre] >= 0.1 * props.peak] if props.peak > 0 else pre
     checks = {
         "max_step_strain_rate": float(np.max(s["step_strain_rate"])),
-        "quasi_static_limit": rec.parameters["quasi_static_limit"],
+        "quasi_static_limit": rec.geometry["quasi_static_limit"],
         "max_energy_ratio_pre_peak": _nanmax(s["energy_ratio"][loaded]),
         "max_force_mismatch_pre_peak": _nanmax(s["force_mismatch"][loaded]),
         "stop_reason": rec.state["stop_reason"],

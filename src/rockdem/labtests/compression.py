@@ -13,9 +13,13 @@ Series (compression positive unless said otherwise):
 - step_strain_rate = 2 v dt / H0.
 """
 
+import math
+
 import numpy as np
 
-from .driver import COMMON_COLUMNS, LabTest, common_summary
+from ..analysis.macro import NU_2D_BOUND
+from . import recorders as R
+from .driver import COMMON_COLUMNS, LabTest, common_summary, with_validity
 
 COLUMNS = COMMON_COLUMNS + ("strain_axial", "stress_axial", "stress_top", "stress_bottom", "force_mismatch",
                             "stress_circle_axial", "strain_circle_axial", "strain_circle_lateral", "strain_lateral",
@@ -29,6 +33,8 @@ class CompressionTest(LabTest):
     columns = COLUMNS
 
     def setup(self):
+        if self.stop_rule() == R.SPLIT:
+            raise ValueError("stop_rule: split needs grips (direct tension); a compression test stops post_peak")
         g, sim, v = self.geom, self.sim, self.params["speed"]
         xmin, ymin, xmax, ymax = g["bounds"]
         w = g["width"]
@@ -61,15 +67,64 @@ class CompressionTest(LabTest):
     @staticmethod
     def summary(a, rec):
         m, c = a["macro"], a["macro_circle"]
-        return {
+        out = {
             "ucs_pa": m.peak,
             "young_pa": m.young,
             "young_secant_pa": m.young_secant,
             "poisson": m.poisson,
             "young_circle_pa": c.young,
             "poisson_circle": c.poisson,
+            "young_elastic_pa": m.young_elastic,
+            "poisson_elastic": m.poisson_elastic,
             "strain_at_peak": m.strain_at_peak,
             "sigma_ci_pa": m.sigma_ci,
             "sigma_cd_pa": m.sigma_cd,
             **common_summary(a, rec),
         }
+        return with_validity(out, validity(m, c, rec.state["stop_reason"]))
+
+
+def _window(m, peak_ok):
+    """(holds, why not) for an ISRM tangent over the 40-60% window of curve ``m``."""
+    if not peak_ok[0]:
+        return peak_ok
+    if m.young_method != "regression":
+        return False, "fewer than 3 samples in the 40-60% window (sample more often)"
+    if math.isfinite(m.sigma_cd) and m.window[1] * m.peak > m.sigma_cd:
+        return False, (f"the 40-60% window reaches past the crack damage stress ({m.sigma_cd / 1e6:.3g} MPa): "
+                       "cracking, not elasticity; see young_elastic_pa / poisson_elastic")  # fmt: skip
+    return True, ""
+
+
+def _nu(value, base):
+    if not base[0]:
+        return base
+    if not math.isfinite(value):
+        return False, "no lateral strain measured"
+    if abs(value) >= NU_2D_BOUND:
+        return False, f"{value:.3g} is outside the 2D elastic bound |nu| < {NU_2D_BOUND:g} (plane stress)"
+    return True, ""
+
+
+def validity(m, c, stop_reason):
+    """{summary key: (valid, why not)} of a compression test (docs/labtests.md, "Is a number valid?").
+
+    UCS, strain at peak, the secant and sigma_cd need the post-peak drop (stop reason
+    post_peak); the ISRM E and nu also a regression window below sigma_cd; nu inside the 2D
+    elastic bound; the elastic E and nu at least 3 samples before the first crack.
+    """
+    peak = (stop_reason == R.POST_PEAK, f"stopped by {stop_reason or 'nothing'} before the post-peak drop")
+    elastic = (math.isfinite(m.young_elastic), "fewer than 3 samples before the first crack (sample more often)")
+    return {
+        "ucs_pa": peak,
+        "young_pa": _window(m, peak),
+        "young_secant_pa": peak,
+        "poisson": _nu(m.poisson, _window(m, peak)),
+        "young_circle_pa": _window(c, peak),
+        "poisson_circle": _nu(c.poisson, _window(c, peak)),
+        "young_elastic_pa": elastic,
+        "poisson_elastic": _nu(m.poisson_elastic, elastic),
+        "strain_at_peak": peak,
+        "sigma_ci_pa": (math.isfinite(m.sigma_ci), "no crack"),
+        "sigma_cd_pa": peak if not peak[0] or math.isfinite(m.sigma_cd) else (False, "no departure from the line"),
+    }

@@ -32,7 +32,11 @@ from ..analysis.fragments import fragments
 from . import recorders as R
 from .analysis import analyze, crack_strain
 from .geometry import add_measurement_sets, test_geometry
-from .params import TestParams
+from .params import REFUSE_FACTOR, TestParams, quasi_static_limit
+
+# a test longer than this (estimated at ESTIMATE_BALL_STEPS_PER_S) is refused unless forced
+MAX_ESTIMATED_HOURS = 48.0
+ESTIMATE_BALL_STEPS_PER_S = 1e7  # a conservative 2-core figure (benchmarks/run.py measures it)
 
 # columns that hold integers
 INT_COLUMNS = ("step", "cracks_tension", "cracks_shear", "cracks_total", "fragments", "bonds_intact")
@@ -67,6 +71,7 @@ class RunState:
     peak_seconds: float = 0.0
     seconds: float = 0.0
     warnings: list = field(default_factory=list)
+    error: str = ""
 
 
 def _snapshot_raw(sim, label, sample, seq):
@@ -95,7 +100,8 @@ def _snapshot_raw(sim, label, sample, seq):
 
 
 def common_summary(a, rec):
-    """The summary keys every test reports: crack counts, fragments, steps, seconds, the largest step strain rate."""
+    """The summary keys every test reports after its own: crack counts, fragments, steps, seconds,
+    the largest step strain rate, the stop reason."""
     s = rec.series
     return {
         "cracks_tension": int(s["cracks_tension"][-1]),
@@ -104,7 +110,16 @@ def common_summary(a, rec):
         "steps": int(s["step"][-1]),
         "seconds": float(rec.state["seconds"]),
         "max_step_strain_rate": a["checks"]["max_step_strain_rate"],
+        "stop_reason": rec.state["stop_reason"],
     }
+
+
+def with_validity(summary, checks):
+    """``summary`` plus "valid" {key: bool} and "not_valid_because" {key: text} from ``checks``
+    {key: (holds, reason if not)} (docs/labtests.md, "Is a number valid?")."""
+    summary["valid"] = {k: bool(ok) for k, (ok, _) in checks.items()}
+    summary["not_valid_because"] = {k: why for k, (ok, why) in checks.items() if not ok}
+    return summary
 
 
 class LabTest:
@@ -120,6 +135,7 @@ class LabTest:
 
     test = None
     columns = ()
+    default_stop_rule = R.POST_PEAK
 
     def __init__(self, specimen, params, material=None, specimen_info=None):
         self.params = TestParams.of(params)
@@ -129,6 +145,7 @@ class LabTest:
         self.sim = spec.to_system()
         self.geom = test_geometry(self.sim, specimen.width, self.params["circle_fraction"])
         self.setup()
+        self.geom["quasi_static_limit"] = quasi_static_limit(self.params, self.geom["h0"])
         add_measurement_sets(self.geom, self.sim)
         self._init()
 
@@ -144,7 +161,7 @@ class LabTest:
                           R.Snapshot("peak", ("peak",)),
                           R.Snapshot(R.periodic_label, ("sample",), R.Periodic(self.params["snapshot_every"])),
                           R.Snapshot("end", ("stop",)),
-                          R.QuasiStaticWarning(self.params["quasi_static_limit"])]  # fmt: skip
+                          R.QuasiStaticWarning(self.geom["quasi_static_limit"])]  # fmt: skip
 
     # ------------------------------------------------------------ subclass hooks
     def setup(self):
@@ -160,6 +177,43 @@ class LabTest:
         """The result dict (``--json``) from the analysis and the record (the test's keys, then
         :func:`common_summary`'s)."""
         raise NotImplementedError
+
+    def stop_rule(self):
+        """The rule that ends the test after the peak: the ``stop_rule`` parameter, or the test's default."""
+        rule = self.params["stop_rule"]
+        return self.default_stop_rule if rule == "auto" else rule
+
+    def step_strain_rate(self):
+        """Axial strain per step at the start, 2 v dt / H0 (both platens or grips move)."""
+        return 2.0 * self.params["speed"] * self.sim.dt / self.geom["h0"]
+
+    def feasibility(self):
+        """Problems that make the test not worth starting (a list of one-line texts; empty: fine).
+
+        A step strain rate more than 100 times the quasi-static limit is not a quasi-static
+        test; a test whose upper bound of steps (to ``max_strain``, or ``max_steps``) would run
+        for more than two days, or whose ``sample_every`` exceeds that bound, cannot finish.
+        """
+        p, out = self.params, []
+        rate, limit = self.step_strain_rate(), self.geom["quasi_static_limit"]
+        if rate > REFUSE_FACTOR * limit:
+            out.append(f"speed {p['speed']:.3g} m/s gives a step strain rate of {rate:.3g}, {rate / limit:.3g} times the "
+                       f"quasi-static limit {limit:.3g}: not a quasi-static test (lower the speed below "
+                       f"{p['speed'] * REFUSE_FACTOR * limit / rate:.3g} m/s)")  # fmt: skip
+        steps = p["max_strain"] / rate if rate > 0 else float("inf")
+        if p["max_steps"]:
+            steps = min(steps, p["max_steps"])
+        hours = steps * self.sim.n / ESTIMATE_BALL_STEPS_PER_S / 3600.0
+        if hours > MAX_ESTIMATED_HOURS:
+            out.append(f"the test could need up to {steps:.3g} steps (to max_strain {p['max_strain']:g}), about "
+                       f"{hours:.3g} h: raise the speed, lower max_strain or set max_steps")  # fmt: skip
+        if p["sample_every"] > steps:
+            out.append(f"sample_every {p['sample_every']} is larger than the whole test (at most {steps:.3g} steps)")
+        return out
+
+    def fragment_labels(self):
+        """Fragment id per ball as last counted by the sampler (None before the first sample)."""
+        return self.recorders[0].labels
 
     # ------------------------------------------------------------ series
     def append(self, row):
@@ -223,11 +277,18 @@ class LabTest:
                 if p["max_steps"]:
                     n = min(n, p["max_steps"] - sim.step)
                 sim.set_context(self.last("stress_axial"), self.last("strain_axial"))
-                sim.run(n)
+                try:
+                    sim.run(n)
+                except SimulationBlowup as exc:
+                    st.stopped, st.stop_reason, st.error = True, R.BLOW_UP, str(exc)
+                    st.seconds = seconds0 + (time.perf_counter() - t_session)
+                    raise
                 self._emit("sample")
                 s = self.last("stress_axial")
                 if not math.isfinite(s):
-                    raise SimulationBlowup(f"{self.test}: the measured stress is not finite at step {sim.step}")
+                    st.stopped, st.stop_reason = True, R.BLOW_UP
+                    st.error = f"{self.test}: the measured stress is not finite at step {sim.step}"
+                    raise SimulationBlowup(st.error)
                 if s > st.peak:
                     st.peak, st.peak_sample = float(s), len(self.series["step"]) - 1
                     st.peak_seconds = seconds0 + (time.perf_counter() - t_session)

@@ -14,7 +14,9 @@ import time
 from datetime import UTC, datetime
 
 from .._version import __version__
+from ..engine import SimulationBlowup
 from ..io.jsontext import json_safe
+from ..io.locks import output_lock
 from ..io.records import RunRecord
 from ..io.runfile import RunFileError, read_run, write_run
 from ..model.params import Material
@@ -63,8 +65,8 @@ class Job:
     def complete(self):
         return all(t.result is not None for t in self.tests)
 
-    def record(self, checkpoint=False):
-        """The run as a plain :class:`~rockdem.io.records.RunRecord`."""
+    def record(self, checkpoint=False, status=None):
+        """The run as a plain :class:`~rockdem.io.records.RunRecord` (``status``: override, e.g. "failed")."""
         m = self.main
         sim = m.sim
         specimen = {"radius": sim.balls.radius, "density": sim.density, "bond_a": sim.fj.a, "bond_b": sim.fj.b,
@@ -73,7 +75,7 @@ class Job:
             specimen[k] = float(m.geom.get(k, math.nan))
         done = self.complete and not checkpoint
         return RunRecord(
-            test=self.test, status="complete" if done else "running", info=json_safe(self.info),
+            test=self.test, status=status or ("complete" if done else "running"), info=json_safe(self.info),
             summary=self.summary() if self.complete else None,
             warnings=[w["message"] for t in self.tests for w in t.state.warnings], specimen=specimen,
             flat_joint=dict(sim.fj_params), main=m.record(snapshots=True, checkpoint=checkpoint),
@@ -89,16 +91,37 @@ class Job:
             self.on_checkpoint(self)
 
     def run(self, progress=None, on_checkpoint=None, on_warning=None):
-        """Run the unfinished tests in order, checkpointing; then write the complete run file."""
+        """Run the unfinished tests in order, checkpointing; then write the complete run file.
+
+        The run file is locked meanwhile (a second process on it gets LockedError). A blow-up
+        writes the run file with status "failed" (the record up to it, its error) and is raised.
+        """
         self.on_checkpoint = on_checkpoint
-        for i, t in enumerate(self.tests):
-            self.phase = i
-            t.on_warning = on_warning
-            if t.result is None:
-                t.run(checkpoint=self.checkpoint, progress=progress)
-        if self.path is not None:
-            write_run(self.path, self.record())
+        with output_lock(self.path):
+            for i, t in enumerate(self.tests):
+                self.phase = i
+                t.on_warning = on_warning
+                if t.result is None:
+                    try:
+                        t.run(checkpoint=self.checkpoint, progress=progress)
+                    except SimulationBlowup:
+                        self._write_failed(t)
+                        raise
+            if self.path is not None:
+                write_run(self.path, self.record())
         return self.summary()
+
+    def _write_failed(self, t):
+        """The run file of a test that blew up: its record up to the blow-up, status "failed"."""
+        if self.path is None:
+            return
+        t.take_snapshot("end")
+        try:
+            t.finish()
+        except ValueError:  # too little of a curve to analyse
+            t.result = None
+        self.info["error"] = t.state.error
+        write_run(self.path, self.record(status="failed"))
 
     def summary(self):
         """The result dict printed by ``rockdem ucs|tension --json`` (NaN as None)."""
@@ -123,19 +146,13 @@ class FinishedJob:
         return dict(self.record.summary)
 
 
-def run_labtest(test, specimen, params=None, material=None, *, out=None, check_rate=False, specimen_info=None,
-                progress=None, on_checkpoint=None, on_warning=None):  # fmt: skip
-    """Run a compression ("ucs") or direct tension ("tension") test; returns the finished :class:`Job`.
+def make_job(test, specimen, params=None, material=None, *, out=None, check_rate=False, specimen_info=None,
+             force=False):  # fmt: skip
+    """The :class:`Job` of a compression ("ucs") or direct tension ("tension") test, checked, not run.
 
-    Args:
-        specimen: a Specimen (unchanged by the test).
-        params: test parameters ({name: value} with units allowed, or TestParams).
-        material: flat-joint overrides ({fj_*: value} or a Material) for this run.
-        out: run-file path (None: keep everything in memory, no checkpoints).
-        check_rate: also run at half the speed and report the change of the peak.
-        specimen_info: provenance stored in the run file (path, hash, seed, ...).
-        progress: callable(dict) after every sample; on_checkpoint: callable(job)
-            after every checkpoint written; on_warning: callable(str).
+    Args: as :func:`run_labtest`. Raises ValueError for bad parameters and, unless ``force``,
+    for a test that is not worth starting (:meth:`LabTest.feasibility`: a loading far from
+    quasi-static, a test that could not finish), with what to change in the message.
     """
     if test not in TESTS:
         raise ValueError(f"test: {test!r} is not one of {sorted(TESTS)}")
@@ -151,7 +168,30 @@ def run_labtest(test, specimen, params=None, material=None, *, out=None, check_r
     cls = TESTS[test]
     main = cls(specimen, p, material, specimen_info=info)
     rate = cls(specimen, p.replace(speed=0.5 * p["speed"]), material, specimen_info=info) if check_rate else None
-    job = Job(test, main, rate, path=out, info=info)
+    if not force:
+        problems = [msg for t in (main, rate) if t is not None for msg in t.feasibility()]
+        if problems:
+            raise ValueError("; ".join(dict.fromkeys(problems)) + " (or force it: --force)")
+    return Job(test, main, rate, path=out, info=info)
+
+
+def run_labtest(test, specimen, params=None, material=None, *, out=None, check_rate=False, specimen_info=None,
+                progress=None, on_checkpoint=None, on_warning=None, force=False):  # fmt: skip
+    """Run a compression ("ucs") or direct tension ("tension") test; returns the finished :class:`Job`.
+
+    Args:
+        specimen: a Specimen (unchanged by the test).
+        params: test parameters ({name: value} with units allowed, or TestParams).
+        material: flat-joint overrides ({fj_*: value} or a Material) for this run.
+        out: run-file path (None: keep everything in memory, no checkpoints).
+        check_rate: also run at half the speed and report the change of the peak.
+        specimen_info: provenance stored in the run file (path, hash, seed, ...).
+        progress: callable(dict) after every sample; on_checkpoint: callable(job)
+            after every checkpoint written; on_warning: callable(str).
+        force: start a test :func:`make_job` would refuse (far from quasi-static, too long).
+    """
+    job = make_job(test, specimen, params, material, out=out, check_rate=check_rate, specimen_info=specimen_info,
+                   force=force)  # fmt: skip
     t0 = time.perf_counter()
     job.run(progress=progress, on_checkpoint=on_checkpoint, on_warning=on_warning)
     job.info["job_seconds"] = time.perf_counter() - t0
@@ -161,6 +201,9 @@ def run_labtest(test, specimen, params=None, material=None, *, out=None, check_r
 def load_job(path):
     """The job saved in run file ``path``: a :class:`Job` at its checkpoint, or a :class:`FinishedJob`."""
     rec = read_run(path, snapshots=False, checkpoint=True)
+    if rec.status == "failed":
+        raise RunFileError(f"run file {str(path)!r} is of a run that failed ({rec.info.get('error', 'no message')}); "
+                           "it cannot be resumed")  # fmt: skip
     if rec.complete:
         if rec.summary is None:
             raise RunFileError(f"run file {str(path)!r} is damaged: it is complete but has no summary")

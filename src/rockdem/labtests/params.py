@@ -11,7 +11,8 @@
 | sample_every | steps | 100 | steps between samples (and stop checks, crack-record context) |
 | checkpoint_every | steps | 0 | steps between checkpoints in the run file (0: none) |
 | snapshot_every | steps | 0 | steps between extra snapshots (0: start, peak, end only) |
-| quasi_static_limit | - | 1.1e-8 | step strain rate above which the run warns |
+| quasi_static_limit | - | 1.1e-8 x 0.1 m / H | step strain rate above which the run warns (refused above 100x) |
+| stop_rule | - | auto | post_peak (stop_fraction after the peak), split (tension: the grips in two fragments); auto: post_peak for compression, split for tension |
 
 :class:`TestParams` holds all of them, validated (defaults filled in);
 :func:`split_parameters` sorts a mixed {name: value} (e.g. ``--set`` options) into
@@ -32,9 +33,21 @@ TEST = schema(
     Param("sample_every", "count", 100, "steps between samples", lo=1, hi=INT64_MAX, integer=True),
     Param("checkpoint_every", "count", 0, "steps between checkpoints (0: none)", lo=0, hi=INT64_MAX, integer=True),
     Param("snapshot_every", "count", 0, "steps between extra snapshots (0: none)", lo=0, hi=INT64_MAX, integer=True),
-    Param("quasi_static_limit", "dimensionless", 1.1e-8, "step strain rate that triggers a warning", lo=0,
-          lo_open=True),
+    Param("quasi_static_limit", "dimensionless", None, "step strain rate that triggers a warning (default "
+          "1.1e-8 x 0.1 m / H)", lo=0, lo_open=True),
+    Param("stop_rule", None, "auto", "what ends the test after the peak", choices=("auto", "post_peak", "split")),
 )  # fmt: skip
+# Zhang & Wong (2014): 1.1e-8 per step keeps a 100 mm specimen quasi-static; what matters is the strain
+# applied while a stress wave crosses the specimen, so the limit scales with 1 / H (docs/labtests.md).
+QUASI_STATIC_RATE = 1.1e-8
+QUASI_STATIC_HEIGHT = 0.1  # [m]
+REFUSE_FACTOR = 100.0  # a step strain rate this many times the limit is not a quasi-static test
+
+
+def quasi_static_limit(params, height):
+    """The step strain rate limit of a test on a specimen ``height`` [m] tall (the parameter, or 1.1e-8 x 0.1 m / H)."""
+    v = params["quasi_static_limit"]
+    return float(v) if v is not None else QUASI_STATIC_RATE * QUASI_STATIC_HEIGHT / height
 
 
 class TestParams(Values):

@@ -26,7 +26,7 @@ from ..measure.stress import circle_stress_slots
 from ..state import MODE_SHEAR, MODE_TENSION, SIM_DT
 
 # stop reasons (TestRecord.state["stop_reason"])
-POST_PEAK, MAX_STRAIN, MAX_STEPS = "post_peak", "max_strain", "max_steps"
+POST_PEAK, SPLIT, MAX_STRAIN, MAX_STEPS, BLOW_UP = "post_peak", "split", "max_strain", "max_steps", "blow_up"
 # warning kinds
 QUASI_STATIC = "quasi_static"
 
@@ -82,6 +82,7 @@ class Sampler(Recorder):
         self.crack_seen = 0
         self.by_mode = [0, 0]
         self.fragments = 1
+        self.labels = None  # fragment id per ball, as last counted
         self.fragments_at = -1  # crack count at which fragments were last counted
 
     def fire(self, test, event):
@@ -101,7 +102,8 @@ class Sampler(Recorder):
         row["cracks_tension"], row["cracks_shear"] = self.by_mode
         row["cracks_total"] = n
         if n != self.fragments_at:
-            self.fragments = fragments(sim.n, sim.fj.a, sim.fj.b, sim.fj.bonded.sum(axis=1), g["eligible"]).count
+            fr = fragments(sim.n, sim.fj.a, sim.fj.b, sim.fj.bonded.sum(axis=1), g["eligible"])
+            self.fragments, self.labels = fr.count, fr.labels
             self.fragments_at = n
         row["fragments"] = self.fragments
         row["bonds_intact"] = int(sim.fj.bonded.sum())
@@ -121,7 +123,7 @@ class Sampler(Recorder):
         self.crack_seen = int(state["crack_seen"])
         self.by_mode = [int(v) for v in state["by_mode"]]
         self.fragments = int(state["fragments"])
-        self.fragments_at = int(state["fragments_at"])
+        self.fragments_at = -1  # the labels are not saved: count again at the next sample (same bonds, same result)
 
 
 class Snapshot(Recorder):
@@ -209,11 +211,29 @@ def post_peak(test, fraction):
     return test.last("cracks_total") > 0 and st.peak > 0 and i > st.peak_sample and s <= fraction * st.peak
 
 
+def split(test):
+    """No fragment holds balls of both grips (tension): the specimen is in two across its gauge length."""
+    labels = test.fragment_labels()
+    g = test.geom
+    if labels is None or "grip_top" not in g:
+        return False
+    top = set(labels[g["grip_top"]].tolist()) - {-1}
+    bottom = set(labels[g["grip_bottom"]].tolist()) - {-1}
+    return test.state.peak > 0 and top.isdisjoint(bottom)
+
+
 def stop_reason(test):
-    """The first stop rule that holds at the last sample (post-peak, max strain, max steps), or ''."""
+    """The first stop rule that holds at the last sample, or ''.
+
+    The test's stop rule (``test.stop_rule()``: post_peak, or split for a tension test by
+    default), then the maximum strain and the maximum steps.
+    """
     p = test.params
-    if post_peak(test, p["stop_fraction"]):
+    rule = test.stop_rule()
+    if rule == POST_PEAK and post_peak(test, p["stop_fraction"]):
         return POST_PEAK
+    if rule == SPLIT and split(test):
+        return SPLIT
     if test.last("strain_axial") >= p["max_strain"]:
         return MAX_STRAIN
     if p["max_steps"] and test.sim.step >= p["max_steps"]:

@@ -21,7 +21,8 @@ import numpy as np
 
 from ..measure.strain import mean_displacement
 from ..measure.stress import force_sum
-from .driver import COMMON_COLUMNS, LabTest, common_summary
+from . import recorders as R
+from .driver import COMMON_COLUMNS, LabTest, common_summary, with_validity
 
 COLUMNS = COMMON_COLUMNS + ("strain_axial", "stress_axial", "stress_grip", "stress_grip_top", "stress_grip_bottom",
                             "force_mismatch", "stress_circle_axial", "strain_circle_axial", "strain_circle_lateral",
@@ -33,6 +34,7 @@ class TensionTest(LabTest):
 
     test = "tension"
     columns = COLUMNS
+    default_stop_rule = R.SPLIT
 
     def setup(self):
         g, sim, v = self.geom, self.sim, self.params["speed"]
@@ -77,9 +79,13 @@ class TensionTest(LabTest):
     @staticmethod
     def summary(a, rec):
         m, s = a["macro"], rec.series
-        return {
+        out = {
             "tensile_pa": m.peak,
             "tensile_grip_pa": float(np.asarray(s["stress_grip"]).max()),
             "strain_at_peak": m.strain_at_peak,
             **common_summary(a, rec),
         }
+        reason = rec.state["stop_reason"]
+        peak = (reason in (R.POST_PEAK, R.SPLIT), f"stopped by {reason or 'nothing'} before the specimen split or "
+                                                  "softened")  # fmt: skip
+        return with_validity(out, {"tensile_pa": peak, "tensile_grip_pa": peak, "strain_at_peak": peak})

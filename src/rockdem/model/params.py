@@ -86,7 +86,12 @@ class Param:
         return v
 
     def parse(self, value, where=""):
-        """``value`` (number or unit text) in SI, checked; an int for integer parameters."""
+        """``value`` (number or unit text) in SI, checked; an int for integer parameters.
+
+        None is accepted for a parameter whose default is None (its default rule applies).
+        """
+        if value is None and self.default is None:
+            return None
         if self.choices is not None:
             if value not in self.choices:
                 raise self._bad(value, "is not allowed", where)

@@ -21,6 +21,7 @@ import traceback
 from pathlib import Path
 
 from ..io.atomic import atomic_write_text
+from ..io.locks import remove_stale_temporaries
 
 
 def read_result(path):
@@ -32,24 +33,14 @@ def read_result(path):
     return data if isinstance(data, dict) and data.get("status") in ("ok", "failed") else None
 
 
-def _remove_stale_temporaries(task):
-    """Delete temporary files of this task's atomic writes left by a killed writer.
-
-    Called with the task's lock held, so no live process is writing them.
-    """
-    for key in ("run_file", "result_file"):
-        target = Path(task[key])
-        for tmp in target.parent.glob(f".{target.name}.*.tmp"):
-            tmp.unlink(missing_ok=True)
-
-
 def run_task(task):
     """Run one task (in a worker); returns its result dict (also written to result_file)."""
     lock_path = Path(task["lock_file"])
     lock_path.parent.mkdir(parents=True, exist_ok=True)
     with open(lock_path, "a+") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)  # waits for a run of the same task still going elsewhere
-        _remove_stale_temporaries(task)
+        for key in ("run_file", "result_file"):  # temporaries a killed writer left (no live writer: we hold the lock)
+            remove_stale_temporaries(task[key])
         done = read_result(task["result_file"])
         if done is not None:
             return done

@@ -21,7 +21,7 @@ def model(test, p):
     ucs = 2.1 * p["fj_coh"] ** 0.92 * 1e6**0.08 * (1 + 0.15 * p["fj_ten"] / p["fj_coh"])
     ten = 0.8 * p["fj_ten"] * (1 + 0.05 * p["fj_coh"] / p["fj_ten"]) ** 0.5
     if test == "ucs":
-        return {"young_pa": E, "poisson": nu, "ucs_pa": ucs}
+        return {"young_pa": E, "poisson_elastic": nu, "ucs_pa": ucs}  # calibration targets the elastic nu
     return {"tensile_pa": ten}
 
 
@@ -29,7 +29,7 @@ def targets(with_nu):
     c, t = model("ucs", TRUE), model("tension", TRUE)
     out = {"young": c["young_pa"], "ucs": c["ucs_pa"], "tensile": t["tensile_pa"]}
     if with_nu:
-        out["poisson"] = c["poisson"]
+        out["poisson"] = c["poisson_elastic"]
     return out
 
 

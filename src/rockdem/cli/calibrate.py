@@ -6,7 +6,7 @@ from typing import List, Optional
 
 import typer
 
-from .common import emit_json, fail, parse_sets, preset_specimen
+from .common import check_output_dir, emit_json, fail, new_output_dir, parse_sets, preset_specimen
 
 
 def register(app):
@@ -38,54 +38,76 @@ def register(app):
         from ..studies.executors import make_executor
         from ..studies.warmup import warm_jit_cache
 
+        from ..genesis.config import parse_seed
+        from ..genesis.presets import preset_names
+        from ..io.specimen_file import load_specimen
+        from ..studies.calibrate import PROPERTIES, check_targets
+
         try:
+            check_output_dir(out)
             if mode not in ("sequential", "joint"):
                 raise ValueError(f"--mode: {mode!r} is not sequential or joint")
+            parse_seed(seed)
+            given = {}  # target -> where it came from
             targets = {}
-            if lab_compression is not None:
-                targets.update(labdata.compression_targets(lab_compression))
-            if lab_tension is not None:
-                targets.update(labdata.tension_targets(lab_tension))
+            for src, path, read in (("--lab-compression", lab_compression, labdata.compression_targets),
+                                    ("--lab-tension", lab_tension, labdata.tension_targets)):  # fmt: skip
+                if path is not None:
+                    for k, v in read(path).items():
+                        targets[k], given[k] = v, src
             for prop, text in (("ucs", ucs), ("young", young), ("tensile", tensile), ("poisson", poisson)):
                 if text is not None:
-                    targets[prop] = labdata.target_value(text, prop)
+                    if prop in given:
+                        raise ValueError(f"--{prop} and {given[prop]} both give the {prop} target: give one")
+                    targets[prop], given[prop] = labdata.target_value(text, prop), f"--{prop}"
             if not targets:
                 raise ValueError("give at least one target: --ucs, --young, --tensile, --poisson or a --lab-* file")
+            check_targets(targets)
             test_raw, fj_p = split_parameters(parse_sets(sets))
             test_p = {k: TEST[k].parse(v) for k, v in test_raw.items()}  # fixed test options, SI
+            for prop in targets:
+                name = PROPERTIES[prop][1]
+                if name in fj_p:
+                    raise ValueError(f"--set {name} fixes the parameter that calibrates {prop} ({given[prop]}): "
+                                     "drop the target or the --set")  # fmt: skip
             if (specimen is None) == (preset is None):
                 raise ValueError("give --specimen FILE.h5 or --preset NAME (one of them)")
-            spec_path = specimen
-            if spec_path is None:
-                spec_path = preset_specimen(out, preset, seed)
-            from ..io.specimen_file import load_specimen
-
-            spec = load_specimen(spec_path)
-            start = {k: float(v.mean()) for k, v in spec.fj_params.items()}
-            start.update(fj_p)
-            cal = Calibration(None, targets, {**start, **test_p}, tol=tol, max_sims=max_sims,
-                              progress=None if json_out else _progress)  # fmt: skip
+            if preset is not None and preset not in preset_names():
+                raise ValueError(f"--preset: unknown preset {preset!r}; known: {', '.join(preset_names())}")
+            if specimen is not None:
+                load_specimen(specimen)  # a missing or damaged file fails here, before anything is written
             ex = make_executor(executor, 1, scheduler)
         except ValueError as e:
             fail(str(e))
-        out.mkdir(parents=True, exist_ok=True)
         try:
-            warm_jit_cache()
-            cal.ev.evaluate = make_evaluator(out, Path(spec_path).resolve(), ex)
-            result = cal.run_sequential() if mode == "sequential" else cal.run_joint()
+            with new_output_dir(out):
+                spec_path = specimen if specimen is not None else preset_specimen(out, preset, seed)
+                spec = load_specimen(spec_path)
+                start = {k: float(v.mean()) for k, v in spec.fj_params.items()}
+                start.update(fj_p)
+                cal = Calibration(None, targets, {**start, **test_p}, tol=tol, max_sims=max_sims,
+                                  progress=None if json_out else _progress)  # fmt: skip
+                warm_jit_cache()
+                cal.ev.evaluate = make_evaluator(out, Path(spec_path).resolve(), ex)
+                result = cal.run_sequential() if mode == "sequential" else cal.run_joint()
+        except ValueError as e:
+            fail(str(e))
         finally:
             if hasattr(ex, "close"):
                 ex.close()
         fj_names = set(spec.fj_params)
         result["parameters"] = {k: v for k, v in result["parameters"].items() if k in fj_names}
         write_outputs(out, cal, result)
-        summary = {k: result[k] for k in ("converged", "simulations", "parameters", "properties", "errors")}
+        summary = {k: result[k] for k in ("converged", "simulations", "parameters", "properties", "errors", "message")}
         if json_out:
             emit_json(json.loads(json.dumps(summary)))
         else:
             typer.echo(f"{result['message']}: {result['simulations']} simulations; material {out / 'material.toml'}")
             for k, v in result["properties"].items():
                 typer.echo(f"  {k}: {v:.4g} (target {cal.targets[k]:.4g}, error {100 * result['errors'][k]:+.2f}%)")
+        if not result["converged"]:
+            typer.echo(f"error: the calibration did not converge: {result['message']}", err=True)
+            raise typer.Exit(1)
 
 
 def _progress(mode, sims, params, values, errors):

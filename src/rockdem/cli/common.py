@@ -6,8 +6,11 @@ Exit codes: 0 done; 1 the simulation failed (a blow-up, a genesis that did not c
 
 import json
 import math
+import shutil
 import sys
+import tempfile
 import time
+from contextlib import contextmanager
 from pathlib import Path
 
 import typer
@@ -33,6 +36,55 @@ def parse_sets(items):
 def emit_json(obj):
     sys.stdout.write(json.dumps(obj) + "\n")
     sys.stdout.flush()
+
+
+def _writable_dir(folder, what):
+    if not folder.exists():
+        raise ValueError(f"{what}: folder {str(folder)!r} does not exist")
+    if not folder.is_dir():
+        raise ValueError(f"{what}: {str(folder)!r} is not a folder")
+    try:
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+    except OSError as exc:
+        raise ValueError(f"{what}: cannot write in {str(folder)!r} ({exc.strerror or exc})") from None
+
+
+def check_output_file(path, what="-o"):
+    """``path`` as a file that can be written: not a folder, in an existing writable folder (ValueError)."""
+    path = Path(path)
+    if path.is_dir():
+        raise ValueError(f"{what}: {str(path)!r} is a directory, not a file")
+    _writable_dir(path.parent if str(path.parent) else Path("."), what)
+    return path
+
+
+def check_output_dir(path, what="-o", may_exist=True):
+    """``path`` as a folder that can be made or (``may_exist``) reused (ValueError otherwise)."""
+    path = Path(path)
+    if path.exists():
+        if not path.is_dir():
+            raise ValueError(f"{what}: {str(path)!r} exists and is not a directory")
+        if not may_exist:
+            raise ValueError(f"{what}: {str(path)!r} already exists")
+        _writable_dir(path, what)
+    else:
+        _writable_dir(path.parent if str(path.parent) else Path("."), what)
+    return path
+
+
+@contextmanager
+def new_output_dir(path):
+    """Create folder ``path`` if needed; if this call created it and fails, remove it again (nothing half-made)."""
+    path = Path(path)
+    created = not path.exists()
+    path.mkdir(parents=True, exist_ok=True)
+    try:
+        yield path
+    except BaseException as exc:
+        if created and not (isinstance(exc, typer.Exit) and exc.exit_code == 0):
+            shutil.rmtree(path, ignore_errors=True)
+        raise
 
 
 def use_threads(threads):
@@ -98,7 +150,8 @@ def hms(s):
 def execute(run, out=None, show_progress=True):
     """Run ``run(progress, on_warning)`` with a progress line on a terminal; returns its result.
 
-    A blow-up exits 1 with its message; Ctrl-C exits 130 saying whether ``out`` can be resumed.
+    A blow-up exits 1 with its message; an output locked by another process exits 2; Ctrl-C
+    exits 130 saying whether ``out`` can be resumed.
     """
     from ..engine import SimulationBlowup
 
@@ -109,12 +162,16 @@ def execute(run, out=None, show_progress=True):
             progress.close()
         typer.echo(f"warning: {msg}", err=True)
 
+    from ..io.locks import LockedError
+
     try:
         return run(progress, warn)
     except SimulationBlowup as exc:
         if progress is not None:
             progress.close()
         fail(str(exc), code=1)
+    except LockedError as exc:
+        fail(str(exc))
     except KeyboardInterrupt:
         if progress is not None:
             progress.close()

@@ -11,12 +11,11 @@ specimen file, unknown parameter, bad value) prints ``error: ...`` on stderr
 and exits with status 2 before anything is written.
 """
 
-import math
 from pathlib import Path
 
 import typer
 
-from .common import emit_json, execute, fail, parse_sets, use_threads
+from .common import check_output_file, emit_json, execute, fail, parse_sets, use_threads
 
 
 def _length_or_fraction(name, value, ref, ref_name):
@@ -63,11 +62,7 @@ def _prepare(specimen_path, out, sets, material_file, stop_fraction, speed, grip
         if v is not None:
             test_p[name] = v
     params = TestParams(test_p)  # every value checked once, before the specimen is read
-    out = Path(out)
-    if out.exists() and out.is_dir():
-        raise ValueError(f"output {str(out)!r} is a directory")
-    if not out.parent.exists():
-        raise ValueError(f"output folder {str(out.parent)!r} does not exist")
+    out = check_output_file(out)
     spec = _load_specimen(specimen_path)
     if out.resolve() == Path(specimen_path).resolve():
         raise ValueError("the run file must not overwrite the specimen file")
@@ -79,22 +74,35 @@ def _prepare(specimen_path, out, sets, material_file, stop_fraction, speed, grip
     return spec, params, material
 
 
+def _value(summary, key, scale=1.0, unit="", digits=4):
+    """``key`` of the summary as text with its unit, marked when it is not valid."""
+    v = summary.get(key)
+    text = "n/a" if v is None else f"{v * scale:.{digits}g}{(' ' + unit) if unit else ''}"
+    if not summary.get("valid", {}).get(key, True):
+        text += " (not valid)"
+    return text
+
+
 def _print_result(test, summary, json_out):
     if json_out:
         emit_json(summary)
         return
     if test == "ucs":
-        typer.echo(f"UCS {summary['ucs_pa'] / 1e6:.3f} MPa  E {(summary['young_pa'] or math.nan) / 1e9:.3f} GPa  "
-                   f"nu {summary['poisson'] if summary['poisson'] is not None else math.nan:.3f}  "
-                   f"(circle: E {(summary['young_circle_pa'] or math.nan) / 1e9:.3f} GPa, "
-                   f"nu {summary['poisson_circle'] if summary['poisson_circle'] is not None else math.nan:.3f})  "
-                   f"strain at peak {summary['strain_at_peak']:.5f}")  # fmt: skip
+        typer.echo(f"UCS {_value(summary, 'ucs_pa', 1e-6, 'MPa')}  E {_value(summary, 'young_pa', 1e-9, 'GPa')}  "
+                   f"nu {_value(summary, 'poisson', digits=3)}  (circle: E {_value(summary, 'young_circle_pa', 1e-9, 'GPa')}"
+                   f", nu {_value(summary, 'poisson_circle', digits=3)}; before cracking: E "
+                   f"{_value(summary, 'young_elastic_pa', 1e-9, 'GPa')}, nu {_value(summary, 'poisson_elastic', digits=3)})"
+                   f"  strain at peak {_value(summary, 'strain_at_peak', 100, '%')}")  # fmt: skip
     else:
-        typer.echo(f"sigma_t {summary['tensile_pa'] / 1e6:.3f} MPa (grips {summary['tensile_grip_pa'] / 1e6:.3f} MPa)"
-                   f"  strain at peak {summary['strain_at_peak']:.6f}")  # fmt: skip
-    typer.echo(f"cracks: {summary['cracks_tension']} tension, {summary['cracks_shear']} shear; "
-               f"{summary['fragments']} fragments; {summary['steps']} steps in {summary['seconds']:.1f} s; "
-               f"max step strain rate {summary['max_step_strain_rate']:.3g}")  # fmt: skip
+        typer.echo(f"sigma_t {_value(summary, 'tensile_pa', 1e-6, 'MPa')} (grips "
+                   f"{_value(summary, 'tensile_grip_pa', 1e-6, 'MPa')})  strain at peak "
+                   f"{_value(summary, 'strain_at_peak', 100, '%')}")  # fmt: skip
+    frag = summary["fragments"]
+    typer.echo(f"cracks: {summary['cracks_tension']} tension, {summary['cracks_shear']} shear; {frag} "
+               f"fragment{'' if frag == 1 else 's'}; {summary['steps']} steps in {summary['seconds']:.1f} s; max step "
+               f"strain rate {summary['max_step_strain_rate']:.3g}; stopped by {summary['stop_reason']}")  # fmt: skip
+    for key, why in summary.get("not_valid_because", {}).items():
+        typer.echo(f"not valid: {key}: {why}")
     if "rate_change" in summary and summary["rate_change"] is not None:
         typer.echo(f"rate check: half speed changes the peak by {100 * summary['rate_change']:+.2f}%")
 
@@ -121,21 +129,21 @@ def _lab_command(test):
         sample_every: int | None = typer.Option(None, "--sample-every", help="Steps between samples (100)."),
         threads: int | None = typer.Option(None, "--threads", help="Numba threads (default: all cores)."),
         check_rate: bool = typer.Option(False, "--check-rate", help="Rerun at half speed; report the change."),
+        force: bool = typer.Option(False, "--force", help="Start a test that is far from quasi-static or too long."),
         json_out: bool = typer.Option(False, "--json", help="Print one JSON object only."),
     ):
+        from ..labtests.job import make_job
+
         try:
             spec, test_p, mat = _prepare(specimen, out, sets, material, stop_fraction, speed, grip_thickness,
                                          circle_size, max_strain, checkpoint_every, snapshot_every,
                                          sample_every)  # fmt: skip
             use_threads(threads)
+            info = {"specimen_path": str(Path(specimen).resolve())}
+            job = make_job(test, spec, test_p, mat, out=out, check_rate=check_rate, specimen_info=info, force=force)
         except ValueError as exc:
             fail(str(exc))
-        from ..labtests.job import run_labtest
-
-        info = {"specimen_path": str(Path(specimen).resolve())}
-        job = execute(lambda progress, warn: run_labtest(test, spec, test_p, mat, out=out, check_rate=check_rate,
-                                                         specimen_info=info, progress=progress,
-                                                         on_warning=warn), out)  # fmt: skip
+        execute(lambda progress, warn: job.run(progress=progress, on_warning=warn), out)
         _print_result(test, job.summary(), json_out)
 
     command.__doc__ = {

@@ -11,7 +11,7 @@ from typing import List, Optional
 
 import typer
 
-from .common import emit_json, fail, parse_sets
+from .common import check_output_file, emit_json, fail, parse_sets
 
 JSON_KEYS = ("balls", "porosity", "coordination", "bonds", "bonds_per_ball", "bulk_density", "pressure_pa")
 
@@ -87,23 +87,25 @@ def register(app):
         seed: Optional[int] = typer.Option(None, "--seed", help="Packing seed (default: the config's, else 0)."),
         sets: Optional[List[str]] = typer.Option(None, "--set", help="name=value override, units allowed "
                                                  "(e.g. gap=0.2mm, fj_emod=10GPa); repeatable."),  # fmt: skip
+        force: bool = typer.Option(False, "--force", help="Make a specimen larger than the size limit."),
+        verbose: bool = typer.Option(False, "-v", "--verbose", help="Print the packing's progress on stderr."),
         json_out: bool = typer.Option(False, "--json", help="Print one JSON object only."),
     ):
         """Make a bonded specimen (PFC-style flat-joint genesis) and save it."""
-        from ..genesis.pack import GenesisError, as_config, make_specimen
+        from ..genesis.pack import GenesisError, as_config, make_specimen, size_problem
         from ..io.specimen_file import save_specimen
 
-        if out.exists() and out.is_dir():
-            fail(f"output {str(out)!r} is a directory")
-        if not out.parent.exists():
-            fail(f"output folder {str(out.parent)!r} does not exist")
         try:
+            check_output_file(out)
             cfg = as_config(read_source(source), seed=seed, overrides=parse_sets(sets))
+            problem = "" if force else size_problem(cfg)
+            if problem:
+                raise ValueError(problem + " (or force it: --force)")
         except ValueError as exc:
             fail(str(exc))
-        say = None if json_out else (lambda msg: typer.echo(msg, err=True))
+        say = (lambda msg: typer.echo(msg, err=True)) if verbose and not json_out else None
         try:
-            spec = make_specimen(cfg, progress=say)
+            spec = make_specimen(cfg, progress=say, force=True)
         except ValueError as exc:
             fail(str(exc))
         except GenesisError as exc:

@@ -5,7 +5,7 @@ from typing import Optional
 
 import typer
 
-from .common import emit_json, fail, preset_specimen
+from .common import check_output_dir, emit_json, fail, new_output_dir, preset_specimen
 
 
 def register(app):
@@ -24,6 +24,7 @@ def register(app):
         workers: Optional[int] = typer.Option(None, "--workers", help="Worker processes (default: cores)."),
         scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address (tcp://host:8786)."),
         quick: bool = typer.Option(False, "--quick", help="Small specimen and a 2x2x2x2 grid (smoke test)."),
+        force: bool = typer.Option(False, "--force", help="Run a grid larger than the size limit."),
         json_out: bool = typer.Option(False, "--json", help="Print a JSON summary only."),
     ):
         """Run (or resume) a parametric study; writes run files, results table, figures and a report."""
@@ -33,24 +34,32 @@ def register(app):
         from ..studies.parametric import Study, parse_tests, print_progress
         from ..studies.report import write_study_outputs
 
+        from ..genesis.config import parse_seed
+        from ..genesis.presets import preset_names
+
         try:
+            check_output_dir(out)
             test_list = parse_tests(tests)
+            parse_seed(seed)
             if grid is not None:
-                the_grid = G.Grid.from_toml(grid)
+                the_grid = G.Grid.from_toml(grid, force=force)
             else:
                 the_grid = G.Grid(G.QUICK_GRID if quick else G.THESIS_GRID)
             if specimen is not None and preset is not None:
                 raise ValueError("give --specimen or --preset, not both")
-            if specimen is not None and not specimen.exists():
-                raise ValueError(f"--specimen: {str(specimen)!r} does not exist")
+            if specimen is not None and not specimen.is_file():
+                raise ValueError(f"--specimen: {str(specimen)!r} does not exist or is not a file")
+            if preset is not None and preset not in preset_names():
+                raise ValueError(f"--preset: unknown preset {preset!r}; known: {', '.join(preset_names())}")
             ex = make_executor(executor, workers, scheduler)  # a Dask address that does not answer stops here
         except ValueError as e:
             fail(str(e))
         try:
-            spec_path = specimen
-            if spec_path is None:
-                spec_path = preset_specimen(out, preset or ("small" if quick else "thesis-parametric"), seed)
-            study = Study(out, the_grid, test_list, spec_path)
+            with new_output_dir(out):
+                spec_path = specimen
+                if spec_path is None:
+                    spec_path = preset_specimen(out, preset or ("small" if quick else "thesis-parametric"), seed)
+                study = Study(out, the_grid, test_list, spec_path)
         except ValueError as e:
             if hasattr(ex, "close"):
                 ex.close()

@@ -150,6 +150,19 @@ class GenesisConfig:
             return math.pi * 0.25 * self.width * self.width
         return self.width * self.height
 
+    def estimated_balls(self):
+        """About how many balls genesis makes: (1 - n_c) A / (pi E[R^2]) per phase share (a hex lattice: A / (2 sqrt3 R^2))."""
+        if self.method == "hex-lattice":
+            r = self.phases[0].rmax
+            return int(self.area / (2.0 * math.sqrt(3.0) * r * r))
+        a = self.assignment
+        shares = a.fractions if a.kind == "random" else [1.0] + [0.0] * (len(self.phases) - 1)
+        if a.kind in ("rods", "function"):  # the balls' sizes follow the phases' areas: the smallest bounds it
+            shares = [0.0] * len(self.phases)
+            shares[int(np.argmin([p.mean_r2 for p in self.phases]))] = 1.0
+        solid = (1.0 - self.porosity) * self.area
+        return int(sum(f * solid / (math.pi * p.mean_r2) for f, p in zip(shares, self.phases)))
+
     @property
     def packing_modulus(self):
         """E* of the frictionless packing contacts [Pa]."""

@@ -30,6 +30,7 @@ rmax of phase 0), every pair with gap <= g_i bonded.
 """
 
 import math
+import os
 import time
 
 import numpy as np
@@ -84,13 +85,36 @@ def as_config(config, seed=None, overrides=None):
     return validate(raw, seed=seed, preset=preset)
 
 
-def make_specimen(config, seed=None, overrides=None, progress=None):
+# genesis beyond this many balls is refused unless forced (the largest benchmarked size is 1e6)
+MAX_BALLS = 2_000_000
+GENESIS_BYTES_PER_BALL = 4000  # a generous peak (benchmarks/scaling.py measures the run, 1-2 kB per ball)
+
+
+def size_problem(cfg):
+    """Why a specimen of ``cfg`` should not be started (text), or '' (ball count, memory)."""
+    n = cfg.estimated_balls()
+    need = n * GENESIS_BYTES_PER_BALL
+    try:
+        avail = os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):
+        avail = math.inf
+    if n > MAX_BALLS or need > 0.8 * avail:
+        return (f"the specimen would have about {n:.3g} balls (needing about {need / 1e9:.3g} GB of memory, "
+                f"{avail / 1e9:.3g} GB free): make it smaller or the balls larger")  # fmt: skip
+    return ""
+
+
+def make_specimen(config, seed=None, overrides=None, progress=None, force=False):
     """Make a specimen (see the module docstring). ``progress``: optional callable(str).
 
-    Raises ValueError for bad parameters (naming the field) and GenesisError if the
-    packing does not converge within ``max_steps``.
+    Raises ValueError for bad parameters (naming the field) or, unless ``force``, for a
+    specimen too large to make (:func:`size_problem`), and GenesisError if the packing does
+    not converge within ``max_steps``.
     """
     cfg = as_config(config, seed, overrides)
+    problem = "" if force else size_problem(cfg)
+    if problem:
+        raise ValueError(problem + " (or force it: --force)")
     say = progress or (lambda msg: None)
     t0 = time.perf_counter()
     if cfg.method == "hex-lattice":

@@ -208,7 +208,8 @@ class LabTest:
             out.append(f"the test could need up to {steps:.3g} steps (to max_strain {p['max_strain']:g}), about "
                        f"{hours:.3g} h: raise the speed, lower max_strain or set max_steps")  # fmt: skip
         if p["sample_every"] > steps:
-            out.append(f"sample_every {p['sample_every']} is larger than the whole test (at most {steps:.3g} steps)")
+            out.append(f"sample_every {p['sample_every']} is larger than the whole test (at most {math.ceil(steps)} "
+                       "steps)")  # fmt: skip
         return out
 
     def fragment_labels(self):

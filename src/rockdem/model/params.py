@@ -200,7 +200,8 @@ class Values(Mapping):
 
 # ------------------------------------------------------------------ flat joints
 FLAT_JOINT = schema(
-    Param("fj_emod", "pressure", REQUIRED, "effective modulus E* [Pa]", lo=0, lo_open=True),
+    # above 1e13 Pa (ten times diamond's modulus) the contact forces of position round-off alone break bonds
+    Param("fj_emod", "pressure", REQUIRED, "effective modulus E* [Pa]", lo=0, hi=1e13, lo_open=True),
     Param("fj_kratio", "dimensionless", REQUIRED, "normal-to-shear stiffness ratio kappa* [-]", lo=0, lo_open=True),
     Param("fj_ten", "pressure", REQUIRED, "tensile strength sigma_c [Pa]", lo=0),
     Param("fj_coh", "pressure", REQUIRED, "cohesion c [Pa]", lo=0),

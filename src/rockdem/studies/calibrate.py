@@ -33,12 +33,26 @@ PROPERTIES = {
     "ucs": ("ucs", "fj_coh", 1.0),
 }
 ORDER = ("poisson", "tensile", "young", "ucs")
-RESULT_KEY = {"young": "young_pa", "ucs": "ucs_pa", "tensile": "tensile_pa", "poisson": "poisson"}
+# the simulated property each target is matched with: nu before crack initiation (the ISRM tangent of a
+# cracking specimen mixes elasticity with dilation, docs/labtests.md)
+RESULT_KEY = {"young": "young_pa", "ucs": "ucs_pa", "tensile": "tensile_pa", "poisson": "poisson_elastic"}
 PARAM_BOUNDS = {"fj_emod": (1e6, 1e13), "fj_coh": (1e3, 1e10), "fj_ten": (1e3, 1e10), "fj_kratio": (1.0, 10.0)}
+
+
+def check_targets(targets):
+    """ValueError for targets no rock has: a tensile strength at or above the UCS."""
+    u, t = targets.get("ucs"), targets.get("tensile")
+    if u is not None and t is not None and not u > t:
+        raise ValueError(f"the UCS target ({u / 1e6:.4g} MPa) must exceed the tensile target ({t / 1e6:.4g} MPa): "
+                         "rock is stronger in compression (UCS / sigma_t is about 5-20)")  # fmt: skip
 
 
 class BudgetSpent(Exception):
     pass
+
+
+class InvalidProperty(ValueError):
+    """A simulation gave a property that is not valid (the test did not reach the state that defines it)."""
 
 
 class Evaluations:
@@ -74,10 +88,23 @@ class Evaluations:
 
 
 def _value(props, prop):
-    v = props.get(RESULT_KEY[prop])
+    """The simulated value of target ``prop``; InvalidProperty if it is missing or not valid."""
+    key = RESULT_KEY[prop]
+    v = props.get(key)
     if v is None or not math.isfinite(v):
-        raise ValueError(f"the simulation gave no {prop} ({RESULT_KEY[prop]} = {v})")
+        raise InvalidProperty(f"the simulation gave no {prop} ({key} = {v})")
+    if props.get("valid", {}).get(key) is False:
+        why = props.get("not_valid_because", {}).get(key, "")
+        raise InvalidProperty(f"the simulation's {key} is not valid: {why}")
     return float(v)
+
+
+def _merged(a, b):
+    """Properties of two tests of one parameter set (their validity dicts merged, not replaced)."""
+    out = {**a, **b}
+    for k in ("valid", "not_valid_because"):
+        out[k] = {**a.get(k, {}), **b.get(k, {})}
+    return out
 
 
 class Calibration:
@@ -108,6 +135,7 @@ class Calibration:
                 raise ValueError(f"calibration: no starting value for {name}")
         self.ev = Evaluations(evaluate, max_sims, self.params)
         self.progress = progress
+        self.stop_message = ""  # why the search stopped early (an invalid simulated property)
 
     # ----------------------------------------------------------- helpers
     def starting_values(self):
@@ -191,6 +219,8 @@ class Calibration:
                     break  # converged, or a round without a new simulation: stuck (e.g. on a bound)
         except BudgetSpent:
             pass
+        except InvalidProperty as exc:
+            self.stop_message = str(exc)
         return self.result("sequential")
 
     # ------------------------------------------------------------ joint
@@ -230,6 +260,8 @@ class Calibration:
                 x = np.clip(x, lo, hi)
         except BudgetSpent:
             pass
+        except InvalidProperty as exc:
+            self.stop_message = str(exc)
         return self.result("joint")
 
     # ----------------------------------------------------------- result
@@ -238,12 +270,12 @@ class Calibration:
         by_params = {}
         for r in self.ev.records:
             key = tuple(sorted(r["params"].items()))
-            by_params.setdefault(key, {}).update(r["properties"])
+            by_params[key] = _merged(by_params.get(key, {}), r["properties"])
         best, best_err = None, math.inf
         for key, props in by_params.items():
             try:
                 values = {p: _value(props, p) for p in self.targets}
-            except (ValueError, TypeError):
+            except (InvalidProperty, TypeError):
                 continue
             err = max(abs(e) for e in self.errors(values).values())
             if err < best_err:
@@ -254,13 +286,14 @@ class Calibration:
         best = self.best()
         if best is None:
             return {"converged": False, "mode": mode, "simulations": self.ev.count, "parameters": self.params,
-                    "properties": {}, "errors": {}, "message": "no simulation gave all targeted properties"}  # fmt: skip
+                    "properties": {}, "errors": {},
+                    "message": self.stop_message or "no simulation gave all targeted properties"}  # fmt: skip
         params, values = best
         errs = self.errors(values)
         ok = all(abs(e) <= self.tol for e in errs.values())
-        msg = "converged" if ok else (
+        msg = "converged" if ok else (self.stop_message + "; best result so far reported" if self.stop_message else
             f"not converged within {self.ev.max_sims} simulations (or a target is out of reach within the "
             f"parameter bounds); best result so far reported"
-        )
+        )  # fmt: skip
         return {"converged": ok, "mode": mode, "simulations": self.ev.count, "parameters": params,
                 "properties": values, "errors": errs, "message": msg}  # fmt: skip

@@ -17,6 +17,7 @@ parameters (rockdem.labtests.params.TEST). Values accept units.
 """
 
 import itertools
+import math
 import tomllib
 from pathlib import Path
 
@@ -47,12 +48,20 @@ def _si(name, value):
     raise ValueError(f"unknown parameter {name!r} in the grid; known: {known}")
 
 
+MAX_MATERIALS = 10_000  # a grid larger than this is refused unless forced (216 simulations take hours)
+
+
 class Grid:
     """A validated full-factorial grid: ``axes`` {name: [SI values]} plus ``fixed`` {name: SI value}."""
 
-    def __init__(self, axes, fixed=None):
+    def __init__(self, axes, fixed=None, force=False):
         if not axes:
             raise ValueError("grid: no parameters to vary")
+        if isinstance(axes, dict) and all(isinstance(v, (list, tuple)) for v in axes.values()):
+            size = math.prod(len(v) for v in axes.values())
+            if size > MAX_MATERIALS and not force:
+                raise ValueError(f"grid: {size:.3g} combinations (more than {MAX_MATERIALS}); vary fewer values, "
+                                 "or force it: --force")  # fmt: skip
         self.axes = {}
         for name, values in axes.items():
             if not isinstance(values, (list, tuple)):
@@ -69,7 +78,7 @@ class Grid:
             raise ValueError(f"grid: {sorted(both)} both varied and fixed")
 
     @classmethod
-    def from_toml(cls, path):
+    def from_toml(cls, path, force=False):
         path = Path(path)
         try:
             data = tomllib.loads(path.read_text())
@@ -80,7 +89,7 @@ class Grid:
         unknown = set(data) - {"grid", "fixed"}
         if unknown or "grid" not in data:
             raise ValueError(f"grid file {str(path)!r}: expected a [grid] table and optionally [fixed], got {sorted(data)}")
-        return cls(data["grid"], data.get("fixed"))
+        return cls(data["grid"], data.get("fixed"), force=force)
 
     def __len__(self):
         n = 1

@@ -35,6 +35,10 @@ def files(tmp_path_factory, small_runs):
     big = ", ".join(f'"{v}GPa"' for v in range(1, 101))
     (d / "grid_huge.toml").write_text("[grid]\n" + "\n".join(f"{k} = [{big}]" for k in
                                                                ("fj_emod", "fj_ten", "fj_coh", "fj_kratio")))
+    (d / "grid_fractions.toml").write_text('[grid]\n"assignment.fractions" = [[0.5, 0.6]]\n')
+    (d / "grid_long_rods.toml").write_text('[grid]\n"assignment.angle" = [30]\n[fixed]\n"assignment.length" = "1m"\n')
+    (d / "grid_unknown_key.toml").write_text('[study]\npreset = "small"\n[grid]\nspacing = [1, 2]\n')
+    (d / "grid_no_base.toml").write_text('[grid]\ngap = ["0.1mm"]\n')
     (d / "lab.csv").write_text("strain,stress [MPa]\n0,0\n0.001,x\n")
     (d / "lab_ok.csv").write_text("strain,stress [MPa]\n" + "\n".join(f"{e:.5f},{s:.4f}" for e, s in zip(
         np.linspace(0, 0.004, 41), np.concatenate([np.linspace(0, 30, 31), np.linspace(29, 20, 10)]))) + "\n")
@@ -162,6 +166,19 @@ CASES = [
     (["study", "parametric", "--quick", "--seed", "99999999999999999999999", "-o", OUT + "/st"], "seed"),
     (["study", "parametric", "--quick", "--executor", "bogus", "-o", OUT + "/st"], "executor"),
     (["study", "parametric", "--quick", "--workers", "0", "-o", OUT + "/st"], "workers"),
+    (["study", "parametric", "--quick", "--seeds", "1,1", "-o", OUT + "/st"], "repeats"),
+    (["study", "parametric", "--specimen", S, "--seeds", "1,2", "-o", OUT + "/st"], "--seeds"),
+    # studies over the specimen
+    (["study", "heterogeneous", "--fractions", "120", "-o", OUT + "/st"], "--fractions"),
+    (["study", "heterogeneous", "--fractions", "a,b", "-o", OUT + "/st"], "--fractions"),
+    (["study", "heterogeneous", "--grid", "{inputs}/grid_fractions.toml", "-o", OUT + "/st"], "sum to 1"),
+    (["study", "heterogeneous", "--seeds", "2,2", "-o", OUT + "/st"], "repeats"),
+    (["study", "lineation", "--angles", "95", "-o", OUT + "/st"], "--angles"),
+    (["study", "lineation", "--quick", "--grid", "{inputs}/grid_long_rods.toml", "-o", OUT + "/st"], "fit"),
+    (["study", "lineation", "--tests", "bogus", "-o", OUT + "/st"], "--tests"),
+    (["study", "run", "{inputs}/grid_unknown_key.toml", "-o", OUT + "/st"], "spacing"),
+    (["study", "run", "{inputs}/grid_no_base.toml", "-o", OUT + "/st"], "[study]"),
+    (["study", "run", "{inputs}/missing.toml", "-o", OUT + "/st"], "does not exist"),
     # calibrate
     (["calibrate", "--specimen", S, "-o", OUT + "/c"], "give at least one target"),
     (["calibrate", "--ucs", "20MPa", "--tensile", "50MPa", "--specimen", S, "-o", OUT + "/c"], "must exceed"),

@@ -219,3 +219,24 @@ def test_progress_line():
     assert text.count("\r") == 3 and text.endswith("\n")
     assert "ETA <= 6:38" in text and "ETA 0:02" in text and "done in 0:02" in text
     assert "stress    5.000 MPa" in text and "cracks       3" in text
+
+
+@pytest.mark.parametrize("kratio", [1.5, 3.0])
+def test_hex_lattice_poisson_from_the_command_line(tmp_path, kratio):
+    """`rockdem ucs` on the hex-lattice preset with unbreakable bonds gives the lattice's nu within 2%.
+
+    Lattice springs per bond K_n = E* t, K_s = K_n / kappa*: nu = (K_n - K_s) / (3 K_n + K_s)
+    (docs/model.md 6.5). The elastic nu (no crack ever forms) and the circle's are both checked.
+    """
+    spec = tmp_path / "hex.h5"
+    assert _run(["specimen", "hex-lattice", "-o", spec, "--json"], tmp_path).returncode == 0
+    p = _run(["ucs", spec, "--set", "fj_ten=1e15", "--set", "fj_coh=1e15", "--set", f"fj_kratio={kratio}",
+              "--max-strain", "0.0005", "--checkpoint-every", "0", "-o", tmp_path / "r.h5", "--json",
+              "--threads", "1"], tmp_path)  # fmt: skip
+    assert p.returncode == 0, p.stderr
+    res = json.loads(p.stdout)
+    nu = (1 - 1 / kratio) / (3 + 1 / kratio)
+    assert res["stop_reason"] == "max_strain" and res["cracks_tension"] + res["cracks_shear"] == 0
+    assert res["valid"]["poisson_elastic"] and not res["valid"]["ucs_pa"]  # no peak: no UCS, but elastic nu
+    assert res["poisson_elastic"] == pytest.approx(nu, rel=0.02)
+    assert res["poisson_circle"] == pytest.approx(nu, rel=0.02)

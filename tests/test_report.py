@@ -107,7 +107,7 @@ def test_output_path_is_a_file(runs, tmp_path):
 
 
 def test_study_directory_goes_to_the_study_report(tmp_path, monkeypatch):
-    import rockdem.studies.parametric as P
+    import rockdem.studies.study as P
     import rockdem.studies.report as SR
 
     (tmp_path / "study.json").write_text("{}")

@@ -8,7 +8,7 @@ from rockdem.studies.grid import QUICK_GRID, THESIS_GRID, Grid
 
 def test_thesis_grid_is_table_3_1():
     g = Grid(THESIS_GRID)
-    mats = g.materials()
+    mats = g.points()
     assert len(g) == len(mats) == 108
     assert {m["fj_emod"] for m in mats} == {10e9, 20e9, 30e9, 40e9}
     assert {m["fj_kratio"] for m in mats} == {1.0, 2.0, 3.0}
@@ -26,8 +26,8 @@ def test_quick_grid_is_2x2x2x2():
 def test_grid_file_with_units_fixed_and_test_parameters(tmp_path):
     p = tmp_path / "g.toml"
     p.write_text('[grid]\nfj_emod = ["10GPa", "20GPa"]\nspeed = ["5mm/s", "2.5mm/s"]\n[fixed]\nfj_fa = "25deg"\n')
-    g = Grid.from_toml(p)
-    mats = g.materials()
+    g = Grid.from_toml(p)[0]
+    mats = g.points()
     assert len(mats) == 4
     assert mats[0] == {"fj_fa": 25.0, "fj_emod": 10e9, "speed": 5e-3}
     test, fj = split_parameters(mats[3])
@@ -39,7 +39,7 @@ def test_grid_file_with_units_fixed_and_test_parameters(tmp_path):
     [
         ({"fj_emodd": [1e9]}, None, ["unknown parameter", "fj_emodd"]),
         ({"fj_emod": []}, None, ["fj_emod", "empty"]),
-        ({"fj_emod": ["-1GPa"]}, None, ["fj_emod", "-1GPa", "> 0"]),
+        ({"fj_emod": ["-1GPa"]}, None, ["fj_emod", "-1GPa", "(0, 1e+13]"]),
         ({"fj_emod": ["10 furlongs"]}, None, ["fj_emod", "furlongs"]),
         ({"speed": ["0mm/s"]}, None, ["speed"]),
         ({"stop_fraction": [1.5]}, None, ["stop_fraction"]),

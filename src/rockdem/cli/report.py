@@ -17,7 +17,7 @@ from .common import emit_json, fail
 
 
 def _study_report(path, out, json_out):
-    from ..studies.parametric import load_study
+    from ..studies.study import load_study
     from ..studies.report import write_study_outputs
 
     if out is not None:

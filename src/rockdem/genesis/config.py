@@ -70,7 +70,7 @@ ASSIGNMENT_KEYS = schema(
     Param("phase", None, 1, "rods: the inclusion phase (name or index); the others' balls are phase 0"),
     Param("length", "length", None, "rods: length [m] (default 0.4 x width)", lo=0, lo_open=True),
     Param("width", "length", None, "rods: width [m] (default 3 mean ball diameters of phase 0)", lo=0, lo_open=True),
-    Param("angle", "angle", 0.0, "rods: angle to the loading (y) axis [deg]; 0 = parallel to loading"),
+    Param("angle", "angle", 0.0, "rods: angle to the loading (y) axis [deg]; 0 = parallel to loading", lo=0, hi=90),
     Param("fraction", "dimensionless", 0.15, "rods: area fraction of the specimen covered by rods [-]", lo=0, hi=1,
           hi_open=True),
     Param("function", None, None, "function: 'module:name' (or a Python callable) f(x, y) -> phase index array"),
@@ -165,10 +165,24 @@ class GenesisConfig:
 
     @property
     def packing_modulus(self):
-        """E* of the frictionless packing contacts [Pa]."""
+        """E* of the frictionless packing contacts [Pa]: ``pack_emod``, else the phases' fj_emod weighted
+        by their area shares (random: the fractions; rods: the rods' area fraction; otherwise equal weights).
+
+        *Decision*: the weights make a mixture with 0% of a phase pack exactly as the specimen of the other
+        phase alone (the packing modulus only steers the packing; P_m is reached either way).
+        """
         if self.pack_emod is not None:
             return self.pack_emod
-        return float(np.mean([p.fj["fj_emod"] for p in self.phases]))
+        emod = np.array([p.fj["fj_emod"] for p in self.phases])
+        a, n = self.assignment, len(self.phases)
+        if a.kind == "random" and a.fractions is not None:
+            w = np.asarray(a.fractions, float)
+        elif a.kind == "rods":
+            w = np.zeros(n)
+            w[0], w[a.phase] = 1.0 - a.fraction, a.fraction
+        else:
+            w = np.ones(n)
+        return float(np.sum(w * emod) / np.sum(w))
 
     def phase_index(self, ref, field_name="assignment.phase"):
         if isinstance(ref, str) and not ref.lstrip("-").isdigit():

@@ -45,16 +45,21 @@ def place_rods(cfg, rng, max_tries=20000):
     th = math.radians(a.angle)
     ux, uy = math.sin(th), math.cos(th)  # angle from the y (loading) axis
     vx, vy = -uy, ux
-    n = int(round(a.fraction * cfg.area / (length * width)))
-    if n == 0:
-        return np.zeros((0, 4))
     # corners relative to the centre
     corners = np.array([[su * 0.5 * length * ux + sv * 0.5 * width * vx, su * 0.5 * length * uy + sv * 0.5 * width * vy]
                         for su in (-1, 1) for sv in (-1, 1)])  # fmt: skip
     ext = np.abs(corners).max(axis=0)
-    if cfg.shape == "rectangle" and (2 * ext[0] > cfg.width or 2 * ext[1] > cfg.height):
+    too_big = (2 * ext[0] > cfg.width or 2 * ext[1] > cfg.height) if cfg.shape == "rectangle" else (
+        np.hypot(0.5 * length, 0.5 * width) > 0.5 * cfg.width)
+    if too_big:
         raise ValueError(f"assignment.length: a rod {length * 1e3:.4g} mm x {width * 1e3:.4g} mm at "
                          f"{a.angle:g} deg does not fit in the specimen")  # fmt: skip
+    n = int(round(a.fraction * cfg.area / (length * width)))
+    if n == 0:
+        if a.fraction > 0:
+            raise ValueError(f"assignment.fraction: {a.fraction:g} of the area is less than half of one rod "
+                             f"({length * width / cfg.area:.3g} of the area); make the rods smaller")  # fmt: skip
+        return np.zeros((0, 4))
     rods = []
     tries = 0
     while len(rods) < n:

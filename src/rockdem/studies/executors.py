@@ -15,6 +15,12 @@ from concurrent.futures.process import BrokenProcessPool
 from .tasks import read_result, run_task
 
 
+def failed_result(task, error):
+    """The result of a task whose worker failed (not written: a resumed study tries the task again)."""
+    return {"status": "failed", "id": task["id"], "kind": task.get("kind", "labtest"), "error": error,
+            **{k: task[k] for k in ("test", "material", "point") if k in task}}  # fmt: skip
+
+
 def cores():
     try:
         return len(os.sched_getaffinity(0))
@@ -82,8 +88,7 @@ class LocalExecutor:
                     deaths[tid] = deaths.get(tid, 0) + 1
                 if deaths and max(deaths.values()) > self.max_worker_deaths:
                     worst = max(deaths, key=deaths.get)
-                    yield {"status": "failed", "id": worst, "error": "worker process died repeatedly",
-                           "test": pending[worst]["test"], "material": pending[worst]["material"]}  # fmt: skip
+                    yield failed_result(pending[worst], "worker process died repeatedly")
                     pending.pop(worst)
 
 
@@ -126,9 +131,7 @@ class DaskExecutor:
             try:
                 yield fut.result()
             except Exception as e:  # KilledWorker etc.: the simulation itself never raises
-                t = by_key[fut.key]
-                yield {"status": "failed", "id": t["id"], "test": t["test"], "material": t["material"],
-                       "error": f"{type(e).__name__}: {e}"}  # fmt: skip
+                yield failed_result(by_key[fut.key], f"{type(e).__name__}: {e}")
 
     def close(self):
         self.client.close()

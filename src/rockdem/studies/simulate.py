@@ -1,7 +1,8 @@
-"""One study simulation: a lab test on the study's specimen with the task's material.
+"""The work of one study task: making a specimen, or a lab test on one.
 
 A run file left at a checkpoint by a killed worker (status "running") is resumed
-from there (bit-identical to an uninterrupted run) instead of started again.
+from there (bit-identical to an uninterrupted run) instead of started again. A
+specimen is written atomically, so a killed genesis leaves no file and is simply redone.
 """
 
 from pathlib import Path
@@ -30,3 +31,18 @@ def simulate(task):
     job = run_labtest(task["test"], spec, test_params, fj, out=run_file,
                       specimen_info={"specimen_path": str(task["specimen"])})  # fmt: skip
     return job.summary()
+
+
+def make_specimen_task(task):
+    """Make the specimen of a genesis task into its ``specimen_file``; returns its statistics."""
+    from ..genesis.config import merge_raw, validate
+    from ..genesis.pack import make_specimen
+    from ..io.specimen_file import save_specimen
+
+    cfg = validate(merge_raw(None, task["raw"]), preset=task.get("preset"))
+    spec = make_specimen(cfg, force=True)  # the study checked the sizes before starting
+    save_specimen(spec, task["specimen_file"])
+    st = spec.meta["stats"]
+    return {"hash": spec.content_hash(), "seed": cfg.seed, "balls": st["balls"], "bonds": st["bonds"],
+            "bonds_per_ball": st["bonds_per_ball"], "porosity": st["porosity"],
+            "phase_area_fractions": st["phase_area_fractions"], "seconds": st["seconds"]}  # fmt: skip

@@ -2,9 +2,9 @@
 
 A task is a plain dict (it travels to worker processes and Dask workers)::
 
-    {"id": "m007-ucs", "test": "ucs" | "tension", "material": {name: SI value},
-     "specimen": path, "run_file": path, "result_file": path, "lock_file": path,
-     "threads": Numba threads}
+    {"id": "m007-s1-ucs", "kind": "labtest", "test": "ucs" | "tension", "material": {name: SI value},
+     "specimen": path, "run_file": path, "result_file": path, "lock_file": path, "threads": Numba threads}
+    {"id": "g1a2b3c4d5e6f", "kind": "genesis", "raw": genesis config, "specimen_file": path, ...}
 
 :func:`run_task` holds an exclusive ``flock`` on the task's lock file while it
 runs, so a task cannot run twice at once (a resumed driver waits for a run left
@@ -39,8 +39,9 @@ def run_task(task):
     lock_path.parent.mkdir(parents=True, exist_ok=True)
     with open(lock_path, "a+") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)  # waits for a run of the same task still going elsewhere
-        for key in ("run_file", "result_file"):  # temporaries a killed writer left (no live writer: we hold the lock)
-            remove_stale_temporaries(task[key])
+        for key in ("run_file", "specimen_file", "result_file"):  # temporaries a killed writer left (we hold the lock)
+            if key in task:
+                remove_stale_temporaries(task[key])
         done = read_result(task["result_file"])
         if done is not None:
             return done
@@ -49,14 +50,18 @@ def run_task(task):
             from ..kernels.jit import set_threads
 
             set_threads(int(task.get("threads", 1)))
-            from .simulate import simulate
+            from .simulate import make_specimen_task, simulate
 
-            props = simulate(task)
-            result = {"status": "ok", "properties": props}
+            work = make_specimen_task if task.get("kind") == "genesis" else simulate
+            result = {"status": "ok", "properties": work(task)}
         except Exception as exc:  # a failing simulation must not stop the study
             result = {"status": "failed", "error": f"{type(exc).__name__}: {exc}", "traceback": traceback.format_exc()}
-        result.update(id=task["id"], test=task["test"], material=task["material"],
-                      run_file=os.path.relpath(task["run_file"], Path(task["result_file"]).parent.parent),
-                      seconds=round(time.perf_counter() - t0, 3))  # fmt: skip
+        base = Path(task["result_file"]).parent.parent
+        result.update(id=task["id"], kind=task.get("kind", "labtest"), seconds=round(time.perf_counter() - t0, 3))
+        if result["kind"] == "labtest":
+            result.update(test=task["test"], material=task["material"], point=task.get("point"),
+                          run_file=os.path.relpath(task["run_file"], base))  # fmt: skip
+        else:
+            result.update(specimen_file=os.path.relpath(task["specimen_file"], base))
         atomic_write_text(task["result_file"], json.dumps(result, indent=1))
         return result

@@ -1,4 +1,8 @@
-"""``rockdem vtk``: .vtp snapshots and .pvd indexes that parse, with the right counts."""
+"""``rockdem vtk``: .vtp snapshots and .pvd indexes that parse, with the right counts.
+
+The files are binary by default (appended raw data, zlib blocks): they are decoded here with
+rockdem.io.vtk.read_polydata, whose block decoding is itself checked against zlib below.
+"""
 
 import json
 import xml.etree.ElementTree as ET
@@ -25,24 +29,19 @@ def runs(small_runs):
     return small_runs
 
 
-def parse_vtp(path):
-    """Parse a .vtp and check its internal consistency; returns (piece attrs, {section: {name: array}})."""
-    root = ET.parse(path).getroot()
+def parse_vtp(path, binary=True):
+    """Decode a .vtp and check its internal consistency; returns (piece attrs, {section: {name: array}})."""
+    data = path.read_bytes()
+    root = ET.fromstring(data[:data.find(b"<AppendedData")] + b"</VTKFile>" if binary else data)
     assert root.tag == "VTKFile" and root.attrib["type"] == "PolyData"
-    piece = root.find("PolyData/Piece")
-    npts, nverts, nlines = (int(piece.attrib[k]) for k in ("NumberOfPoints", "NumberOfVerts", "NumberOfLines"))
-    out = {}
-    for sec in ("Points", "PointData", "CellData", "Verts", "Lines"):
-        el = piece.find(sec)
-        out[sec] = {}
-        if el is None:
-            continue
-        for da in el.findall("DataArray"):
-            nc = int(da.attrib.get("NumberOfComponents", 1))
-            dt = np.int64 if da.attrib["type"].startswith("Int") else float
-            vals = np.array((da.text or "").split(), dtype=dt)
-            assert vals.size % nc == 0
-            out[sec][da.attrib["Name"]] = vals.reshape(-1, nc) if nc > 1 else vals
+    formats = {da.attrib["format"] for da in root.iter("DataArray")}
+    if binary:  # the default: every array in the compressed appended block
+        assert root.attrib["compressor"] == "vtkZLibDataCompressor" and root.attrib["header_type"] == "UInt64"
+        assert formats == {"appended"} and b'<AppendedData encoding="raw">' in data
+    else:
+        assert "compressor" not in root.attrib and formats == {"ascii"}
+    attrs, out = V.read_polydata(path)
+    npts, nverts, nlines = (int(attrs[k]) for k in ("NumberOfPoints", "NumberOfVerts", "NumberOfLines"))
     assert out["Points"]["Points"].shape == (npts, 3)
     for name, v in out["PointData"].items():
         assert len(v) == npts, name
@@ -53,7 +52,7 @@ def parse_vtp(path):
             conn, offs = out[sec]["connectivity"], out[sec]["offsets"]
             assert len(offs) == n and offs[-1] == len(conn) == per * n
             assert conn.min() >= 0 and conn.max() < npts
-    return piece.attrib, out
+    return attrs, out
 
 
 @pytest.mark.parametrize("test", ["ucs", "tension"])
@@ -145,7 +144,7 @@ def test_bad_input_exit_2_nothing_written(tmp_path):
 
 
 def test_polydata_checks_lengths_and_writes_vertices():
-    text = V.polydata(np.zeros((3, 2)), {"radius": np.ones(3), "v": np.ones((3, 2))}, verts=True)
+    text = V.polydata(np.zeros((3, 2)), {"radius": np.ones(3), "v": np.ones((3, 2))}, verts=True, ascii=True)
     root = ET.fromstring(text)
     piece = root.find("PolyData/Piece")
     assert piece.attrib["NumberOfVerts"] == "3"
@@ -154,8 +153,50 @@ def test_polydata_checks_lengths_and_writes_vertices():
         V.polydata(np.zeros((3, 2)), {"radius": np.ones(2)})
     with pytest.raises(ValueError, match="cell data"):
         V.polydata(np.zeros((3, 2)), lines=[[0, 1]], cell_data={"state": [1, 2]})
-    empty = ET.fromstring(V.segments_polydata(np.zeros((0, 2)), np.zeros((0, 2)), {"mode": np.zeros(0, int)}))
-    assert empty.find("PolyData/Piece").attrib["NumberOfLines"] == "0"
+    empty = V.read_polydata(V.segments_polydata(np.zeros((0, 2)), np.zeros((0, 2)), {"mode": np.zeros(0, int)}))
+    assert empty[0]["NumberOfLines"] == "0" and empty[1]["CellData"]["mode"].size == 0
+
+
+@pytest.mark.parametrize("n", [0, 1, 4096, 10_000])  # no block, one partial, one full (32 KiB), three blocks
+def test_binary_arrays_round_trip_through_the_zlib_blocks(n):
+    rng = np.random.default_rng(n)
+    pos = rng.normal(size=(n, 2))
+    pd = {"radius": rng.uniform(1e-4, 2e-4, n), "fragment": rng.integers(-1, 5, n), "v": rng.normal(size=(n, 2))}
+    data = V.polydata(pos, pd, verts=True)
+    assert isinstance(data, bytes)
+    attrs, out = V.read_polydata(data)
+    assert int(attrs["NumberOfPoints"]) == n
+    np.testing.assert_array_equal(out["Points"]["Points"][:, :2], pos)
+    np.testing.assert_array_equal(out["PointData"]["radius"], pd["radius"])
+    np.testing.assert_array_equal(out["PointData"]["fragment"], pd["fragment"])
+    np.testing.assert_array_equal(out["PointData"]["v"][:, :2], pd["v"])
+    np.testing.assert_array_equal(out["Verts"].get("offsets", np.zeros(0)), np.arange(1, n + 1))
+    raw = pd["radius"].astype("<f8").tobytes()
+    block = V.zlib_blocks(raw)
+    nblocks, size, last = np.frombuffer(block, "<u8", 3)
+    assert nblocks == -(-len(raw) // V.BLOCK) and size == V.BLOCK
+    assert last == (0 if len(raw) % V.BLOCK == 0 else len(raw) % V.BLOCK)
+    assert V.unzlib_blocks(block) == raw
+    if n:
+        with pytest.raises(Exception):
+            V.unzlib_blocks(block[:-3])  # a truncated block does not decode
+
+
+def test_ascii_on_request_holds_the_same_arrays_and_is_larger(runs, tmp_path):
+    r = invoke("vtk", runs["ucs"], "-o", tmp_path / "a", "--ascii")
+    assert r.exit_code == 0, r.output
+    assert "ASCII" in r.stdout
+    V.export_run(runs["ucs"], tmp_path / "b")
+    files = sorted(p.name for p in (tmp_path / "a").glob("*.vtp"))
+    assert files == sorted(p.name for p in (tmp_path / "b").glob("*.vtp")) and files
+    for name in files:
+        (pa, a), (pb, b) = parse_vtp(tmp_path / "a" / name, binary=False), parse_vtp(tmp_path / "b" / name)
+        assert pa == pb and {k: set(v) for k, v in a.items()} == {k: set(v) for k, v in b.items()}
+        for sec in a:
+            for key in a[sec]:
+                np.testing.assert_allclose(a[sec][key], b[sec][key], rtol=1e-8, atol=1e-300)
+    size = {d: sum(p.stat().st_size for p in (tmp_path / d).glob("*_balls_*.vtp")) for d in "ab"}
+    assert size["b"] < 0.8 * size["a"]
 
 
 def test_phase_comes_from_the_specimen_file_the_run_names(tmp_path):

@@ -1,6 +1,8 @@
 """``rockdem vtk``: ParaView files (.vtp per snapshot, .pvd indexes) from a run file.
 
-    rockdem vtk RUN.h5 [-o DIR] [--json]        # DIR defaults to RUN_vtk/ next to RUN.h5
+    rockdem vtk RUN.h5 [-o DIR] [--ascii] [--json]   # DIR defaults to RUN_vtk/ next to RUN.h5
+
+Data arrays are binary (appended, zlib-compressed) unless ``--ascii`` asks for plain text.
 
 Open DIR/RUN_balls.pvd in ParaView and apply a Glyph filter (Sphere, scale array
 ``radius``, scale factor 2), or DIR/RUN.pvd for everything (balls, bonds, cracks,
@@ -27,6 +29,7 @@ def register(app):
     def vtk(
         run_file: Path = typer.Argument(..., help="Run file (from `rockdem ucs` / `rockdem tension`)."),
         out: Optional[Path] = typer.Option(None, "-o", "--out", help="Output folder (default: RUN_vtk/)."),
+        ascii_: bool = typer.Option(False, "--ascii", help="Plain-text data arrays (default: binary, zlib)."),
         json_out: bool = typer.Option(False, "--json", help="Print one JSON object (the paths) only."),
     ):
         """ParaView export: balls (radius, phase, fragment, velocity, stresses), bonds (state, force) and
@@ -45,11 +48,13 @@ def register(app):
             fail(f"output {str(target)!r} exists and is not a directory")
         if not target.exists() and not target.parent.exists():
             fail(f"output folder {str(target.parent)!r} does not exist")
-        res = export_record(rec, target, run_file.stem)
+        res = export_record(rec, target, run_file.stem, ascii=ascii_)
         if json_out:
             emit_json({"pvd": str(res["pvd"]), "pvd_kinds": {k: str(v) for k, v in res["pvd_kinds"].items()},
                        "files": len(res["files"]), "snapshots": res["snapshots"], "csv": str(res["csv"])})  # fmt: skip
         else:
-            typer.echo(f"{len(res['snapshots'])} snapshots, {len(res['files'])} .vtp files in {target}")
+            size = sum(p.stat().st_size for p in res["files"]) / 1e6
+            typer.echo(f"{len(res['snapshots'])} snapshots, {len(res['files'])} .vtp files "
+                       f"({'ASCII' if ascii_ else 'binary, zlib'}, {size:.3g} MB) in {target}")
             typer.echo(f"ParaView: open {res['pvd_kinds'].get('balls', res['pvd'])} (Glyph: Sphere, scale array "
                        f"radius, factor 2), or {res['pvd']} for all parts")  # fmt: skip

@@ -1,5 +1,10 @@
-"""ParaView output: VTK XML PolyData (``.vtp``, ASCII data arrays) per snapshot, indexed
-by ``.pvd`` collections (docs/report-and-vtk.md).
+"""ParaView output: VTK XML PolyData (``.vtp``) per snapshot, indexed by ``.pvd``
+collections (docs/report-and-vtk.md).
+
+Data arrays are binary by default: appended raw data, zlib-compressed in 32 KiB blocks
+(``format="appended"``, ``encoding="raw"``, ``compressor="vtkZLibDataCompressor"``,
+``header_type="UInt64"``), which ParaView and VTK read natively; ``ascii=True`` writes
+plain-text arrays instead. :func:`read_polydata` reads either kind back into NumPy arrays.
 
 Each snapshot ``k`` writes separate datasets, so that they can be shown and filtered apart:
 
@@ -28,29 +33,92 @@ and ``NAME_balls.pvd``, ``NAME_bonds.pvd``, ... each kind alone (the one to Glyp
 import csv
 import io
 import os
+import xml.etree.ElementTree as ET
+import zlib
 from pathlib import Path
 
 import numpy as np
 
-from .atomic import atomic_write_text
+from .atomic import atomic_write_bytes, atomic_write_text
 from .runfile import RunFileError, read_run
 from .specimen_file import load_specimen
 
 KINDS = ("balls", "bonds", "cracks", "walls")
+BLOCK = 1 << 15  # uncompressed bytes per zlib block (VTK's default)
+ZLIB_LEVEL = 6
+_TYPES = {"Int64": "<i8", "Float64": "<f8"}
 
 
 def _write_text(path, text):
     atomic_write_text(path, text)
 
 
-def _array(name, values, ncomp=1):
+def _write_vtp(path, data):
+    (atomic_write_bytes if isinstance(data, bytes) else atomic_write_text)(path, data)
+
+
+def _typed(values):
+    """(VTK type name, little-endian contiguous array): integers and booleans as Int64, the rest Float64."""
     values = np.asarray(values)
     if values.dtype.kind in "iub":
-        typ, txt = "Int64", " ".join(map(str, values.astype(np.int64).ravel().tolist()))
+        return "Int64", np.ascontiguousarray(values, dtype="<i8")
+    return "Float64", np.ascontiguousarray(values, dtype="<f8")
+
+
+def zlib_blocks(raw, level=ZLIB_LEVEL):
+    """``raw`` bytes as VTK's compressed-data layout (header_type UInt64):
+    [number of blocks, block size, last partial block size (0 if full), compressed size of each block] as
+    little-endian UInt64, then the zlib streams of the blocks."""
+    raw = memoryview(raw)
+    n = len(raw)
+    nblocks = (n + BLOCK - 1) // BLOCK
+    blocks = [zlib.compress(raw[i * BLOCK:(i + 1) * BLOCK], level) for i in range(nblocks)]
+    last = n - (nblocks - 1) * BLOCK if nblocks else 0
+    header = np.array([nblocks, BLOCK, 0 if last == BLOCK else last, *map(len, blocks)], dtype="<u8")
+    return header.tobytes() + b"".join(blocks)
+
+
+def unzlib_blocks(buf, offset=0):
+    """Inverse of :func:`zlib_blocks` for the data starting at ``offset``: the uncompressed bytes."""
+    nblocks, block, last = (int(v) for v in np.frombuffer(buf, "<u8", 3, offset))
+    sizes = np.frombuffer(buf, "<u8", nblocks, offset + 24).astype(np.int64)
+    pos = offset + 24 + 8 * nblocks
+    out = []
+    for i, c in enumerate(sizes):
+        data = zlib.decompress(buf[pos:pos + c])
+        want = last if (i == nblocks - 1 and last) else block
+        if len(data) != want:
+            raise ValueError(f"VTK zlib block {i}: {len(data)} bytes, the header says {want}")
+        out.append(data)
+        pos += c
+    return b"".join(out)
+
+
+class _Appended:
+    """The appended-data section being built: each array's compressed bytes, and its offset."""
+
+    def __init__(self):
+        self.chunks, self.size = [], 0
+
+    def add(self, arr):
+        chunk = zlib_blocks(arr.tobytes())
+        off = self.size
+        self.chunks.append(chunk)
+        self.size += len(chunk)
+        return off
+
+
+def _array(name, values, ncomp=1, appended=None):
+    """One DataArray element: ASCII text (``appended`` None) or a reference into the appended data."""
+    typ, arr = _typed(values)
+    head = f'<DataArray type="{typ}" Name="{name}" NumberOfComponents="{ncomp}"'
+    if appended is not None:
+        return f'{head} format="appended" offset="{appended.add(arr)}"/>'
+    if typ == "Int64":
+        txt = " ".join(map(str, arr.ravel().tolist()))
     else:
-        typ = "Float64"
-        txt = " ".join(f"{v:.9g}" for v in np.asarray(values, float).ravel().tolist())
-    return f'<DataArray type="{typ}" Name="{name}" NumberOfComponents="{ncomp}" format="ascii">{txt}</DataArray>'
+        txt = " ".join(f"{v:.9g}" for v in arr.ravel().tolist())
+    return f'{head} format="ascii">{txt}</DataArray>'
 
 
 def _vec3(xy):
@@ -67,15 +135,19 @@ def _data(values):
     return v, 1
 
 
-def _cells(tag, conn, per):
+def _cells(tag, conn, per, app):
     n = len(conn)
-    return [f"<{tag}>", _array("connectivity", np.asarray(conn, np.int64).ravel()),
-            _array("offsets", per * np.arange(1, n + 1, dtype=np.int64)), f"</{tag}>"]  # fmt: skip
+    return [f"<{tag}>", _array("connectivity", np.asarray(conn, np.int64).ravel(), appended=app),
+            _array("offsets", per * np.arange(1, n + 1, dtype=np.int64), appended=app), f"</{tag}>"]  # fmt: skip
 
 
-def polydata(points, point_data=None, lines=None, cell_data=None, verts=False):
-    """VTK XML PolyData text: points (K, 2); line cells (L, 2) point indices; or, with
-    ``verts``, one vertex cell per point (cell data then applies to the vertices)."""
+def polydata(points, point_data=None, lines=None, cell_data=None, verts=False, ascii=False):
+    """VTK XML PolyData: points (K, 2); line cells (L, 2) point indices; or, with ``verts``,
+    one vertex cell per point (cell data then applies to the vertices).
+
+    Returns bytes (binary appended, zlib-compressed arrays), or text with ``ascii``.
+    """
+    app = None if ascii else _Appended()
     pts = _vec3(points)
     point_data = point_data or {}
     cell_data = cell_data or {}
@@ -83,39 +155,93 @@ def polydata(points, point_data=None, lines=None, cell_data=None, verts=False):
     nv = len(pts) if verts else 0
     if nl and nv:
         raise ValueError("polydata: vertices and lines in one dataset are not supported")
+    compressor = "" if ascii else ' compressor="vtkZLibDataCompressor"'
     parts = ['<?xml version="1.0"?>',
-             '<VTKFile type="PolyData" version="0.1" byte_order="LittleEndian" header_type="UInt64">', "<PolyData>",
+             f'<VTKFile type="PolyData" version="1.0" byte_order="LittleEndian" header_type="UInt64"{compressor}>',
+             "<PolyData>",
              f'<Piece NumberOfPoints="{len(pts)}" NumberOfVerts="{nv}" NumberOfLines="{nl}" NumberOfStrips="0" '
-             'NumberOfPolys="0">', "<Points>", _array("Points", pts, 3), "</Points>", "<PointData>"]  # fmt: skip
+             'NumberOfPolys="0">', "<Points>", _array("Points", pts, 3, app), "</Points>", "<PointData>"]  # fmt: skip
     for k, v in point_data.items():
         arr, nc = _data(v)
         if len(arr) != len(pts):
             raise ValueError(f"polydata: point data {k!r} has {len(arr)} values for {len(pts)} points")
-        parts.append(_array(k, arr, nc))
+        parts.append(_array(k, arr, nc, app))
     parts.append("</PointData>")
     ncell = nl + nv
     if nv:
-        parts += _cells("Verts", np.arange(nv), 1)
+        parts += _cells("Verts", np.arange(nv), 1, app)
     if nl:
-        parts += _cells("Lines", np.asarray(lines, np.int64).reshape(-1, 2), 2)
+        parts += _cells("Lines", np.asarray(lines, np.int64).reshape(-1, 2), 2, app)
     parts.append("<CellData>")
     for k, v in cell_data.items():
         arr, nc = _data(v)
         if len(arr) != ncell:
             raise ValueError(f"polydata: cell data {k!r} has {len(arr)} values for {ncell} cells")
-        parts.append(_array(k, arr, nc))
-    parts += ["</CellData>", "</Piece>", "</PolyData>", "</VTKFile>", ""]
-    return "\n".join(parts)
+        parts.append(_array(k, arr, nc, app))
+    parts += ["</CellData>", "</Piece>", "</PolyData>"]
+    if ascii:
+        return "\n".join(parts + ["</VTKFile>", ""])
+    head = "\n".join(parts + ['<AppendedData encoding="raw">', "_"]).encode()
+    return head + b"".join(app.chunks) + b"\n</AppendedData>\n</VTKFile>\n"
 
 
-def segments_polydata(p0, p1, cell_data):
-    """Line segments p0[i]-p1[i] as PolyData (2 points per segment)."""
+def read_polydata(data):
+    """Read a .vtp written by :func:`polydata` (path, bytes or text; ASCII or appended raw, zlib or not).
+
+    Returns (Piece attributes, {section: {array name: array}}) for the sections Points,
+    PointData, CellData, Verts and Lines; arrays with several components are (n, ncomp).
+    """
+    if isinstance(data, (str, os.PathLike)) and not str(data).lstrip().startswith("<"):
+        data = Path(data).read_bytes()
+    if isinstance(data, str):
+        data = data.encode()
+    raw = b""
+    cut = data.find(b"<AppendedData")
+    if cut >= 0:
+        start = data.index(b"_", data.index(b">", cut)) + 1
+        raw = data[start:data.rindex(b"</AppendedData>")]
+        data = data[:cut] + b"</VTKFile>"
+    root = ET.fromstring(data)
+    if root.tag != "VTKFile" or root.attrib.get("type") != "PolyData":
+        raise ValueError("read_polydata: not a VTK XML PolyData file")
+    zipped = root.attrib.get("compressor") == "vtkZLibDataCompressor"
+    if root.attrib.get("compressor") not in (None, "vtkZLibDataCompressor"):
+        raise ValueError(f"read_polydata: compressor {root.attrib['compressor']!r} is not supported")
+    piece = root.find("PolyData/Piece")
+    out = {}
+    for sec in ("Points", "PointData", "CellData", "Verts", "Lines"):
+        out[sec] = {}
+        el = piece.find(sec)
+        for da in [] if el is None else el.findall("DataArray"):
+            nc = int(da.attrib.get("NumberOfComponents", 1))
+            dt = _TYPES[da.attrib["type"]]
+            fmt = da.attrib.get("format", "ascii")
+            if fmt == "ascii":
+                vals = np.array((da.text or "").split(), dtype=np.dtype(dt).type)
+            elif fmt == "appended":
+                off = int(da.attrib["offset"])
+                if zipped:
+                    buf = unzlib_blocks(raw, off)
+                else:
+                    n = int(np.frombuffer(raw, "<u8", 1, off)[0])
+                    buf = raw[off + 8:off + 8 + n]
+                vals = np.frombuffer(buf, dtype=dt).copy()
+            else:
+                raise ValueError(f"read_polydata: DataArray format {fmt!r} is not supported")
+            if vals.size % nc:
+                raise ValueError(f"read_polydata: {da.attrib['Name']!r} has {vals.size} values for {nc} components")
+            out[sec][da.attrib["Name"]] = vals.reshape(-1, nc) if nc > 1 else vals
+    return dict(piece.attrib), out
+
+
+def segments_polydata(p0, p1, cell_data, ascii=False):
+    """Line segments p0[i]-p1[i] as PolyData (2 points per segment); bytes, or text with ``ascii``."""
     p0 = np.asarray(p0, float).reshape(-1, 2)
     p1 = np.asarray(p1, float).reshape(-1, 2)
     pts = np.empty((2 * len(p0), 2))
     pts[0::2], pts[1::2] = p0, p1
     lines = np.arange(2 * len(p0)).reshape(-1, 2)
-    return polydata(pts, lines=lines, cell_data=cell_data)
+    return polydata(pts, lines=lines, cell_data=cell_data, ascii=ascii)
 
 
 def write_pvd(path, entries):
@@ -139,8 +265,8 @@ def crack_endpoints(cracks):
     return c - d, c + d
 
 
-def write_snapshot(out_dir, name, k, balls, bonds, cracks, walls=None):
-    """Write the .vtp files of snapshot ``k``; returns {kind: file name}.
+def write_snapshot(out_dir, name, k, balls, bonds, cracks, walls=None, ascii=False):
+    """Write the .vtp files of snapshot ``k`` (binary, or ASCII with ``ascii``); returns {kind: file name}.
 
     balls: dict positions (N,2) and any of radius, phase, fragment, velocity (N,2),
     rotation, ... (every (N,) or (N,2) array becomes point data); bonds: dict a, b and
@@ -152,17 +278,18 @@ def write_snapshot(out_dir, name, k, balls, bonds, cracks, walls=None):
     n = len(pos)
     names = {kind: f"{name}_{kind}_{k:04d}.vtp" for kind in KINDS if kind != "walls" or walls is not None}
     pd = {key: v for key, v in balls.items() if key != "positions" and np.ndim(v) >= 1 and len(v) == n}
-    _write_text(out_dir / names["balls"], polydata(pos, pd, verts=True))
+    _write_vtp(out_dir / names["balls"], polydata(pos, pd, verts=True, ascii=ascii))
     a = np.asarray(bonds["a"], np.int64)
     lines = np.column_stack([a, np.asarray(bonds["b"], np.int64)]) if len(a) else None
     cd = {key: v for key, v in bonds.items() if key not in ("a", "b")} if lines is not None else None
-    _write_text(out_dir / names["bonds"], polydata(pos, lines=lines, cell_data=cd))
+    _write_vtp(out_dir / names["bonds"], polydata(pos, lines=lines, cell_data=cd, ascii=ascii))
     p0, p1 = crack_endpoints(cracks)
     ccd = {key: np.asarray(cracks[key]) for key in ("mode", "step", "time") if key in cracks}
-    _write_text(out_dir / names["cracks"], segments_polydata(p0, p1, ccd))
+    _write_vtp(out_dir / names["cracks"], segments_polydata(p0, p1, ccd, ascii=ascii))
     if walls is not None:
         w0 = np.asarray(walls["p0"], float).reshape(-1, 2)
-        _write_text(out_dir / names["walls"], segments_polydata(w0, walls["p1"], {"wall": np.arange(len(w0))}))
+        _write_vtp(out_dir / names["walls"], segments_polydata(w0, walls["p1"], {"wall": np.arange(len(w0))},
+                                                               ascii=ascii))
     return names
 
 
@@ -229,20 +356,21 @@ def specimen_phase(rec):
     return np.asarray(spec.phase, np.int64)
 
 
-def export_run(run_path, out_dir, name=None):
+def export_run(run_path, out_dir, name=None, ascii=False):
     """Write every snapshot of a run file as .vtp files plus the .pvd indexes into ``out_dir``.
 
     Returns {"pvd": path of NAME.pvd, "pvd_kinds": {kind: path}, "files": [paths], "snapshots": [rows]}
-    (NAME defaults to the run file's stem). Raises rockdem.io.runfile.RunFileError (nothing
+    (NAME defaults to the run file's stem). Data arrays are binary (zlib-compressed, appended),
+    or plain text with ``ascii``. Raises rockdem.io.runfile.RunFileError (nothing
     written) for a missing or foreign file, or one without snapshots.
     """
     rec = read_run(run_path)
     if not rec.main.snapshots:
         raise RunFileError(f"run file {str(run_path)!r} has no snapshots to export")
-    return export_record(rec, out_dir, name or Path(run_path).stem)
+    return export_record(rec, out_dir, name or Path(run_path).stem, ascii=ascii)
 
 
-def export_record(rec, out_dir, name):
+def export_record(rec, out_dir, name, ascii=False):
     """:func:`export_run` of a :class:`~rockdem.io.records.RunRecord` already read."""
     main = rec.main
     out_dir = Path(out_dir)
@@ -284,7 +412,7 @@ def export_record(rec, out_dir, name):
         walls = None
         if "walls_p0" in snap and len(snap["walls_p0"]):
             walls = {"p0": snap["walls_p0"], "p1": snap["walls_p1"]}
-        names = write_snapshot(out_dir, name, k, balls, bonds, cr, walls)
+        names = write_snapshot(out_dir, name, k, balls, bonds, cr, walls, ascii=ascii)
         files += [out_dir / v for v in names.values()]
         sample = int(attrs.get("sample", -1))
         row = {"index": k, "label": label, "step": step, "time": time, "balls": len(radius),

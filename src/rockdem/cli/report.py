@@ -1,6 +1,7 @@
 """``rockdem report``: an HTML page with the figures and tables of a run file, or of a study.
 
     rockdem report RUN.h5 [-o DIR] [--json]     # DIR defaults to RUN_report/ next to RUN.h5
+                                                 # (index.html, PNGs, viewer.html: the run viewer)
     rockdem report STUDY_DIR [--json]            # a study directory (has study.json)
 
 Bad input (a missing file, a file that is not a rockdem run file, a folder that is
@@ -67,7 +68,10 @@ def register(app):
         res = write_report(data, target)
         if json_out:
             emit_json({"kind": "run", "html": str(res["html"]), "dir": str(res["dir"]),
+                       "viewer": str(res["viewer"]) if res["viewer"] else None,
                        "figures": {k: str(v) for k, v in res["figures"].items()}})  # fmt: skip
         else:
             typer.echo(f"report {res['html']}")
+            if res["viewer"]:
+                typer.echo(f"viewer {res['viewer']}")
             typer.echo(f"figures: {', '.join(Path(p).name for p in res['figures'].values())}")

@@ -2,8 +2,8 @@
 docs/report-and-vtk.md and tables of the results and parameters.
 
     from rockdem.plot.report import write_run_report
-    out = write_run_report("ucs.h5")            # -> ucs_report/index.html + PNGs
-    out["html"], out["figures"]                 # paths
+    out = write_run_report("ucs.h5")            # -> ucs_report/index.html + PNGs + viewer.html
+    out["html"], out["figures"], out["viewer"]  # paths
 
 Figures (PNG, in the report folder):
 
@@ -19,6 +19,9 @@ Figures (PNG, in the report folder):
 - ``specimen_radius.png``: the packing at the start coloured by radius;
 - ``specimen_phase.png``: coloured by phase (only for specimens with more than one phase;
   the phases come from /specimen/phase, or from the specimen file the run names).
+
+Beside them, ``viewer.html``: the interactive run viewer (:mod:`rockdem.plot.viewer`), linked
+from the page.
 
 Everything is read from the run file (docs/run-file.md) by rockdem.io.runfile.read_run. Per-ball stresses
 come from the snapshot's ``ball_stress``; a run file without it gets them from the
@@ -36,6 +39,7 @@ from ..io.atomic import atomic_write_text
 from ..io.runfile import read_run
 from ..io.vtk import specimen_phase
 from . import labtest as F
+from .viewer import write_viewer
 
 FIGURES = ("stress_strain", "specimen_cracks", "fragments", "principal_stress", "rosette", "specimen_radius")
 
@@ -80,6 +84,7 @@ def read_report_data(path):
         "labels": main.labels,
         "phase": specimen_phase(rec),
     }
+    d["snapshot_list"] = list(main.snapshots)  # all of them, in the order taken (the viewer's)
     by_label = {s["attrs"]["label"]: s for s in main.snapshots}
     d["snapshots"] = {lab: by_label[lab] for lab in ("start", "peak", "end") if lab in by_label}
     if main.snapshots and "end" not in d["snapshots"]:  # a checkpoint file: the latest snapshot stands for "end"
@@ -367,7 +372,8 @@ def stage_rows(st, names):
     return rows
 
 
-CSS = """body{font-family:system-ui,sans-serif;margin:1.5em auto;max-width:1250px;color:#222;padding:0 1em}
+CSS = """p.viewer{background:#eef5fc;border:1px solid #c6dcf2;padding:0.5em 0.8em;font-size:14px}
+body{font-family:system-ui,sans-serif;margin:1.5em auto;max-width:1250px;color:#222;padding:0 1em}
 h1{font-size:1.5em}h2{font-size:1.2em;margin-top:1.6em;border-bottom:1px solid #ddd}
 table{border-collapse:collapse;font-size:13px;margin:0.4em 0}td,th{border:1px solid #ccc;padding:3px 8px}
 th{background:#f3f3f3}td:nth-child(2){text-align:right}table.left td{text-align:left}
@@ -388,6 +394,12 @@ def run_html(d, figs, out_dir):
                  + (f", stopped by <b>{html.escape(str(d['checks'].get('stop_reason')))}</b>"
                     if d["checks"].get("stop_reason") else "")
                  + ". SI units in the file; the tables show MPa, GPa, mm/s and % where marked.</p>")  # fmt: skip
+    if d.get("viewer"):
+        n = len(d.get("snapshot_list") or ())
+        parts.append(f"<p class='viewer'><a href='{html.escape(d['viewer'])}'><b>Open the interactive viewer</b></a>: "
+                     f"scrub or play through the {n} snapshots (specimen, cracks by mode, fragments, stresses) "
+                     "with a cursor on the stress-strain and crack-count curves; hover a ball or a crack for its "
+                     "data. One self-contained page, no network needed.</p>")  # fmt: skip
     if status != "complete":
         parts.append("<p class='warn'>The run is not complete (a checkpoint): macro properties and stages are not "
                      "available yet; the figures show the state at the last checkpoint. "
@@ -476,11 +488,13 @@ def write_run_report(run_path, out_dir=None):
 
 
 def write_report(d, out_dir):
-    """Write the report of the run data ``d`` (:func:`read_report_data`) into ``out_dir``."""
+    """Write the report of the run data ``d`` (:func:`read_report_data`) into ``out_dir``: index.html, the
+    PNG figures and viewer.html (when the run has snapshots); returns the paths."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     figs = make_figures(d, out_dir)
+    viewer = write_viewer(d, out_dir) if d.get("snapshot_list") else None
     page = out_dir / "index.html"
-    atomic_write_text(page, run_html(d, figs, out_dir))
+    atomic_write_text(page, run_html({**d, "viewer": viewer.name if viewer else None}, figs, out_dir))
     return {"html": page, "dir": out_dir, "figures": {k: v[0] for k, v in figs.items()}, "summary": d["summary"],
-            "test": d["attrs"].get("test")}  # fmt: skip
+            "test": d["attrs"].get("test"), "viewer": viewer}  # fmt: skip

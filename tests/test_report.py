@@ -114,7 +114,7 @@ def test_study_directory_goes_to_the_study_report(tmp_path, monkeypatch):
     calls = []
     monkeypatch.setattr(P, "load_study", lambda d: calls.append(("load", d)) or "STUDY")
     monkeypatch.setattr(SR, "write_study_outputs",
-                        lambda s: calls.append(("write", s)) or {"csv": tmp_path / "results.csv",
+                        lambda s, **kw: calls.append(("write", s)) or {"csv": tmp_path / "results.csv",
                                                                  "html": tmp_path / "report.html"})  # fmt: skip
     r = invoke("report", tmp_path, "--json")
     assert r.exit_code == 0, r.output

@@ -60,7 +60,8 @@ def test_local_study_writes_runs_table_figures_and_report(tmp_path, specimen_fil
     rows = (out / "results.csv").read_text().strip().splitlines()
     assert len(rows) == 1 + 4  # one row per material
     header = rows[0].split(",")
-    for col in ("material", "fj_ten", "fj_coh", "ucs_pa", "tensile_pa", "ucs_over_tensile", "young_pa", "poisson"):
+    for col in ("material", "fj_ten", "fj_coh", "ucs_pa", "tensile_pa", "ucs_over_tensile", "young_pa", "poisson",
+                "sigma_ci_pa", "sigma_cd_pa", "ucs_status", "tension_status"):
         assert col in header
     assert (out / "report.html").exists() and list((out / "figures").glob("*.png"))
     # same input: a second start runs nothing

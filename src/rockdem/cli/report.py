@@ -2,7 +2,8 @@
 
     rockdem report RUN.h5 [-o DIR] [--json]     # DIR defaults to RUN_report/ next to RUN.h5
                                                  # (index.html, PNGs, viewer.html: the run viewer)
-    rockdem report STUDY_DIR [--json]            # a study directory (has study.json)
+    rockdem report STUDY_DIR [--no-runs] [--json]  # a study directory (has study.json): its dashboard
+                                                   # report.html and every run's report and viewer
 
 Bad input (a missing file, a file that is not a rockdem run file, a folder that is
 not a study) prints ``error: ...`` on stderr and exits with status 2 before anything
@@ -17,7 +18,7 @@ import typer
 from .common import emit_json, fail
 
 
-def _study_report(path, out, json_out):
+def _study_report(path, out, json_out, runs):
     from ..studies.parametric import load_study
     from ..studies.report import write_study_outputs
 
@@ -27,11 +28,16 @@ def _study_report(path, out, json_out):
         study = load_study(path)
     except (ValueError, KeyError, OSError) as exc:
         fail(f"{str(path)!r} is not a readable study directory ({exc})")
-    outputs = {k: str(v) for k, v in write_study_outputs(study).items()}
+    def progress(done, total, task):
+        if not json_out:
+            typer.echo(f"  run page {done}/{total}: {task}", err=True)
+
+    outputs = write_study_outputs(study, run_reports=runs, progress=progress)
+    outputs = {k: v if isinstance(v, int) else str(v) for k, v in outputs.items()}
     if json_out:
         emit_json({"kind": "study", **outputs})
     else:
-        typer.echo(f"report {outputs['html']}")
+        typer.echo(f"report {outputs['html']} ({outputs.get('run_pages', 0)} run pages linked)")
         typer.echo(f"table  {outputs['csv']}")
 
 
@@ -48,6 +54,8 @@ def register(app):
         path: Path = typer.Argument(..., help="Run file (from `rockdem ucs`/`tension`) or a study directory."),
         out: Optional[Path] = typer.Option(None, "-o", "--out",
                                            help="Report folder (default: RUN_report/ next to the run file)."),
+        runs: bool = typer.Option(True, "--runs/--no-runs",
+                                  help="Study: also write each run's report and viewer (only those out of date)."),
         json_out: bool = typer.Option(False, "--json", help="Print one JSON object (the paths) only."),
     ):
         """HTML report with figures (stress-strain + cracks + stages, cracks, fragments, principal stresses,
@@ -56,7 +64,7 @@ def register(app):
 
         if path.is_dir():
             if (path / "study.json").exists():
-                _study_report(path, out, json_out)
+                _study_report(path, out, json_out, runs)
                 return
             fail(f"{str(path)!r} is a directory but not a study directory (no study.json)")
         try:

@@ -6,7 +6,9 @@
   fragment, a principal stress) with cracks drawn as short segments;
 - :func:`principal_stress_figure`: maps of the per-ball maximum and minimum principal
   stresses side by side (compression positive);
-- :func:`rosette_figure`: polar histogram of crack orientations.
+- :func:`rosette_figure`: polar histogram of crack orientations;
+- :func:`specimen_thumbnail`: a small picture of the specimen and its cracks (no axes), for
+  the study dashboard's table.
 
 Every function writes one PNG (atomically) and returns its path. Nothing here reads
 files: the report (:mod:`rockdem.plot.report`) hands the arrays in.
@@ -304,3 +306,25 @@ def rosette_figure(path, angle_deg, modes=None, bins=18, title="crack orientatio
     fig.tight_layout()
     return _save(fig, path, 120)
 
+
+
+def specimen_thumbnail(path, positions, radius, cracks=None, walls=None, height_px=160):
+    """A small PNG (``height_px`` pixels tall, no axes): pale balls, cracks red (tension) and black (shear)."""
+    pos = np.asarray(positions, float)
+    r = np.asarray(radius, float)
+    w = pos[:, 0].max() - pos[:, 0].min() + 2 * r.max()
+    h = pos[:, 1].max() - pos[:, 1].min() + 2 * r.max()
+    dpi = 80
+    fig = plt.figure(figsize=(max(0.4, height_px / dpi * w / h), height_px / dpi))
+    ax = fig.add_axes((0, 0, 1, 1))
+    _disks(ax, pos, r, facecolors=(0.86, 0.86, 0.86, 1.0), edgecolors="none", linewidths=0)
+    _draw_cracks(ax, cracks, "mode", lw=0.6)
+    _draw_walls(ax, walls)
+    ax.set_xlim(pos[:, 0].min() - r.max(), pos[:, 0].max() + r.max())
+    ax.set_ylim(pos[:, 1].min() - r.max(), pos[:, 1].max() + r.max())
+    ax.set_aspect("equal")
+    ax.axis("off")
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=dpi, format="png")
+    plt.close(fig)
+    return path

@@ -20,7 +20,8 @@ Figures (PNG, in the report folder):
 - ``specimen_phase.png``: coloured by phase (only for specimens with more than one phase;
   the phases come from /specimen/phase, or from the specimen file the run names).
 
-Beside them, ``viewer.html``: the interactive run viewer (:mod:`rockdem.plot.viewer`), linked
+Beside them, ``thumbnail.png`` (the end state, small: the study dashboard's) and ``viewer.html``:
+the interactive run viewer (:mod:`rockdem.plot.viewer`), linked
 from the page.
 
 Everything is read from the run file (docs/run-file.md) by rockdem.io.runfile.read_run. Per-ball stresses
@@ -487,14 +488,26 @@ def write_run_report(run_path, out_dir=None):
     return write_report(d, Path(out_dir) if out_dir is not None else default_report_dir(run_path))
 
 
+def write_thumbnail(d, out_dir):
+    """``thumbnail.png``: the last snapshot with its cracks, small (the study dashboard's); None without one."""
+    end = d["snapshots"].get("end")
+    radius = d["specimen"].get("radius")
+    if end is None or radius is None:
+        return None
+    cracks = d["cracks"] if d["cracks"] else None
+    cr = cracks if end["attrs"].get("label") == "end" else _cracks_until(cracks, end["attrs"].get("step"))
+    return F.specimen_thumbnail(Path(out_dir) / "thumbnail.png", end["positions"], radius, cr, _walls(end))
+
+
 def write_report(d, out_dir):
     """Write the report of the run data ``d`` (:func:`read_report_data`) into ``out_dir``: index.html, the
     PNG figures and viewer.html (when the run has snapshots); returns the paths."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     figs = make_figures(d, out_dir)
+    thumb = write_thumbnail(d, out_dir)
     viewer = write_viewer(d, out_dir) if d.get("snapshot_list") else None
     page = out_dir / "index.html"
     atomic_write_text(page, run_html({**d, "viewer": viewer.name if viewer else None}, figs, out_dir))
     return {"html": page, "dir": out_dir, "figures": {k: v[0] for k, v in figs.items()}, "summary": d["summary"],
-            "test": d["attrs"].get("test"), "viewer": viewer}  # fmt: skip
+            "test": d["attrs"].get("test"), "viewer": viewer, "thumbnail": thumb}  # fmt: skip

@@ -2,7 +2,9 @@
 
 Columns: material id, the varied and fixed micro parameters (SI, fj_fa in degrees),
 ucs_pa, tensile_pa, ucs_over_tensile, young_pa, poisson, young_circle_pa,
-poisson_circle, crack counts of each test, run seconds, run files, status.
+poisson_circle, sigma_ci_pa, sigma_cd_pa, crack counts of each test, run seconds, run
+files, the status of each test (ucs_status, tension_status: ok, failed or missing) and
+all of them in one column (status, e.g. "ucs:ok tension:failed").
 Properties a material's tests did not produce are left empty.
 """
 
@@ -14,7 +16,8 @@ from ..io.atomic import atomic_write_bytes, atomic_write_text
 
 _UCS = {"ucs_pa": "ucs_pa", "young_pa": "young_pa", "young_secant_pa": "young_secant_pa", "poisson": "poisson",
         "young_circle_pa": "young_circle_pa", "poisson_circle": "poisson_circle", "strain_at_peak": "ucs_strain_at_peak",
-        "cracks_tension": "ucs_cracks_tension", "cracks_shear": "ucs_cracks_shear", "fragments": "ucs_fragments"}
+        "cracks_tension": "ucs_cracks_tension", "cracks_shear": "ucs_cracks_shear", "fragments": "ucs_fragments",
+        "sigma_ci_pa": "sigma_ci_pa", "sigma_cd_pa": "sigma_cd_pa"}
 _TEN = {"tensile_pa": "tensile_pa", "tensile_grip_pa": "tensile_grip_pa", "strain_at_peak": "tension_strain_at_peak",
         "cracks_tension": "tension_cracks_tension", "cracks_shear": "tension_cracks_shear"}  # fmt: skip
 
@@ -32,8 +35,10 @@ def study_rows(study):
             r = results.get(f"{mid}-{test}")
             if r is None:
                 status.append(f"{test}:missing")
+                row[f"{test}_status"] = "missing"
                 continue
             status.append(f"{test}:{r['status']}")
+            row[f"{test}_status"] = r["status"]
             if r["status"] == "ok":
                 for src, dst in mapping.items():
                     row[dst] = r["properties"].get(src)

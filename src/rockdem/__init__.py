@@ -1,5 +1,19 @@
-"""rockdem: 2D bonded-particle (flat-joint) DEM simulator of rock laboratory tests."""
+"""rockdem: 2D bonded-particle (flat-joint) DEM simulator of rock laboratory tests.
 
+The common path, from one import::
+
+    import rockdem as rd
+    spec = rd.make_specimen("small", seed=1)            # a genesis preset (docs/genesis.md)
+    job = rd.compression_test(spec, fj_coh="10MPa")     # or rd.tension_test; units in the text
+    props = job.properties()                            # {"ucs_pa": ..., "young_pa": ..., ...} (SI)
+    job.to_dataframe()                                  # the same as a one-row pandas DataFrame
+    fig = rd.plot.stress_strain(job)                    # a matplotlib Figure (inline in a notebook)
+
+Everything but the engine is imported on first use (``rd.make_specimen``, ``rd.plot``, ...),
+so ``import rockdem`` stays light.
+"""
+
+import importlib
 import os
 
 # OpenMP (GNU) threads spin at each barrier before sleeping. The default spin is so long
@@ -14,4 +28,33 @@ from ._version import __version__
 from .engine import SimulationBlowup, System
 from .model.params import FLAT_JOINT, Material
 
-__all__ = ["FLAT_JOINT", "Material", "SimulationBlowup", "System", "__version__"]
+# name: (module, attribute or None for the module itself), imported on first use
+_LAZY = {
+    "make_specimen": ("rockdem.genesis", "make_specimen"),
+    "load_specimen": ("rockdem.io.specimen_file", "load_specimen"),
+    "save_specimen": ("rockdem.io.specimen_file", "save_specimen"),
+    "compression_test": ("rockdem.labtests", "compression_test"),
+    "tension_test": ("rockdem.labtests", "tension_test"),
+    "load_job": ("rockdem.labtests", "load_job"),
+    "read_run": ("rockdem.io.runfile", "read_run"),
+    "write_run_report": ("rockdem.plot.report", "write_run_report"),
+    "export_vtk": ("rockdem.io.vtk", "export_run"),
+    "plot": ("rockdem.plot", None),
+}
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        module, attr = _LAZY[name]
+        mod = importlib.import_module(module)
+        value = mod if attr is None else getattr(mod, attr)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'rockdem' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY))
+
+
+__all__ = ["FLAT_JOINT", "Material", "SimulationBlowup", "System", "__version__", *_LAZY]

@@ -107,6 +107,14 @@ class Job:
             out = with_rate_change(self.test, out, self.rate.result["summary"])
         return json_safe(out)
 
+    def properties(self):
+        """The macro properties as a dict (SI: Pa, strains as fractions; as :meth:`summary`)."""
+        return properties_of(self)
+
+    def to_dataframe(self):
+        """The properties as a one-row pandas DataFrame (column ``test`` first); needs pandas."""
+        return dataframe_of(self)
+
 
 class FinishedJob:
     """A complete run file opened by :func:`resume`: nothing to run; ``summary()`` from the file."""
@@ -121,6 +129,30 @@ class FinishedJob:
 
     def summary(self):
         return dict(self.record.summary)
+
+    def properties(self):
+        """The macro properties as a dict (SI), from the run file."""
+        return properties_of(self)
+
+    def to_dataframe(self):
+        """The properties as a one-row pandas DataFrame (column ``test`` first); needs pandas."""
+        return dataframe_of(self)
+
+
+def properties_of(job):
+    """A finished job's macro properties: its summary (SI units: Pa, fractions; docs/labtests.md)."""
+    if not job.complete:
+        raise RuntimeError("the job is not finished: no properties yet (resume it first)")
+    return dict(job.summary())
+
+
+def dataframe_of(job):
+    """A finished job's properties as a one-row pandas DataFrame."""
+    try:
+        import pandas as pd
+    except ImportError as exc:
+        raise ImportError("to_dataframe needs pandas (pip install pandas); properties() gives a dict") from exc
+    return pd.DataFrame([{"test": job.test, **properties_of(job)}])
 
 
 def run_labtest(test, specimen, params=None, material=None, *, out=None, check_rate=False, specimen_info=None,

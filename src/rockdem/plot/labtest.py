@@ -1,30 +1,32 @@
 """Figures of one laboratory test (docs/report-and-vtk.md), from plain arrays.
 
-- :func:`stress_strain_figure`: axial stress vs axial strain with the crack count on a
+- :func:`stress_strain_plot`: axial stress vs axial strain with the crack count on a
   second axis (by mode) and the crack-development stage bounds;
-- :func:`specimen_figure`: balls coloured by a per-ball value (radius, phase,
+- :func:`specimen_plot`: balls coloured by a per-ball value (radius, phase,
   fragment, a principal stress) with cracks drawn as short segments;
-- :func:`principal_stress_figure`: maps of the per-ball maximum and minimum principal
+- :func:`principal_stress_plot`: maps of the per-ball maximum and minimum principal
   stresses side by side (compression positive);
-- :func:`rosette_figure`: polar histogram of crack orientations;
-- :func:`specimen_thumbnail`: a small picture of the specimen and its cracks (no axes), for
+- :func:`rosette_plot`: polar histogram of crack orientations;
+- :func:`thumbnail_plot`: a small picture of the specimen and its cracks (no axes), for
   the study dashboard's table.
 
-Every function writes one PNG (atomically) and returns its path. Nothing here reads
-files: the report (:mod:`rockdem.plot.report`) hands the arrays in.
+Each ``*_plot`` builds and returns a :class:`matplotlib.figure.Figure` (no pyplot, no
+backend chosen: a notebook shows it inline, a script saves it); its ``*_figure`` twin
+(``stress_strain_figure(path, ...)``, ..., ``specimen_thumbnail``) writes it as one PNG,
+atomically, and returns the path. Nothing here reads files: the report
+(:mod:`rockdem.plot.report`) and :mod:`rockdem.plot` hand the arrays in.
 """
 
 import matplotlib
+import numpy as np
+from matplotlib.collections import EllipseCollection, LineCollection
+from matplotlib.colors import Normalize, TwoSlopeNorm
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
+from matplotlib.ticker import FuncFormatter
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.collections import EllipseCollection, LineCollection  # noqa: E402
-from matplotlib.colors import Normalize, TwoSlopeNorm  # noqa: E402
-from matplotlib.lines import Line2D  # noqa: E402
-from matplotlib.patches import Patch  # noqa: E402
-
-from ..io.atomic import atomic_path  # noqa: E402
+from ..io.atomic import atomic_path
 
 STAGE_NAMES = ["undamaged", "micro-cracking (linear elastic)", "strain hardening", "fragmentation", "collapse"]
 STAGE_COLORS = ["#e8e8e8", "#cfe3f7", "#fde5b8", "#f7c6c6", "#d9cdea"]
@@ -32,18 +34,35 @@ MODE_COLORS = {1: "#d62728", 2: "#111111"}  # tension red, shear black
 MODE_NAMES = {1: "tension", 2: "shear"}
 
 
-def _save(fig, path, dpi):
-    """Save ``fig`` to ``path`` atomically (a reader never sees half a PNG) and close it."""
+def _save(fig, path, dpi, tight=True):
+    """Save ``fig`` to ``path`` atomically (a reader never sees half a PNG)."""
     with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=dpi, format="png", bbox_inches="tight", pad_inches=0.08)
-    plt.close(fig)
+        if tight:
+            fig.savefig(tmp, dpi=dpi, format="png", bbox_inches="tight", pad_inches=0.08)
+        else:
+            fig.savefig(tmp, dpi=dpi, format="png")
     return path
 
 
-def stress_strain_figure(path, strain, stress, cracks_tension=None, cracks_shear=None, stages=None,
-                         title="", stress_label="axial stress [MPa]", peak=None, stage_names=None,
-                         strain_label="axial strain [%]", extra=()):  # fmt: skip
-    """Stress-strain curve with the crack counts on a second axis and the stage bounds.
+def save_png(fig, path, dpi):
+    """Write Figure ``fig`` as a PNG at ``path`` (atomically, tight bounding box); returns ``path``."""
+    return _save(fig, path, dpi)
+
+
+def _subplots(figsize, *grid, **kw):
+    fig = Figure(figsize=figsize)
+    return fig, fig.subplots(*grid, **kw)
+
+
+def stress_strain_figure(path, *args, **kwargs):
+    """Write :func:`stress_strain_plot` (same arguments after ``path``) as a PNG; returns ``path``."""
+    return _save(stress_strain_plot(*args, **kwargs), path, 120)
+
+
+def stress_strain_plot(strain, stress, cracks_tension=None, cracks_shear=None, stages=None, title="",
+                       stress_label="axial stress [MPa]", peak=None, stage_names=None, strain_label="axial strain [%]",
+                       extra=()):  # fmt: skip
+    """Stress-strain curve with the crack counts on a second axis and the stage bounds (a Figure).
 
     strain [-], stress [Pa] (loading sense positive); cracks_*: cumulative counts per
     sample; stages: list of (start, end) strains, one per stage (None or end <= start:
@@ -52,7 +71,7 @@ def stress_strain_figure(path, strain, stress, cracks_tension=None, cracks_shear
     """
     e = np.asarray(strain, float) * 100
     s = np.asarray(stress, float) / 1e6
-    fig, ax = plt.subplots(figsize=(7.4, 5.6))
+    fig, ax = _subplots((7.4, 5.6))
     stage_handles, crack_handles, handles = [], [], []
     if stages:
         names = list(stage_names or STAGE_NAMES)
@@ -96,7 +115,7 @@ def stress_strain_figure(path, strain, stress, cracks_tension=None, cracks_shear
                     ncol=3, fontsize=7.5, frameon=False, borderaxespad=0.0)  # fmt: skip
     leg.set_zorder(10)
     fig.tight_layout()
-    return _save(fig, path, 120)
+    return fig
 
 
 def _figure_for(pos, r, extra_width=1.6, height=6.5):
@@ -161,15 +180,16 @@ def _frame(ax, pos, r, title, walls=None):
     ax.set_aspect("equal")
     ax.set_xlabel("x [mm]")
     ax.set_ylabel("y [mm]")
-    ax.xaxis.set_major_formatter(plt.FuncFormatter(lambda v, _: f"{v * 1e3:g}"))
-    ax.yaxis.set_major_formatter(plt.FuncFormatter(lambda v, _: f"{v * 1e3:g}"))
+    ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v * 1e3:g}"))
+    ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v * 1e3:g}"))
     ax.set_title(title, fontsize=10)
 
 
 def fragment_colors(labels, seed=0):
     """RGBA per ball for fragment labels (0 the largest): distinct colours, -1 (never bonded) white-grey."""
     lab = np.asarray(labels, np.int64)
-    base = np.vstack([plt.cm.tab20(np.arange(20)), plt.cm.tab20b(np.arange(20))])
+    cm = matplotlib.colormaps
+    base = np.vstack([cm["tab20"](np.arange(20)), cm["tab20b"](np.arange(20))])
     rng = np.random.default_rng(seed)
     order = np.concatenate([[0, 2, 4, 6, 8], rng.permutation(np.arange(40)[5:])])  # the big ones well apart
     cols = base[order[np.maximum(lab, 0) % len(order)]]
@@ -177,10 +197,15 @@ def fragment_colors(labels, seed=0):
     return cols
 
 
-def specimen_figure(path, positions, radius, values=None, cracks=None, title="", cmap="viridis", label="",
-                    categorical=False, crack_color="mode", walls=None, norm=None, ball_alpha=1.0, highlight=None,
-                    highlight_label="grips", legend_name="fragment"):  # fmt: skip
-    """Balls as disks coloured by ``values`` (N,), cracks (dict x, y, angle_deg, length, mode) as segments.
+def specimen_figure(path, *args, **kwargs):
+    """Write :func:`specimen_plot` (same arguments after ``path``) as a PNG; returns ``path``."""
+    return _save(specimen_plot(*args, **kwargs), path, 130)
+
+
+def specimen_plot(positions, radius, values=None, cracks=None, title="", cmap="viridis", label="", categorical=False,
+                  crack_color="mode", walls=None, norm=None, ball_alpha=1.0, highlight=None, highlight_label="grips",
+                  legend_name="fragment"):  # fmt: skip
+    """Balls as disks coloured by ``values`` (N,), cracks (dict x, y, angle_deg, length, mode) as segments (a Figure).
 
     values None: plain light-grey balls (so that the cracks stand out); categorical:
     ``values`` are fragment labels (0 the largest, -1 never bonded), each fragment
@@ -189,7 +214,7 @@ def specimen_figure(path, positions, radius, values=None, cracks=None, title="",
     """
     pos = np.asarray(positions, float)
     r = np.asarray(radius, float)
-    fig, ax = plt.subplots(figsize=_figure_for(pos, r, extra_width=2.4 if (categorical or cracks) else 1.6))
+    fig, ax = _subplots(_figure_for(pos, r, extra_width=2.4 if (categorical or cracks) else 1.6))
     handles = []
     if values is None:
         face = np.tile(np.array([0.85, 0.85, 0.85, ball_alpha]), (len(r), 1))
@@ -220,7 +245,7 @@ def specimen_figure(path, positions, radius, values=None, cracks=None, title="",
         ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=7.5, frameon=False,
                   borderaxespad=0.0)  # fmt: skip
     fig.tight_layout()
-    return _save(fig, path, 130)
+    return fig
 
 
 def _stress_norm(v):
@@ -243,9 +268,14 @@ def _stress_norm(v):
     return norm, cmap, "both" if below and above else "min" if below else "max" if above else "neither"
 
 
-def principal_stress_figure(path, positions, radius, sigma_1, sigma_3, cracks=None, title="", walls=None,
-                            unit=1e6, unit_label="MPa"):  # fmt: skip
-    """Two maps side by side: the per-ball maximum (sigma_1) and minimum (sigma_3) principal stress.
+def principal_stress_figure(path, *args, **kwargs):
+    """Write :func:`principal_stress_plot` (same arguments after ``path``) as a PNG; returns ``path``."""
+    return _save(principal_stress_plot(*args, **kwargs), path, 120)
+
+
+def principal_stress_plot(positions, radius, sigma_1, sigma_3, cracks=None, title="", walls=None, unit=1e6,
+                          unit_label="MPa"):  # fmt: skip
+    """Two maps side by side: the per-ball maximum (sigma_1) and minimum (sigma_3) principal stress (a Figure).
 
     sigma_1 >= sigma_3 in the **compression positive** convention (sigma_1 the most
     compressive), in Pa. Colour limits: 1st-99th percentile, zero-centred when both
@@ -254,7 +284,7 @@ def principal_stress_figure(path, positions, radius, sigma_1, sigma_3, cracks=No
     pos = np.asarray(positions, float)
     r = np.asarray(radius, float)
     wfig, hfig = _figure_for(pos, r, extra_width=1.4, height=6.0)
-    fig, axes = plt.subplots(1, 2, figsize=(2 * wfig, hfig))
+    fig, axes = _subplots((2 * wfig, hfig), 1, 2)
     for ax, vals, name in ((axes[0], sigma_1, "maximum principal stress $\\sigma_1$"),
                            (axes[1], sigma_3, "minimum principal stress $\\sigma_3$")):  # fmt: skip
         v = np.asarray(vals, float) / unit
@@ -269,16 +299,21 @@ def principal_stress_figure(path, positions, radius, sigma_1, sigma_3, cracks=No
     if title:
         fig.suptitle(title, fontsize=10)
     fig.tight_layout()
-    return _save(fig, path, 120)
+    return fig
 
 
-def rosette_figure(path, angle_deg, modes=None, bins=18, title="crack orientations"):
-    """Polar histogram of crack orientations in [0, 180) degrees, mirrored to a full rose.
+def rosette_figure(path, *args, **kwargs):
+    """Write :func:`rosette_plot` (same arguments after ``path``) as a PNG; returns ``path``."""
+    return _save(rosette_plot(*args, **kwargs), path, 120)
+
+
+def rosette_plot(angle_deg, modes=None, bins=18, title="crack orientations"):
+    """Polar histogram of crack orientations in [0, 180) degrees, mirrored to a full rose (a Figure).
 
     Angles are the interface (crack) directions from the x axis, counter-clockwise;
     with ``modes`` the bars are stacked by mode (tension red, shear black).
     """
-    fig = plt.figure(figsize=(4.8, 4.6))
+    fig = Figure(figsize=(4.8, 4.6))
     ax = fig.add_subplot(projection="polar")
     a = np.asarray(angle_deg, float) % 180.0
     edges = np.linspace(0, 180, bins + 1)
@@ -304,18 +339,23 @@ def rosette_figure(path, angle_deg, modes=None, bins=18, title="crack orientatio
         ax.text(0.5, 0.5, "no cracks", transform=ax.transAxes, ha="center", va="center", color="0.4")
         ax.set_yticks([])
     fig.tight_layout()
-    return _save(fig, path, 120)
+    return fig
 
 
 
-def specimen_thumbnail(path, positions, radius, cracks=None, walls=None, height_px=160):
-    """A small PNG (``height_px`` pixels tall, no axes): pale balls, cracks red (tension) and black (shear)."""
+def specimen_thumbnail(path, *args, **kwargs):
+    """Write :func:`thumbnail_plot` (same arguments after ``path``) as a PNG at 80 dpi; returns ``path``."""
+    return _save(thumbnail_plot(*args, **kwargs), path, 80, tight=False)
+
+
+def thumbnail_plot(positions, radius, cracks=None, walls=None, height_px=160):
+    """A small Figure (``height_px`` pixels tall at 80 dpi, no axes): pale balls, cracks red (tension) and black."""
     pos = np.asarray(positions, float)
     r = np.asarray(radius, float)
     w = pos[:, 0].max() - pos[:, 0].min() + 2 * r.max()
     h = pos[:, 1].max() - pos[:, 1].min() + 2 * r.max()
     dpi = 80
-    fig = plt.figure(figsize=(max(0.4, height_px / dpi * w / h), height_px / dpi))
+    fig = Figure(figsize=(max(0.4, height_px / dpi * w / h), height_px / dpi))
     ax = fig.add_axes((0, 0, 1, 1))
     _disks(ax, pos, r, facecolors=(0.86, 0.86, 0.86, 1.0), edgecolors="none", linewidths=0)
     _draw_cracks(ax, cracks, "mode", lw=0.6)
@@ -324,7 +364,4 @@ def specimen_thumbnail(path, positions, radius, cracks=None, walls=None, height_
     ax.set_ylim(pos[:, 1].min() - r.max(), pos[:, 1].max() + r.max())
     ax.set_aspect("equal")
     ax.axis("off")
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=dpi, format="png")
-    plt.close(fig)
-    return path
+    return fig

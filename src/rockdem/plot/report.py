@@ -57,7 +57,13 @@ def _stages(analysis):
 
 def read_report_data(path):
     """Everything the report draws, from a run file (raises RunFileError for a missing/foreign file)."""
-    rec = read_run(path)
+    return report_data(read_run(path), path)
+
+
+def report_data(rec, path=None):
+    """Everything the report draws, from a :class:`~rockdem.io.records.RunRecord` (a run file's, or a job's
+    ``record()`` in memory); ``path`` names it on the pages."""
+    path = path if path is not None else f"{rec.test}-run (in memory)"
     main = rec.main
     stages, names = _stages(main.analysis)
     sp = rec.specimen
@@ -171,102 +177,153 @@ def _test_name(d):
     return {"ucs": "unconfined compression", "tension": "direct tension"}.get(d["attrs"].get("test"), "lab test")
 
 
+def _stress_strain(d):
+    test = d["attrs"].get("test", "")
+    s, summ = d["series"], d["summary"] or {}
+    if "strain_axial" not in s or "stress_axial" not in s:
+        return None
+    st = d["stages"]
+    stages = None
+    if st and "strain_start" in st:
+        present = st.get("present", np.ones(len(st["strain_start"]), bool))
+        stages = [(float(a), float(b)) if p else (None, None)
+                  for a, b, p in zip(st["strain_start"], st["strain_end"], present)]  # fmt: skip
+    peak_key = "ucs_pa" if test == "ucs" else "tensile_pa"
+    peak = None
+    if summ.get(peak_key) is not None and summ.get("strain_at_peak") is not None:
+        peak = (summ["strain_at_peak"], summ[peak_key])
+    label = {"ucs": "axial stress [MPa] (compression positive)",
+             "tension": "tensile stress [MPa] (circle $\\sigma_{yy}$, tension positive)"}.get(test, "stress [MPa]")
+    extra = []
+    if test == "tension" and "stress_grip" in s:
+        extra.append((s["strain_axial"], s["stress_grip"], "grip force / W"))
+    elif test == "ucs" and "stress_circle_axial" in s:
+        extra.append((s["strain_axial"], s["stress_circle_axial"], "measurement circle"))
+    fig = F.stress_strain_plot(s["strain_axial"], s["stress_axial"], s.get("cracks_tension"), s.get("cracks_shear"),
+                               stages, title=f"{_test_name(d)}: stress, cracks and crack-development stages",
+                               stress_label=label, peak=peak, stage_names=d["stage_names"], extra=extra)  # fmt: skip
+    return fig, ("Stress against axial strain (black, left axis; loading sense positive; grey: "
+                 "the cross-check, the measurement circle's axial stress for ucs or the grip "
+                 "force over W for tension) with the cumulative crack count on the right axis "
+                 "(all, tension, shear). Shaded bands: "
+                 "the crack-development stages (1 undamaged, 2 micro-cracking in the linear "
+                 "elastic part, 3 strain hardening, 4 fragmentation, 5 collapse); an absent "
+                 "stage has no band. Red dot: the peak.")  # fmt: skip
+
+
+def _end(d):
+    """(end snapshot, its label, the cracks up to it) or None."""
+    end = d["snapshots"].get("end")
+    if end is None or d["specimen"].get("radius") is None:
+        return None
+    cracks = d["cracks"] if d["cracks"] else None
+    lab = end["attrs"].get("label", "end")
+    return end, lab, cracks if lab == "end" else _cracks_until(cracks, end["attrs"].get("step"))
+
+
+def _specimen_cracks(d):
+    got = _end(d)
+    if got is None:
+        return None
+    end, lab, cr_end = got
+    when = "end of the test" if lab == "end" else f"latest snapshot ({lab})"
+    ncr = 0 if cr_end is None else len(cr_end["x"])
+    g = d["geometry"]
+    grips = np.concatenate([g["grip_top"], g["grip_bottom"]]) if "grip_top" in g and "grip_bottom" in g else None
+    fig = F.specimen_plot(end["positions"], d["specimen"]["radius"], None, cracks=cr_end, walls=_walls(end),
+                          title=f"{when} (step {end['attrs'].get('step', '?')}): {ncr} cracks",
+                          highlight=grips)  # fmt: skip
+    return fig, ("The specimen at the end of the test; each crack (a broken flat-joint "
+                 "element) is drawn as an element-long segment along its interface, at the "
+                 "position where it broke: red tension, black shear. Dark grey bars: platens "
+                 "(ucs); darker balls: the grips (tension).")
+
+
+def _fragments(d):
+    got = _end(d)
+    if got is None or "fragment_id" not in got[0]:
+        return None
+    end, lab, _ = got
+    nfrag = int(np.unique(end["fragment_id"][end["fragment_id"] >= 0]).size)
+    fig = F.specimen_plot(end["positions"], d["specimen"]["radius"], end["fragment_id"], categorical=True,
+                          walls=_walls(end), title=f"fragments at the {lab}: {nfrag}")  # fmt: skip
+    return fig, ("Fragments at the end of the test: connected groups of balls joined by joints "
+                 "with at least one bonded element, each in its own colour (colours repeat "
+                 "after 40 fragments); the legend gives the largest by size.")  # fmt: skip
+
+
+def _principal_stress(d):
+    radius = d["specimen"].get("radius")
+    snap = d["snapshots"].get("peak") or d["snapshots"].get("end")
+    if snap is None or radius is None:
+        return None
+    cracks = d["cracks"] if d["cracks"] else None
+    s1, s3, source = compression_positive_principals(snap, radius, d["specimen"].get("bond_a", []),
+                                                     d["specimen"].get("bond_b", []))  # fmt: skip
+    lab = snap["attrs"].get("label", "")
+    fig = F.principal_stress_plot(snap["positions"], radius, s1, s3,
+                                  cracks=_cracks_until(cracks, snap["attrs"].get("step")), walls=_walls(snap),
+                                  title=f"per-ball principal stresses at the {lab} (step "
+                                        f"{snap['attrs'].get('step', '?')}), compression positive")  # fmt: skip
+    return fig, (f"Per-ball principal stresses at the {lab}, compression positive: left the "
+                 "maximum sigma_1 (the most compressive), right the minimum sigma_3. Ball "
+                 "stress = sum over the ball's contacts of (contact point - centre) (x) force "
+                 f"/ ball area (source: {source}). Colour limits: 1st-99th percentile; "
+                 "zero-centred red (compression) / blue (tension) when both signs occur. "
+                 "Black: the cracks up to that moment.")  # fmt: skip
+
+
+def _rosette(d):
+    cracks = d["cracks"] if d["cracks"] else None
+    if cracks is None or "angle_deg" not in cracks:
+        return None
+    fig = F.rosette_plot(cracks["angle_deg"], cracks.get("mode"), title="crack orientations (interface direction)")
+    return fig, ("Polar histogram of crack orientations (the broken interface's direction from the x "
+                 "axis, counter-clockwise, 10-degree bins, mirrored), stacked by mode. Loading is "
+                 "along y: axial splitting cracks in compression are near 90 degrees, tension "
+                 "cracks in direct tension near 0.")  # fmt: skip
+
+
+def _specimen_radius(d):
+    start, radius = d["snapshots"].get("start"), d["specimen"].get("radius")
+    if start is None or radius is None:
+        return None
+    fig = F.specimen_plot(start["positions"], np.asarray(radius), np.asarray(radius) * 1e3, label="radius [mm]",
+                          walls=_walls(start), title=f"the specimen: {len(radius)} balls, "
+                                                     f"{len(d['specimen'].get('bond_a', []))} flat joints")  # fmt: skip
+    return fig, "The specimen at the start of the test, balls coloured by radius."
+
+
+def _specimen_phase(d):
+    start, radius, phase = d["snapshots"].get("start"), d["specimen"].get("radius"), d.get("phase")
+    if start is None or radius is None or phase is None or len(np.unique(phase)) < 2:
+        return None
+    fig = F.specimen_plot(start["positions"], np.asarray(radius), phase, categorical=True, walls=_walls(start),
+                          title="phases", legend_name="phase")  # fmt: skip
+    return fig, "The specimen at the start of the test, balls coloured by phase."
+
+
+# name: (builder of (Figure, caption) or None, PNG dpi)
+BUILDERS = {"stress_strain": (_stress_strain, 120), "specimen_cracks": (_specimen_cracks, 130),
+            "fragments": (_fragments, 130), "principal_stress": (_principal_stress, 120), "rosette": (_rosette, 120),
+            "specimen_radius": (_specimen_radius, 130), "specimen_phase": (_specimen_phase, 130)}  # fmt: skip
+
+
+def report_figure(d, name):
+    """(matplotlib Figure, caption) of the report's figure ``name`` (one of BUILDERS) for run data ``d``;
+    None where the run lacks what it shows (e.g. no snapshots)."""
+    if name not in BUILDERS:
+        raise ValueError(f"unknown figure {name!r}; known: {', '.join(BUILDERS)}")
+    return BUILDERS[name][0](d)
+
+
 def make_figures(d, out_dir):
     """Write the report's PNGs into ``out_dir``; returns {name: (path, caption)}."""
-    out_dir = Path(out_dir)
-    test = d["attrs"].get("test", "")
     figs = {}
-    s = d["series"]
-    summ = d["summary"] or {}
-    radius = d["specimen"].get("radius")
-    cracks = d["cracks"] if d["cracks"] else None
-    if "strain_axial" in s and "stress_axial" in s:
-        st = d["stages"]
-        stages = None
-        if st and "strain_start" in st:
-            present = st.get("present", np.ones(len(st["strain_start"]), bool))
-            stages = [(float(a), float(b)) if p else (None, None)
-                      for a, b, p in zip(st["strain_start"], st["strain_end"], present)]  # fmt: skip
-        peak_key = "ucs_pa" if test == "ucs" else "tensile_pa"
-        peak = None
-        if summ.get(peak_key) is not None and summ.get("strain_at_peak") is not None:
-            peak = (summ["strain_at_peak"], summ[peak_key])
-        label = {"ucs": "axial stress [MPa] (compression positive)",
-                 "tension": "tensile stress [MPa] (circle $\\sigma_{yy}$, tension positive)"}.get(test, "stress [MPa]")
-        extra = []
-        if test == "tension" and "stress_grip" in s:
-            extra.append((s["strain_axial"], s["stress_grip"], "grip force / W"))
-        elif test == "ucs" and "stress_circle_axial" in s:
-            extra.append((s["strain_axial"], s["stress_circle_axial"], "measurement circle"))
-        p = F.stress_strain_figure(out_dir / "stress_strain.png", s["strain_axial"], s["stress_axial"],
-                                   s.get("cracks_tension"), s.get("cracks_shear"), stages,
-                                   title=f"{_test_name(d)}: stress, cracks and crack-development stages",
-                                   stress_label=label, peak=peak, stage_names=d["stage_names"],
-                                   extra=extra)  # fmt: skip
-        figs["stress_strain"] = (p, "Stress against axial strain (black, left axis; loading sense positive; grey: "
-                                    "the cross-check, the measurement circle's axial stress for ucs or the grip "
-                                    "force over W for tension) with the cumulative crack count on the right axis "
-                                    "(all, tension, shear). Shaded bands: "
-                                    "the crack-development stages (1 undamaged, 2 micro-cracking in the linear "
-                                    "elastic part, 3 strain hardening, 4 fragmentation, 5 collapse); an absent "
-                                    "stage has no band. Red dot: the peak.")  # fmt: skip
-    end = d["snapshots"].get("end")
-    if end is not None and radius is not None:
-        pos, walls = end["positions"], _walls(end)
-        lab = end["attrs"].get("label", "end")
-        when = "end of the test" if lab == "end" else f"latest snapshot ({lab})"
-        cr_end = cracks if lab == "end" else _cracks_until(cracks, end["attrs"].get("step"))
-        ncr = 0 if cr_end is None else len(cr_end["x"])
-        g = d["geometry"]
-        grips = np.concatenate([g["grip_top"], g["grip_bottom"]]) if "grip_top" in g and "grip_bottom" in g else None
-        p = F.specimen_figure(out_dir / "specimen_cracks.png", pos, radius, None, cracks=cr_end, walls=walls,
-                              title=f"{when} (step {end['attrs'].get('step', '?')}): {ncr} cracks",
-                              highlight=grips)  # fmt: skip
-        figs["specimen_cracks"] = (p, "The specimen at the end of the test; each crack (a broken flat-joint "
-                                      "element) is drawn as an element-long segment along its interface, at the "
-                                      "position where it broke: red tension, black shear. Dark grey bars: platens "
-                                      "(ucs); darker balls: the grips (tension).")
-        if "fragment_id" in end:
-            nfrag = int(np.unique(end["fragment_id"][end["fragment_id"] >= 0]).size)
-            p = F.specimen_figure(out_dir / "fragments.png", pos, radius, end["fragment_id"], categorical=True,
-                                  walls=walls, title=f"fragments at the {lab}: {nfrag}")  # fmt: skip
-            figs["fragments"] = (p, "Fragments at the end of the test: connected groups of balls joined by joints "
-                                    "with at least one bonded element, each in its own colour (colours repeat "
-                                    "after 40 fragments); the legend gives the largest by size.")  # fmt: skip
-    snap = d["snapshots"].get("peak") or end
-    if snap is not None and radius is not None:
-        s1, s3, source = compression_positive_principals(snap, radius, d["specimen"].get("bond_a", []),
-                                                         d["specimen"].get("bond_b", []))  # fmt: skip
-        lab = snap["attrs"].get("label", "")
-        p = F.principal_stress_figure(out_dir / "principal_stress.png", snap["positions"], radius, s1, s3,
-                                      cracks=_cracks_until(cracks, snap["attrs"].get("step")), walls=_walls(snap),
-                                      title=f"per-ball principal stresses at the {lab} (step "
-                                            f"{snap['attrs'].get('step', '?')}), compression positive")  # fmt: skip
-        figs["principal_stress"] = (p, f"Per-ball principal stresses at the {lab}, compression positive: left the "
-                                       "maximum sigma_1 (the most compressive), right the minimum sigma_3. Ball "
-                                       "stress = sum over the ball's contacts of (contact point - centre) (x) force "
-                                       f"/ ball area (source: {source}). Colour limits: 1st-99th percentile; "
-                                       "zero-centred red (compression) / blue (tension) when both signs occur. "
-                                       "Black: the cracks up to that moment.")  # fmt: skip
-    if cracks is not None and "angle_deg" in cracks:
-        p = F.rosette_figure(out_dir / "rosette.png", cracks["angle_deg"], cracks.get("mode"),
-                             title="crack orientations (interface direction)")
-        figs["rosette"] = (p, "Polar histogram of crack orientations (the broken interface's direction from the x "
-                              "axis, counter-clockwise, 10-degree bins, mirrored), stacked by mode. Loading is "
-                              "along y: axial splitting cracks in compression are near 90 degrees, tension "
-                              "cracks in direct tension near 0.")  # fmt: skip
-    start = d["snapshots"].get("start")
-    if start is not None and radius is not None:
-        p = F.specimen_figure(out_dir / "specimen_radius.png", start["positions"], np.asarray(radius),
-                              np.asarray(radius) * 1e3, label="radius [mm]", walls=_walls(start),
-                              title=f"the specimen: {len(radius)} balls, {len(d['specimen'].get('bond_a', []))} "
-                                    "flat joints")  # fmt: skip
-        figs["specimen_radius"] = (p, "The specimen at the start of the test, balls coloured by radius.")
-        phase = d.get("phase")
-        if phase is not None and len(np.unique(phase)) > 1:
-            p = F.specimen_figure(out_dir / "specimen_phase.png", start["positions"], np.asarray(radius), phase,
-                                  categorical=True, walls=_walls(start), title="phases", legend_name="phase")
-            figs["specimen_phase"] = (p, "The specimen at the start of the test, balls coloured by phase.")
+    for name, (build, dpi) in BUILDERS.items():
+        got = build(d)
+        if got is not None:
+            figs[name] = (F.save_png(got[0], Path(out_dir) / f"{name}.png", dpi), got[1])
     return figs
 
 

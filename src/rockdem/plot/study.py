@@ -5,14 +5,11 @@ with their min-max range shaded), as PNGs, each with a caption in words.
 Axes and legends carry display units (MPa, GPa; :mod:`rockdem.studies.columns`).
 """
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from ..io.atomic import atomic_path  # noqa: E402
-from ..studies import columns as C  # noqa: E402
+from ..io.atomic import atomic_path
+from ..studies import columns as C
 
 # (property, x parameter, line parameter): the figures of docs/studies.md section 1.
 STANDARD_FIGURES = [
@@ -42,7 +39,8 @@ def property_figure(rows, prop, xname, group, path):
     have = [r for r in rows if r.get(prop) is not None and xname in r]
     if not have:
         return None
-    fig, ax = plt.subplots(figsize=(5.5, 4))
+    fig = Figure(figsize=(5.5, 4))
+    ax = fig.subplots()
     groups = sorted({r.get(group) for r in have}, key=lambda v: (v is None, v))
     for g in groups:
         sub = [r for r in have if r.get(group) == g]
@@ -66,7 +64,6 @@ def property_figure(rows, prop, xname, group, path):
     fig.tight_layout()
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=110, format="png")
-    plt.close(fig)
     return path
 
 

@@ -18,7 +18,8 @@ def test_quick_demo_writes_everything_and_prints_properties(tmp_path, restore_th
     r = invoke("demo", "--quick", "-o", out, "--threads", 1)
     assert r.exit_code == 0, r.output
     for name in ("material.toml", "specimen.h5", "ucs.h5", "tension.h5", "index.html", "ucs_report/index.html",
-                 "tension_report/index.html", "ucs_vtk/ucs.pvd", "tension_vtk/tension.pvd"):  # fmt: skip
+                 "tension_report/index.html", "ucs_report/viewer.html", "tension_report/viewer.html",
+                 "ucs_vtk/ucs.pvd", "tension_vtk/tension.pvd"):  # fmt: skip
         assert (out / name).exists(), name
     for word in ("UCS", "E (tangent", "nu", "sigma_t", "MPa", "GPa", str(out / "ucs_report" / "index.html"),
                  str(out / "tension_report" / "index.html")):  # fmt: skip
@@ -30,8 +31,11 @@ def test_quick_demo_writes_everything_and_prints_properties(tmp_path, restore_th
             fj = f["parameters/flat_joint"]
             assert fj["fj_emod"][0] == 20e9 and fj["fj_kratio"][0] == 2.0
             assert fj["fj_ten"][0] == 4e6 and fj["fj_coh"][0] == 10e6
+            assert len(json.loads(f["snapshots"].attrs["order"])) > 3  # snapshot_every: more than start/peak/end
     index = (out / "index.html").read_text()
     assert "ucs_report/index.html" in index and "UCS" in index
+    for link in ("ucs_report/viewer.html", "tension_report/viewer.html", "ucs_report/specimen_cracks.png"):
+        assert link in index and (out / link).exists()
 
 
 def test_demo_output_must_be_a_folder(tmp_path):

@@ -279,7 +279,7 @@
   function play() {
     if (cur >= S - 1) setSnapshot(0);
     playBtn.innerHTML = "&#10074;&#10074; pause";
-    timer = setInterval(() => { if (cur >= S - 1) stop(); else setSnapshot(cur + 1); }, 1000 / Number(fpsSel.value));
+    timer = setInterval(() => { setSnapshot(cur + 1); if (cur >= S - 1) stop(); }, 1000 / Number(fpsSel.value));
   }
   playBtn.addEventListener("click", () => (timer ? stop() : play()));
   fpsSel.addEventListener("change", () => { if (timer) { stop(); play(); } });
@@ -351,5 +351,11 @@
     for (const u of charts) u.setSize({ width: chartWidth(u.root.parentElement), height: 260 });
   });
   setSnapshot(0);
+  // for scripts and tests: show a snapshot; where ball i / crack j is drawn (css px within the canvas)
+  window.rockdemViewer = {
+    show: setSnapshot, index: () => cur, snapshots: snaps,
+    ballScreen: (i) => [sx(POS[2 * N * cur + 2 * i]), sy(POS[2 * N * cur + 2 * i + 1])],
+    crackScreen: (j) => [sx(CX[j]), sy(CY[j])],
+  };
   document.body.dataset.ready = "1";
 })();

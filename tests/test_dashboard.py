@@ -67,7 +67,8 @@ def test_headers_carry_units_and_cells_show_mpa_gpa_with_si_sort_keys():
     t = _Table()
     t.feed(page)
     for h in ("fj_ten [MPa]", "fj_coh [MPa]", "UCS [MPa]", "sigma_t [MPa]", "E [GPa]", "Poisson's ratio [-]",
-              "sigma_ci [MPa]", "sigma_cd [MPa]", "ucs status", "tension status", "ucs run", "tension run"):  # fmt: skip
+              "sigma_ci [MPa]", "sigma_cd [MPa]", "ucs status", "tension status", "ucs run",
+              "tension run"):  # fmt: skip
         assert h in t.heads, h
     assert len(t.rows) == 2
     col = {h: i for i, h in enumerate(t.heads)}

@@ -6,6 +6,7 @@ rockdem.io.vtk.read_polydata, whose block decoding is itself checked against zli
 
 import json
 import xml.etree.ElementTree as ET
+import zlib
 
 import h5py
 import numpy as np
@@ -178,7 +179,7 @@ def test_binary_arrays_round_trip_through_the_zlib_blocks(n):
     assert last == (0 if len(raw) % V.BLOCK == 0 else len(raw) % V.BLOCK)
     assert V.unzlib_blocks(block) == raw
     if n:
-        with pytest.raises(Exception):
+        with pytest.raises(zlib.error):
             V.unzlib_blocks(block[:-3])  # a truncated block does not decode
 
 

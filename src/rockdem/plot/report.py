@@ -30,7 +30,6 @@ snapshot's joint and contact forces (:func:`ball_stress_from_forces`).
 """
 
 import html
-import json
 import math
 from pathlib import Path
 

@@ -26,10 +26,12 @@ h1{font-size:1.5em}h2{font-size:1.2em;margin-top:1.6em;border-bottom:1px solid #
 table{border-collapse:collapse;font-size:13px;margin:0.4em 0}td,th{border:1px solid #ccc;padding:3px 7px}
 th{background:#f3f3f3;vertical-align:bottom}td.n{text-align:right;font-variant-numeric:tabular-nums}
 table.sortable th{cursor:pointer;user-select:none}table.sortable th:hover{background:#e6eef7}
-th[aria-sort=ascending]::after{content:" \\25B2";font-size:10px}th[aria-sort=descending]::after{content:" \\25BC";font-size:10px}
+th[aria-sort=ascending]::after{content:" \\25B2";font-size:10px}
+th[aria-sort=descending]::after{content:" \\25BC";font-size:10px}
 td.ok{color:#17692b}td.failed{color:#b00020;font-weight:600}td.missing{color:#888}
 td.run{white-space:nowrap;font-size:12px}td.run img{height:64px;vertical-align:middle;border:1px solid #eee}
-.figs{display:flex;flex-wrap:wrap;gap:1.2em}.figs figure{margin:0;width:380px}.figs img{width:100%;border:1px solid #eee}
+.figs{display:flex;flex-wrap:wrap;gap:1.2em}.figs figure{margin:0;width:380px}
+.figs img{width:100%;border:1px solid #eee}
 figcaption{font-size:12.5px;color:#444}.note{font-size:12.5px;color:#555}code{font-size:12px}"""
 
 SORT_JS = """(function () {
@@ -58,6 +60,9 @@ SORT_JS = """(function () {
     });
   });
 })();"""
+
+
+NO_FIGURES = "<p>No figures: the grid varies none of the standard parameters.</p>"
 
 
 def _finite(v):
@@ -102,7 +107,7 @@ def _run_cell(study_id, test, pages):
 
 
 def _pm(name, stats):
-    m, s, n = stats
+    m, s, _ = stats
     if m is None:
         return '<td class="n" data-v=""></td>'
     text = _fmt(name, m) + (f" &plusmn; {_fmt(name, s, 2)}" if s is not None else "")
@@ -159,7 +164,8 @@ def dashboard_html(study, rows, figs, pages, specimen=None):
                       for k, v in study.grid.fixed.items()) or "none"  # fmt: skip
     spec = ""
     if specimen:
-        spec = (f"{specimen['n_balls']:,d} balls, {specimen['width'] * 1e3:.3g} mm x {specimen['height'] * 1e3:.3g} mm, ")
+        spec = (f"{specimen['n_balls']:,d} balls, "
+                f"{specimen['width'] * 1e3:.3g} mm x {specimen['height'] * 1e3:.3g} mm, ")
     figures = "\n".join(
         f'<figure><a href="figures/{html.escape(p.name)}"><img src="figures/{html.escape(p.name)}" '
         f'alt="{html.escape(p.stem)}" loading="lazy"></a><figcaption>{html.escape(cap)}</figcaption></figure>'
@@ -186,6 +192,6 @@ A failed run's error shows when the pointer rests on its status.</p>
 {chr(10).join(body)}
 </tbody></table>
 {replicate_table(rows, axes, props)}
-<h2>Which parameter moves which property</h2><div class="figs">{figures or "<p>No figures: the grid varies none of the standard parameters.</p>"}</div>
+<h2>Which parameter moves which property</h2><div class="figs">{figures or NO_FIGURES}</div>
 <script>{SORT_JS}</script></body></html>
 """

@@ -169,3 +169,35 @@ def test_report_of_a_checkpoint_file(tmp_path):
     html = (tmp_path / "killed_report" / "index.html").read_text()
     assert "not complete" in html and "rockdem resume" in html
     assert re.search(r"stress_strain\.png", html) and (tmp_path / "killed_report" / "specimen_cracks.png").exists()
+
+
+def test_viewer_page_is_self_contained_and_carries_the_run_data(runs):
+    """viewer.html: no external script or style, uPlot inlined, and the embedded arrays are the run file's."""
+    import base64
+
+    res = R.write_run_report(runs["ucs"])
+    page = res["viewer"].read_text()
+    assert res["viewer"].name == "viewer.html" and "viewer.html" in res["html"].read_text()
+    assert not re.search(r"<script[^>]*\bsrc=|<link[^>]*stylesheet|https?://(?!github\.com/leeoniya)", page)
+    assert "uPlot (v1.6.32)" in page
+    data = json.loads(re.search(r'<script type="application/json" id="rockdem-data">(.*?)</script>', page,
+                                re.S).group(1).replace("<\\/", "</"))  # fmt: skip
+
+    def arr(enc):
+        return np.frombuffer(base64.b64decode(enc["b64"]), dtype=np.dtype(enc["dtype"]).newbyteorder("<"))
+
+    with h5py.File(runs["ucs"]) as f:
+        labels = json.loads(f["snapshots"].attrs["order"])
+        snaps = sorted(((int(f["snapshots"][k].attrs["step"]), k) for k in labels))
+        pos = np.stack([f["snapshots"][k]["positions"][()] for _, k in snaps]) * 1e3
+        frag = np.stack([f["snapshots"][k]["fragment_id"][()] for _, k in snaps])
+        sig1 = np.stack([-f["snapshots"][k]["principal_min"][()] for _, k in snaps]) * 1e-6
+        radius = f["specimen/radius"][()] * 1e3
+        crack_steps = np.sort(f["cracks/step"][()])
+    assert data["n_snapshots"] == len(labels) > 3 and [s["step"] for s in data["snapshots"]] == [s for s, _ in snaps]
+    np.testing.assert_allclose(arr(data["radius"]), radius, rtol=1e-6)
+    np.testing.assert_allclose(arr(data["positions"]).reshape(pos.shape), pos, rtol=1e-6)
+    np.testing.assert_array_equal(arr(data["fragment"]).reshape(frag.shape), frag)
+    np.testing.assert_allclose(arr(data["sigma_1"]).reshape(sig1.shape), sig1, rtol=1e-5, atol=1e-6)
+    assert data["cracks"]["count"] == len(crack_steps)
+    np.testing.assert_array_equal(arr(data["cracks"]["step"]), crack_steps)  # in step order

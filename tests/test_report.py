@@ -201,3 +201,15 @@ def test_viewer_page_is_self_contained_and_carries_the_run_data(runs):
     np.testing.assert_allclose(arr(data["sigma_1"]).reshape(sig1.shape), sig1, rtol=1e-5, atol=1e-6)
     assert data["cracks"]["count"] == len(crack_steps)
     np.testing.assert_array_equal(arr(data["cracks"]["step"]), crack_steps)  # in step order
+
+
+def test_viewer_stress_scale_is_centred_only_when_both_signs_matter():
+    from rockdem.plot.viewer import stress_scale
+
+    both = stress_scale(np.linspace(-4.0, 3.0, 1001))
+    assert both["center"] == 0.0 and both["lo"] < 0 < both["hi"]
+    sliver = stress_scale(np.r_[np.linspace(-4.0, 0.0, 1001), np.full(20, 0.01)])  # 0.01 against -4: one-sided
+    assert sliver["center"] is None and sliver["hi"] == 0.0 and sliver["lo"] < -3.9
+    positive = stress_scale(np.linspace(1.0, 30.0, 1001))
+    assert positive["center"] is None and positive["lo"] == 0.0 and positive["hi"] == pytest.approx(29.71)
+    assert len(both["colors"]) == 64 and all(re.fullmatch(r"#[0-9a-f]{6}", c) for c in both["colors"])

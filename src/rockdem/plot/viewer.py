@@ -52,13 +52,16 @@ def stress_scale(values):
     """Colour scale of a stress map [MPa] over all snapshots: {"lo", "hi", "center", "colors"}.
 
     Limits at the 1st and 99th percentiles; centred on zero with blue (tension) to red
-    (compression) when both signs occur (``center`` 0), else a one-sided ramp (``center`` None).
+    (compression) when both signs occur (``center`` 0), else a one-sided ramp (``center`` None);
+    a sign within 2% of the other's range counts as absent (clamped to zero).
     """
     v = np.asarray(values, float)
     v = v[np.isfinite(v)]
     if not v.size:
         return {"lo": -1.0, "hi": 1.0, "center": 0.0, "colors": _cmap("RdBu_r")}
     lo, hi = (float(x) for x in np.percentile(v, [1, 99]))
+    if lo < 0 < hi and min(-lo, hi) < 0.02 * max(-lo, hi):  # a sliver of the other sign: one-sided
+        lo, hi = (lo, 0.0) if -lo > hi else (0.0, hi)
     if hi <= lo:
         lo, hi = lo - 1e-9 - abs(lo) * 0.01, hi + 1e-9 + abs(hi) * 0.01
     if lo < 0 < hi:

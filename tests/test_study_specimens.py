@@ -7,6 +7,8 @@ import csv
 import json
 import math
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from helpers import invoke
@@ -139,6 +141,13 @@ def test_study_outputs_and_resume_of_a_lost_specimen(mixture_study):
         assert (study.dir / "figures" / f"{name}.png").exists(), name
     html = (study.dir / "report.html").read_text()
     assert "summary.csv" in html and "mean" in html
+    # a run file keeps each ball's phase (its report needs no specimen file)
+    from rockdem.io.runfile import read_run
+    from rockdem.io.specimen_file import load_specimen as _load
+
+    lab = next(t for t in study.lab_tasks() if Path(t["run_file"]).exists() and _load(t["specimen"]).phase.max() == 1)
+    phase = read_run(lab["run_file"]).specimen["phase"]
+    assert np.array_equal(phase, _load(lab["specimen"]).phase)
     g = study.genesis_tasks()[0]
     stamp = {t["id"]: (study.dir / "results" / f"{t['id']}.json").stat().st_mtime_ns for t in study.lab_tasks()}
     (study.dir / "results" / f"{g['id']}.json").unlink()

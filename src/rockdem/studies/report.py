@@ -1,26 +1,31 @@
-"""Study outputs: the tables, the figures and an HTML page (docs/studies.md section 7).
+"""Study outputs: the tables, the figures, the per-run pages and the dashboard (docs/studies.md section 7).
+
+    write_study_outputs(study)                    # tables, figures, dashboard (links the run pages there are)
+    write_study_outputs(study, run_reports=True)  # also each run's report and viewer (runs/ID_report/)
 
 A study over a variable (``design.x``: the mixture fraction, the rod angle, any genesis key)
 gets the trend figures (UCS, E, strain at peak against it, mean +- std over seeds), the
 stress-strain and crack curves of all members on one figure, the specimens by phase and by
 fragment after failure, and the crack rosettes side by side; a parametric grid gets the
 property-versus-parameter figures. Every number in a figure is a valid one (the test reached
-the state that defines it).
+the state that defines it). ``rockdem study ...`` writes the first; ``rockdem report DIR``
+the second. A run page is rewritten only when its run file is newer than it.
 """
 
-import html
 import json
+import os
 from pathlib import Path
-
-import numpy as np
 
 from ..io.atomic import atomic_write_text
 from ..io.runfile import read_run
 from ..io.vtk import specimen_phase
+from ..plot import columns as C
 from ..plot import study as F
+from .dashboard import dashboard_html
 from .table import column, si_value, study_rows, summary_rows, write_table
 
-TREND_PROPS = ("ucs_pa", "young_pa", "young_elastic_pa", "ucs_strain_at_peak", "tensile_pa")
+# E three ways: the 40-60% tangent (not valid past sigma_cd), the secant to half the peak, before the first crack
+TREND_PROPS = ("ucs_pa", "young_pa", "young_secant_pa", "young_elastic_pa", "ucs_strain_at_peak", "tensile_pa")
 
 
 def x_of(design, value):
@@ -31,10 +36,7 @@ def x_of(design, value):
     if isinstance(value, (list, tuple)):  # phase fractions
         return 100.0 * float(value[0]), "mixture 1 [% of area]" if d_is_mixture(design) else f"{name}[0] [%]"
     col = column(name)
-    lab, scale = F.label(col)
-    if lab == col and col != name:  # no label: the column name says the unit
-        lab = f"{name} [{col[len(name) + 1:]}]"
-    return float(si_value(name, value)) * scale, lab
+    return float(C.shown(col, float(si_value(name, value)))), C.label(col)
 
 
 def d_is_mixture(design):
@@ -71,7 +73,7 @@ def trend_outputs(study, rows, fig_dir):
         x, xlab = x_of(d, first.get(xcol))
         vals = {}
         for p in TREND_PROPS:
-            vals[p] = [r[p] for r in rows if r["material"] == mid and F._valid(r, p)]
+            vals[p] = [r[p] for r in rows if r["material"] == mid and F.valid(r, p)]
         points.append((x, vals))
     out = []
     p = F.trend_figure(points, TREND_PROPS, xlab, fig_dir / "trend.png", title=f"{d.kind} study")
@@ -113,60 +115,83 @@ def trend_outputs(study, rows, fig_dir):
     return out
 
 
-def write_study_outputs(study):
-    """Write results.csv, summary.csv (and .parquet), figures/*.png and report.html; returns their paths."""
+def _rel(path, start):
+    return Path(os.path.relpath(path, start)).as_posix()
+
+
+def _page_of(run, out_dir, study_dir):
+    """{"report", "viewer", "thumb", "run"} (relative to the study directory) of a run's existing page."""
+    page = {"run": _rel(run, study_dir)}
+    index = out_dir / "index.html"
+    if index.exists():
+        page["report"] = _rel(index, study_dir)
+        if (out_dir / "viewer.html").exists():
+            page["viewer"] = _rel(out_dir / "viewer.html", study_dir)
+        for name in ("thumbnail.png", "specimen_cracks.png"):
+            if (out_dir / name).exists():
+                page["thumb"] = _rel(out_dir / name, study_dir)
+                break
+    return page
+
+
+def run_pages(study, write=False, progress=None):
+    """{task id: page dict} for the study's run files; with ``write`` the missing or stale pages are (re)written.
+
+    progress: callable(done, total, task id) after each page written. A run file that
+    cannot be read gets no page (its row still links the file).
+    """
+    from ..io.runfile import RunFileError
+    from ..plot.report import default_report_dir, write_run_report
+
+    tasks = [t for t in study.lab_tasks() if Path(t["run_file"]).exists()]
+    pages = {}
+    for i, t in enumerate(tasks):
+        run = Path(t["run_file"])
+        out_dir = default_report_dir(run)
+        index = out_dir / "index.html"
+        stale = not index.exists() or index.stat().st_mtime < run.stat().st_mtime
+        if write and stale:
+            try:
+                write_run_report(run, out_dir)
+            except (RunFileError, ValueError, OSError):
+                pass
+            if progress:
+                progress(i + 1, len(tasks), t["id"])
+        pages[t["id"]] = _page_of(run, out_dir, study.dir)
+    return pages
+
+
+def specimen_facts(study):
+    """{"n_specimens", "n_balls", "width", "height"} of the study's (first) specimen, or None before one exists."""
+    from ..io.specimen_file import load_specimen
+
+    files = [study.dir / "specimen.h5"] + sorted((study.dir / "specimens").glob("*.h5"))
+    files = [f for f in files if f.exists()]
+    if not files:
+        return None
+    try:
+        spec = load_specimen(files[0])
+    except (ValueError, OSError, KeyError):
+        return None
+    return {"n_specimens": len(files), "n_balls": int(spec.n_balls), "width": float(spec.width),
+            "height": float(spec.height)}  # fmt: skip
+
+
+def write_study_outputs(study, run_reports=False, progress=None):
+    """Write results.csv, summary.csv (and .parquet), figures/*.png and report.html (and, with
+    ``run_reports``, every run's report and viewer); returns their paths and the number of run pages."""
     paths = write_table(study)
     rows = study_rows(study)
     fig_dir = study.dir / "figures"
     fig_dir.mkdir(parents=True, exist_ok=True)
-    if study.design.x:
-        figs = trend_outputs(study, rows, fig_dir)
-    else:
-        figs = [(p, f"{p.stem.replace('_vs_', ' against ')} (mean over the other parameters, their range shaded)")
-                for p in F.study_figures(rows, fig_dir)]
+    figs = trend_outputs(study, rows, fig_dir) if study.design.x else F.study_figures(rows, fig_dir)
     grid_cols = [column(k) for k in (*study.design.grid.axes, *study.design.grid.fixed)]
+    pages = run_pages(study, write=run_reports, progress=progress)
     page = study.dir / "report.html"
-    atomic_write_text(page, study_html(study, rows, summary_rows(rows, grid_cols), figs))
-    out = {"csv": study.dir / "results.csv", "summary_csv": study.dir / "summary.csv", "html": page}
+    html = dashboard_html(study, rows, summary_rows(rows, grid_cols), figs, pages, specimen_facts(study))
+    atomic_write_text(page, html)
+    out = {"csv": study.dir / "results.csv", "summary_csv": study.dir / "summary.csv", "html": page,
+           "run_pages": sum(1 for p in pages.values() if "report" in p)}  # fmt: skip
     if any(str(p).endswith("results.parquet") for p in paths):
         out["parquet"] = study.dir / "results.parquet"
     return out
-
-
-def _fmt(v):
-    if isinstance(v, float):
-        return f"{v:.4g}"
-    return html.escape("" if v is None else str(v))
-
-
-def _table(rows, cols):
-    head = "".join(f"<th>{html.escape(c)}</th>" for c in cols)
-    body = "\n".join("<tr>" + "".join(f"<td>{_fmt(r.get(c))}</td>" for c in cols) + "</tr>" for r in rows)
-    return f"<table><tr>{head}</tr>\n{body}</table>"
-
-
-def study_html(study, rows, summary, figs):
-    d = study.design
-    grid_cols = [column(k) for k in d.grid.axes]
-    props = [c for c in ("ucs_pa", "tensile_pa", "ucs_over_tensile", "young_pa", "poisson", "young_elastic_pa",
-                         "poisson_elastic", "sigma_ci_pa", "sigma_cd_pa") if any(c in r for r in rows)]  # fmt: skip
-    cols = ["material", "seed", *grid_cols, *props, *[f"{t}_stop_reason" for t in d.tests], "status"]
-    cols = [c for c in cols if any(c in r for r in rows)]
-    scols = ["material", *grid_cols, "seeds", *[f"{p}_{s}" for p in props for s in ("mean", "std", "n")]]
-    scols = [c for c in scols if any(c in r for r in summary)]
-    imgs = "\n".join(f'<figure><img src="figures/{Path(p).name}" style="max-width:100%"><figcaption>'
-                     f"{html.escape(cap)}</figcaption></figure>" for p, cap in figs)  # fmt: skip
-    fixed = ", ".join(f"{k} = {v}" for k, v in d.grid.fixed.items()) or "none"
-    seeds = ", ".join(str(s) for s in d.seeds)
-    return f"""<!doctype html><html><head><meta charset="utf-8"><title>rockdem {d.kind} study</title>
-<style>body{{font-family:sans-serif;margin:2em}}table{{border-collapse:collapse;font-size:12px}}
-td,th{{border:1px solid #ccc;padding:2px 6px;text-align:right}}figure{{margin:8px 0}}</style>
-</head><body><h1>{html.escape(d.kind.capitalize())} study</h1>
-<p>{len(summary)} materials x {len(d.seeds)} packing seed(s) ({html.escape(seeds)}), tests: {", ".join(d.tests)};
-fixed: {html.escape(fixed)}. Units: SI (Pa; strains as fractions); the column names say the unit.
-Tables: <a href="results.csv">results.csv</a> (one row per material and seed),
-<a href="summary.csv">summary.csv</a> (mean, standard deviation and count over the seeds of the valid values).</p>
-<h2>Figures</h2>{imgs}
-<h2>Mean and spread over the packing seeds</h2>{_table(summary, scols)}
-<h2>Every run</h2>{_table(rows, cols)}</body></html>
-"""

@@ -29,7 +29,7 @@ def simulate(task):
     test_params.setdefault("checkpoint_every", CHECKPOINT_EVERY)
     spec = load_specimen(task["specimen"])
     job = run_labtest(task["test"], spec, test_params, fj, out=run_file,
-                      specimen_info={"specimen_path": str(task["specimen"])})  # fmt: skip
+                      specimen_info={"specimen_path": str(Path(task["specimen"]).resolve())})  # fmt: skip
     return job.summary()
 
 

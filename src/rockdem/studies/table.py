@@ -1,9 +1,12 @@
 """The tables of a study (CSV, and Parquet when pandas is there), with units in every column name.
 
 ``results.csv``: one row per point (material and packing seed): the grid values, the
-properties of each test (``ucs_pa``, ``young_pa``, ..., ``tensile_pa``), the validity of the
-main ones (``*_valid``: the test reached the state that defines the number), each test's
-stop reason, status, run file and seconds.
+properties of each test (``ucs_pa``, ``young_pa``, ..., ``tensile_pa``), the validity of
+the main ones (``*_valid``: the test reached the state that defines the number; if not,
+``*_not_valid_because`` says why), each test's stop reason, status (``ucs_status``,
+``tension_status``: ok, failed or missing; ``status``: all of them in one column, e.g.
+"ucs:ok tension:failed"), run file and seconds. Properties a point's tests did not
+produce are left empty.
 
 ``summary.csv``: one row per material: the grid values and, for each property, the mean,
 the standard deviation (n - 1) and the count over the packing seeds whose value is valid
@@ -35,11 +38,12 @@ _TEN = {"tensile_pa": "tensile_pa", "tensile_grip_pa": "tensile_grip_pa", "strai
         "fragments": "tension_fragments"}  # fmt: skip
 MAPPINGS = {"ucs": _UCS, "tension": _TEN}
 # properties whose validity gets a column (the others share their test's stop reason)
-VALIDITY = ("ucs_pa", "young_pa", "poisson", "young_elastic_pa", "poisson_elastic", "sigma_cd_pa", "tensile_pa")
+VALIDITY = ("ucs_pa", "young_pa", "young_secant_pa", "poisson", "young_elastic_pa", "poisson_elastic", "sigma_cd_pa",
+            "tensile_pa")  # fmt: skip
 # properties the summary aggregates over seeds
-AGGREGATED = ("ucs_pa", "tensile_pa", "ucs_over_tensile", "young_pa", "poisson", "young_elastic_pa", "poisson_elastic",
-              "young_circle_pa", "poisson_circle", "ucs_strain_at_peak", "tension_strain_at_peak", "sigma_ci_pa",
-              "sigma_cd_pa")  # fmt: skip
+AGGREGATED = ("ucs_pa", "tensile_pa", "ucs_over_tensile", "young_pa", "young_secant_pa", "poisson", "young_elastic_pa",
+              "poisson_elastic", "young_circle_pa", "poisson_circle", "ucs_strain_at_peak", "tension_strain_at_peak",
+              "sigma_ci_pa", "sigma_cd_pa")  # fmt: skip
 SUFFIX = {"pressure": "_pa", "speed": "_m_per_s", "angle": "_deg", "length": "_m", "density": "_kg_per_m3",
           "time": "_s"}  # fmt: skip
 
@@ -82,6 +86,7 @@ def study_rows(study):
         for test in study.tests:
             r = results.get(f"{p.id}-{test}")
             if r is None:
+                status.append(f"{test}:missing")
                 row[f"{test}_status"] = "missing"
                 continue
             row[f"{test}_status"] = r["status"]
@@ -94,6 +99,8 @@ def study_rows(study):
                 for key in VALIDITY:
                     if key in props.get("valid", {}):
                         row[f"{key}_valid"] = bool(props["valid"][key])
+                        if not props["valid"][key]:
+                            row[f"{key}_not_valid_because"] = (props.get("not_valid_because") or {}).get(key)
             else:
                 row[f"{test}_error"] = r.get("error")
             row[f"{test}_seconds"] = r.get("seconds")

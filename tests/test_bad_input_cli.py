@@ -132,7 +132,7 @@ CASES = [
         ([test, S, "--set", "stop_rule=bogus", "-o", OUT + "/r.h5"], "stop_rule"),
         ([test, S, "--set", "quasi_static_limit=-1", "-o", OUT + "/r.h5"], "quasi_static_limit"),
     ]],
-    (["tension", S, "--grip-thickness", "5MPa", "-o", OUT + "/r.h5"], "grip_thickness"),
+    (["tension", S, "--grip-thickness", "5MPa", "-o", OUT + "/r.h5"], "--grip-fraction"),
     (["ucs", S, "--set", "stop_rule=split", "-o", OUT + "/r.h5"], "split"),
     # resume
     (["resume", "{inputs}/missing.h5"], "does not exist"),

@@ -143,7 +143,7 @@ def test_ucs_json_contract_and_run_file(tmp_path, spec_file):
 
 def test_tension_json_contract(tmp_path, spec_file):
     out = tmp_path / "t.h5"
-    p = _run(["tension", spec_file, "--speed", "10mm/s", "--grip-thickness", "0.6mm", "--circle-size", "0.7",
+    p = _run(["tension", spec_file, "--speed", "10mm/s", "--grip-fraction", "0.6mm", "--circle-fraction", "0.7",
               "-o", out, "--json"], tmp_path)  # fmt: skip
     assert p.returncode == 0, p.stderr
     res = json.loads(p.stdout)
@@ -191,34 +191,28 @@ def test_resume_in_a_fresh_process_is_bit_identical(tmp_path, spec_file):
 
 
 def test_progress_line():
+    """Before the peak no end is promised (no total); after it the progress is the stress drop's share of the
+    drop that stops the test, never going back; the final line is written."""
     import io
 
     from rockdem.cli.common import ProgressLine
 
     buf = io.StringIO()
     line = ProgressLine(buf, every=0.0)
-    info = {
-        "test": "ucs",
-        "step": 1000,
-        "strain": 1e-4,
-        "stress": 5e6,
-        "peak": 5e6,
-        "peak_seconds": 1.0,
-        "cracks": 3,
-        "seconds": 2.0,
-        "max_strain": 0.02,
-        "stop_fraction": 0.9,
-        "post_peak": False,
-        "stopped": False,
-    }
+    info = {"test": "ucs", "step": 1000, "strain": 1e-4, "stress": 5e6, "peak": 5e6, "peak_seconds": 1.0, "cracks": 3,
+            "seconds": 2.0, "max_strain": 0.02, "stop_fraction": 0.9, "post_peak": False, "stopped": False}  # fmt: skip
     line(info)
-    line({**info, "stress": 4.75e6, "post_peak": True, "seconds": 3.0})  # half way down to 90%: 1 s more
-    line({**info, "stopped": True})
+    task = line.progress.tasks[0]
+    assert task.total is None and task.completed == 0
+    line({**info, "stress": 4.75e6, "post_peak": True, "seconds": 3.0})  # half way down to 90% of the peak
+    assert task.total == 1.0 and task.completed == pytest.approx(0.5)
+    line({**info, "stress": 4.9e6, "post_peak": True, "seconds": 3.5})  # the stress recovers a little
+    assert task.completed == pytest.approx(0.5)
+    line({**info, "stress": 4.5e6, "post_peak": True, "stopped": True})
+    assert task.completed == task.total == 1.0
     line.close()
     text = buf.getvalue()
-    assert text.count("\r") == 3 and text.endswith("\n")
-    assert "ETA <= 6:38" in text and "ETA 0:02" in text and "done in 0:02" in text
-    assert "stress    5.000 MPa" in text and "cracks       3" in text
+    assert "strain 0.0100% 4.500 MPa (peak 5.000) 3 cracks" in text and text.startswith("ucs")
 
 
 @pytest.mark.parametrize("kratio", [1.5, 3.0])

@@ -22,7 +22,7 @@ def register(app):
         specimen: Optional[Path] = typer.Option(None, "--specimen", help="Saved specimen (HDF5)."),
         preset: Optional[str] = typer.Option(None, "--preset", help="Make the specimen from a preset instead."),
         seed: int = typer.Option(1, "--seed", help="Packing seed with --preset."),
-        sets: List[str] = typer.Option([], "--set", help="name=value: fixed flat-joint or test parameter."),
+        sets: List[str] = typer.Option([], "--set", "-s", help="name=value: fixed flat-joint or test parameter."),
         tol: float = typer.Option(0.01, "--tol", help="Relative tolerance on every property, in (0, 0.5)."),
         max_sims: int = typer.Option(30, "--max-sims", help="Simulation budget."),
         mode: str = typer.Option("sequential", "--mode", help="sequential (thesis order) or joint (Broyden)."),

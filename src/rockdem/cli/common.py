@@ -5,11 +5,9 @@ Exit codes: 0 done; 1 the simulation failed (a blow-up, a genesis that did not c
 """
 
 import json
-import math
 import shutil
 import sys
 import tempfile
-import time
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -96,55 +94,51 @@ def use_threads(threads):
 
 
 class ProgressLine:
-    """One carriage-return status line on stderr: strain, stress, cracks, ETA (terminals only)."""
+    """A live status line on stderr (rich): test, strain, stress, peak, cracks, elapsed and remaining time.
+
+    Before the peak the end of a test cannot be known: the bar pulses and no time is promised.
+    After it, the progress is the largest stress drop so far as a share of the drop that stops
+    the test (peak x (1 - stop_fraction)), and rich estimates the time left from its recent
+    speed (a moving estimate, so it does not jump with every wiggle of the stress).
+    """
 
     def __init__(self, stream=None, every=0.25):
-        self.stream = stream or sys.stderr
-        self.every = every
-        self.last = 0.0
-        self.width = 0
+        from rich.console import Console
+        from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+
+        console = Console(file=stream or sys.stderr, stderr=stream is None)
+        # within 80 columns: "ucs ━━━━━━ strain 0.1000% 25.312 MPa (peak 27.101) 1,234 cracks 0:01:02 0:00:31"
+        # (elapsed, then left)
+        self.progress = Progress(TextColumn("{task.description}"), BarColumn(bar_width=6),
+                                 TextColumn("{task.fields[status]}"), TimeElapsedColumn(), TimeRemainingColumn(),
+                                 console=console, refresh_per_second=max(1.0, 1.0 / max(every, 1e-3)),
+                                 speed_estimate_period=60.0)  # fmt: skip
+        self.task = None
+        self.test = None
+        self.drop = 0.0
 
     def __call__(self, info):
-        now = time.monotonic()
-        if now - self.last < self.every and not info["stopped"]:
-            return
-        self.last = now
-        line = (f"{info['test']:7s} step {info['step']:>9,d}  strain {100 * info['strain']:.4f}%  "
-                f"stress {info['stress'] / 1e6:8.3f} MPa  peak {max(info['peak'], 0) / 1e6:8.3f} MPa  "
-                f"cracks {info['cracks']:>7,d}  {eta_text(info)}")  # fmt: skip
-        pad = max(0, self.width - len(line))
-        self.width = len(line)
-        self.stream.write("\r" + line + " " * pad)
-        self.stream.flush()
+        status = (f"strain {100 * info['strain']:.4f}% {info['stress'] / 1e6:.3f} MPa (peak "
+                  f"{max(info['peak'], 0) / 1e6:.3f}) {info['cracks']:,d} cracks")  # fmt: skip
+        if info["test"] != self.test:  # a new test (the rate check after the main one): a new drop
+            self.test, self.drop = info["test"], 0.0
+        if self.task is None:
+            self.progress.start()
+            self.task = self.progress.add_task(info["test"], total=None, status=status)
+        total, done = None, 0.0
+        if info["stopped"]:
+            total, done = 1.0, 1.0
+        elif info["post_peak"] and info["peak"] > 0:
+            drop = (info["peak"] - info["stress"]) / (info["peak"] * (1.0 - info["stop_fraction"]))
+            self.drop = max(self.drop, min(max(drop, 0.0), 1.0))
+            total, done = 1.0, self.drop
+        self.progress.update(self.task, total=total, completed=done, status=status)
 
     def close(self):
-        if self.width:
-            self.stream.write("\n")
-            self.stream.flush()
-            self.width = 0
-
-
-def eta_text(info):
-    """Remaining time: after the peak from the stress drop still to go; before it, an upper bound from max_strain."""
-    sec = info["seconds"]
-    if info["stopped"]:
-        return f"done in {hms(sec)}"
-    if info["post_peak"] and info["peak"] > 0:
-        drop = (info["peak"] - info["stress"]) / (info["peak"] * (1.0 - info["stop_fraction"]))
-        since = sec - info["peak_seconds"]
-        if 0.05 < drop < 1.0 and since > 0:
-            return f"ETA {hms(since * (1.0 - drop) / drop)}"
-        return "ETA --"
-    if info["strain"] > 0:
-        return f"ETA <= {hms(sec * (info['max_strain'] - info['strain']) / info['strain'])}"
-    return "ETA --"
-
-
-def hms(s):
-    if not math.isfinite(s):
-        return "--"
-    s = round(s)
-    return f"{s // 3600}:{s % 3600 // 60:02d}:{s % 60:02d}" if s >= 3600 else f"{s // 60}:{s % 60:02d}"
+        if self.task is not None:
+            self.progress.stop()
+            self.progress.remove_task(self.task)
+            self.task = None
 
 
 def execute(run, out=None, show_progress=True):

@@ -64,6 +64,11 @@ def _make_specimen(seed, quick):
     return make_preset_specimen(PRESET, seed=seed, overrides=None if quick else SIZE)
 
 
+def _count(n, word):
+    """'1 fragment', '3 fragments'."""
+    return f"{n} {word}{'' if n == 1 else 's'}"
+
+
 def _fmt(v, scale=1.0, unit="", digits=4):
     if v is None or (isinstance(v, float) and not math.isfinite(v)):
         return "n/a"
@@ -86,9 +91,9 @@ def macro_lines(ucs, ten):
         ("UCS / sigma_t", _fmt(ucs["ucs_pa"] / ten["tensile_pa"] if ucs.get("ucs_pa") and ten.get("tensile_pa")
                                else None, digits=3)),  # fmt: skip
         ("cracks (ucs: tension/shear)", f"{ucs.get('cracks_tension')}/{ucs.get('cracks_shear')}, "
-                                        f"{ucs.get('fragments')} fragments"),  # fmt: skip
+                                        f"{_count(ucs.get('fragments'), 'fragment')}"),  # fmt: skip
         ("cracks (tension: tension/shear)", f"{ten.get('cracks_tension')}/{ten.get('cracks_shear')}, "
-                                            f"{ten.get('fragments')} fragments"),  # fmt: skip
+                                            f"{_count(ten.get('fragments'), 'fragment')}"),  # fmt: skip
     ]
     return rows
 

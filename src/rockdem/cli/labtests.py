@@ -67,10 +67,10 @@ def _prepare(specimen_path, out, sets, material_file, stop_fraction, speed, grip
     if out.resolve() == Path(specimen_path).resolve():
         raise ValueError("the run file must not overwrite the specimen file")
     if grip_thickness is not None:
-        params = params.replace(grip_fraction=_length_or_fraction("grip_thickness", grip_thickness, spec.height,
+        params = params.replace(grip_fraction=_length_or_fraction("--grip-fraction", grip_thickness, spec.height,
                                                                   "height"))  # fmt: skip
     if circle_size is not None:
-        params = params.replace(circle_fraction=_length_or_fraction("circle_size", circle_size, spec.width, "width"))
+        params = params.replace(circle_fraction=_length_or_fraction("--circle-fraction", circle_size, spec.width, "width"))
     return spec, params, material
 
 
@@ -116,10 +116,11 @@ def _lab_command(test):
         stop_fraction: str | None = typer.Option(None, "--stop-fraction", help="Post-peak stop fraction (0.9)."),
         speed: str | None = typer.Option(None, "--speed", help="Platen/grip speed each, e.g. 5mm/s (default)."),
         grip_thickness: str | None = typer.Option(
-            None, "--grip-thickness", help="Tension grips: fraction of H (0.05) or a length (5mm)."
+            None, "--grip-fraction", "--grip-thickness",
+            help="Tension grips' thickness: grip_fraction of H (0.05) or a length (5mm).",
         ),
         circle_size: str | None = typer.Option(
-            None, "--circle-size", help="Circle diameter: fraction of W (0.8) or a length."
+            None, "--circle-fraction", "--circle-size", help="Circle diameter: circle_fraction of W (0.8) or a length."
         ),
         max_strain: str | None = typer.Option(None, "--max-strain", help="Stop at this strain anyway (0.02)."),
         checkpoint_every: int | None = typer.Option(

@@ -84,8 +84,8 @@ def register(app):
                                      help="A preset (thesis-parametric, thesis-calibration, small, hex-lattice) "
                                           "or a TOML config (docs/genesis.md)."),  # fmt: skip
         out: Path = typer.Option(..., "-o", "--out", help="Specimen file to write (HDF5, .h5)."),
-        seed: Optional[int] = typer.Option(None, "--seed", help="Packing seed (default: the config's, else 0)."),
-        sets: Optional[List[str]] = typer.Option(None, "--set", help="name=value override, units allowed "
+        seed: Optional[int] = typer.Option(None, "--seed", help="Packing seed (default: the config's, else 1)."),
+        sets: Optional[List[str]] = typer.Option(None, "--set", "-s", help="name=value override, units allowed "
                                                  "(e.g. gap=0.2mm, fj_emod=10GPa); repeatable."),  # fmt: skip
         force: bool = typer.Option(False, "--force", help="Make a specimen larger than the size limit."),
         verbose: bool = typer.Option(False, "-v", "--verbose", help="Print the packing's progress on stderr."),

@@ -140,7 +140,7 @@ class GenesisConfig:
     rearrange_ratio: float = 1e-2
     unload: float = 0.8
     fire_dtmax: float = 0.5
-    seed: int = 0
+    seed: int = 1
     preset: str = None
 
     @property
@@ -377,7 +377,7 @@ def validate(raw, seed=None, preset=None):
     method = str(raw.get("method", "pack"))
     if method not in METHODS:
         raise ValueError(f"method: {method!r} is not one of {list(METHODS)}")
-    seed = parse_seed(raw.get("seed", 0) if seed is None else seed)
+    seed = parse_seed(raw.get("seed", SEED.default) if seed is None else seed)
 
     sp = raw.get("specimen", {}) or {}
     shape = SPECIMEN_KEYS["shape"].parse(str(sp.get("shape", "rectangle")))

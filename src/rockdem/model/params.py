@@ -252,7 +252,7 @@ def positive_array(name, value, n, dimension="dimensionless", allow_zero=False):
     return p.parse_array(value, n)
 
 
-SEED = Param("seed", "count", 0, "packing seed, a whole number", lo=0, hi=INT64_MAX, integer=True)
+SEED = Param("seed", "count", 1, "packing seed, a whole number", lo=0, hi=INT64_MAX, integer=True)
 
 
 def load_material(path):

@@ -11,8 +11,10 @@ _PREFIX = {"": 1.0, "k": 1e3, "M": 1e6, "G": 1e9, "T": 1e12, "m": 1e-3, "u": 1e-
 
 # dimension -> {unit text: factor to SI}
 UNITS = {
-    "length": {"m": 1.0, "mm": 1e-3, "cm": 1e-2, "um": 1e-6, "µm": 1e-6, "km": 1e3},
-    "pressure": {f"{p}Pa": f for p, f in _PREFIX.items() if p in ("", "k", "M", "G", "T")},
+    "length": {"m": 1.0, "mm": 1e-3, "cm": 1e-2, "um": 1e-6, "µm": 1e-6, "km": 1e3, "in": 0.0254},
+    # psi: the pound-force per square inch, 6894.757293168 Pa exactly (1 lbf = 4.4482216152605 N, 1 in = 0.0254 m)
+    "pressure": {**{f"{p}Pa": f for p, f in _PREFIX.items() if p in ("", "k", "M", "G", "T")},
+                 "psi": 6894.757293168, "ksi": 6894.757293168e3, "Msi": 6894.757293168e6},
     "angle": {"deg": 1.0, "°": 1.0, "rad": 180.0 / math.pi},  # angles are kept in degrees
     "speed": {"m/s": 1.0, "mm/s": 1e-3, "cm/s": 1e-2, "um/s": 1e-6},
     "density": {"kg/m^3": 1.0, "kg/m3": 1.0, "g/cm^3": 1e3, "g/cm3": 1e3},

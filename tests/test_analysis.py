@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from rockdem.analysis import crack_counts, crack_stages, fragments, macro_properties, rosette
+from rockdem.analysis.damage import TENSION_STAGE_NAMES
 from rockdem.analysis.macro import first_crossing, linear_fit, value_at
 
 E = 20e9
@@ -181,3 +182,109 @@ def test_rosette():
     assert counts[17] == 2  # 179 and -10 (= 170)
     assert counts[9] == 1
     assert counts.sum() == 6
+
+
+# ------------------------------------------------------------------ definitions that other curves cannot tell apart
+
+
+def toe_curve(n=6001):
+    """A crack-closure toe (concave up: the slope rises from 0 to E over strain ET), then the line of slope E,
+    then a parabola to the peak; stress E eps^2 / (2 ET) on the toe, E (eps - ET/2) on the line."""
+    et, e1, a = 0.0006, 0.0026, 1e13
+    eps = np.linspace(0.0, e1 + E / (2 * a), n)
+    s = np.where(eps < et, E * eps**2 / (2 * et), E * (eps - et / 2))
+    s = np.where(eps > e1, s - a * (eps - e1) ** 2, s)
+    return eps, s, et
+
+
+def test_young_is_the_tangent_and_the_secant_sees_the_toe():
+    """ISRM tangent over 40-60% of the peak = the line's slope E; the secant at 50% runs from the first point
+    through the toe: E50 = 0.5 P / (0.5 P / E + ET / 2) (0.5 P on the line, which is offset by ET / 2)."""
+    eps, s, et = toe_curve()
+    m = macro_properties(eps, s)
+    assert s[m.window_indices].min() > E * et / 2  # the window lies on the line, above the toe
+    assert m.young_method == "regression" and m.young == pytest.approx(E, rel=1e-9)
+    e50 = 0.5 * m.peak / E + et / 2
+    assert m.young_secant == pytest.approx(0.5 * m.peak / e50, rel=1e-9)
+    assert m.young_secant < 0.85 * m.young  # the two definitions differ here by 18%
+
+
+def test_secant_is_measured_from_the_first_point_of_an_offset_curve():
+    """A linear curve starting at (eps0, s0) (seating strain and stress): the secant from the first point is E,
+    from the origin it would be (0.5 P) / (eps0 + (0.5 P - s0) / E)."""
+    eps0, s0 = 5e-4, 1e6
+    eps = np.linspace(eps0, 0.003, 2001)
+    s = s0 + E * (eps - eps0)
+    s = np.concatenate([s, [0.5 * s[-1]]])  # a drop after the peak
+    eps = np.concatenate([eps, [eps[-1] + 1e-5]])
+    m = macro_properties(eps, s)
+    assert m.peak == pytest.approx(s0 + E * (0.003 - eps0), rel=1e-12)
+    assert m.young == pytest.approx(E, rel=1e-9)
+    assert m.young_secant == pytest.approx(E, rel=1e-9)
+    from_origin = 0.5 * m.peak / (eps0 + (0.5 * m.peak - s0) / E)
+    assert abs(from_origin / E - 1) > 0.2  # (14.8 GPa): the two readings are far apart here
+
+
+def three_slopes(n=3001):
+    """Stress in three straight pieces with breaks at exactly 0.4 and 0.6 x peak (peak 50 MPa): slope E / 2 below,
+    E in the window, E / 4 above; the lateral strain has -2 NU, -NU and -3 NU slopes on the same pieces."""
+    p = 50e6
+    k = np.array([E / 2, E, E / 4])
+    ds = np.array([0.4 * p, 0.2 * p, 0.4 * p])
+    knots = np.concatenate([[0.0], np.cumsum(ds / k)])  # strains of the breaks
+    eps = np.linspace(0.0, knots[-1], n)
+    s = np.interp(eps, knots, np.concatenate([[0.0], np.cumsum(ds)]))
+    lat_slope = np.array([-2 * NU, -NU, -3 * NU])
+    lat = np.interp(eps, knots, np.concatenate([[0.0], np.cumsum(lat_slope * ds / k)]))
+    return eps, s, lat, p
+
+
+def test_young_and_poisson_are_read_in_the_40_60_window_only():
+    eps, s, lat, p = three_slopes()
+    m = macro_properties(eps, s, lat)
+    assert m.peak == pytest.approx(p, rel=1e-12) and m.window == (0.4, 0.6)
+    expected = np.flatnonzero((s >= 0.4 * p) & (s <= 0.6 * p))
+    assert m.window_indices == expected.tolist()
+    assert m.young == pytest.approx(E, rel=1e-9)
+    assert m.poisson == pytest.approx(NU, rel=1e-9)
+    # a wider window would mix in the other slopes
+    wide = macro_properties(eps, s, lat, window=(0.3, 0.7))
+    assert abs(wide.young / E - 1) > 0.05 and abs(wide.poisson / NU - 1) > 0.05
+
+
+def test_stage_names_in_order():
+    """docs/model.md 9: the five stages of a compression test; a tension test reads the same bounds."""
+    eps, s, lat = synthetic()
+    cc = np.where(eps >= 0.0015, np.round((eps - 0.0015) * 1e6), 0).astype(int)
+    m = macro_properties(eps, s, lat, crack_strain=[0.0015])
+    names = [x["name"] for x in crack_stages(eps, s, cc, m)]
+    assert names == ["undamaged", "micro-cracking (linear elastic)", "strain hardening", "fragmentation", "collapse"]
+    names = [x["name"] for x in crack_stages(eps, s, cc, m, names=TENSION_STAGE_NAMES)]
+    assert names == ["undamaged", "micro-cracking (linear elastic)", "pre-peak crack growth", "post-peak softening",
+                     "residual (separated)"]  # fmt: skip
+
+
+def test_collapse_needs_cracks_on_the_plateau():
+    """Collapse: stress roughly constant *while damage goes on*; a plateau without new cracks is still stage 4."""
+    eps, s, lat = synthetic()
+    m = macro_properties(eps, s, lat, crack_strain=[0.0015])
+    plateau = 0.003 + 0.0005 * 0.65 / 0.7  # where the stress enters the plateau band (test_crack_stages_bounds)
+    rising = np.where(eps >= 0.0015, np.round((eps - 0.0015) * 1e6), 0).astype(int)
+    flat = np.minimum(rising, rising[np.searchsorted(eps, 0.0033)])  # no crack after 0.0033 (< plateau entry)
+    st = crack_stages(eps, s, rising, m)
+    assert st[4]["present"] and st[4]["strain_start"] == pytest.approx(plateau, abs=1.1e-6)
+    st = crack_stages(eps, s, flat, m)
+    assert not st[4]["present"] and st[3]["strain_end"] == pytest.approx(eps[-1])
+
+
+def test_elastic_constants_are_read_before_the_first_crack():
+    """young_elastic / poisson_elastic: fit over [0.1 x peak, first crack) (docs/model.md 8): with the first crack
+    at the end of three_slopes' first piece, they are that piece's E / 2 and 2 NU, not the window's E and NU."""
+    eps, s, lat, p = three_slopes()
+    knot = 0.4 * p / (E / 2)
+    m = macro_properties(eps, s, lat, crack_strain=[knot, 1.5 * knot])
+    idx = np.asarray(m.elastic_indices)
+    assert idx.size > 100 and np.all(eps[idx] < knot) and np.all(s[idx] >= 0.1 * p)
+    assert m.young_elastic == pytest.approx(E / 2, rel=1e-9)
+    assert m.poisson_elastic == pytest.approx(2 * NU, rel=1e-9)
+    assert m.young == pytest.approx(E, rel=1e-9)  # the ISRM tangent is still the window's

@@ -80,3 +80,90 @@ def test_unreachable_target_ends_with_the_best_result_and_a_message():
 def test_bad_calibration_input(tg, tol, sims, word):
     with pytest.raises(ValueError, match=word):
         Calibration(model, tg, START, tol=tol, max_sims=sims)
+
+
+# ---------------------------------------------------------------- the search steps, in both modes
+
+E_TARGET, E_TRUE, EXPONENT = 9.3e9, 14e9, 0.7
+
+
+def power_law(test, p):
+    """E = E_TARGET (fj_emod / E_TRUE)^0.7: a straight line in log space, so a secant through two points lands on
+    the root, but the proportional first step (exponent 1) does not."""
+    return {"young_pa": E_TARGET * (p["fj_emod"] / E_TRUE) ** EXPONENT, "poisson_elastic": 0.2, "ucs_pa": 3e7}
+
+
+def run(cal, mode):
+    return cal.run_sequential() if mode == "sequential" else cal.run_joint()
+
+
+@pytest.mark.parametrize("mode", ["sequential", "joint"])
+def test_secant_step_lands_on_the_root_of_a_power_law(mode):
+    """Start fj_emod = E target (y0 = E (9.3/14)^0.7, 25% low), a proportional step (8% low), then the secant in
+    log space (sequential) or Broyden's update of the 1x1 Jacobian (joint, the same secant): the third simulation
+    is the root, to round-off."""
+    cal = Calibration(power_law, {"young": E_TARGET}, START, tol=0.01, max_sims=10)
+    res = run(cal, mode)
+    ys = [r["properties"]["young_pa"] for r in cal.ev.records]
+    assert ys[0] == pytest.approx(E_TARGET * (E_TARGET / E_TRUE) ** EXPONENT, rel=1e-12)
+    x1 = E_TARGET * E_TARGET / ys[0]
+    assert cal.ev.records[1]["params"]["fj_emod"] == pytest.approx(x1, rel=1e-12)
+    assert abs(ys[1] / E_TARGET - 1) > 0.05
+    assert res["converged"] and res["simulations"] == 3
+    assert res["parameters"]["fj_emod"] == pytest.approx(E_TRUE, rel=1e-9)
+    assert abs(res["errors"]["young"]) < 1e-9
+
+
+def offset(factor_e=1.0, kratio_nu=None):
+    """A model E = factor_e fj_emod, nu = 0.32 (1 - 1/k) / (1 + 0.3/k) (the smooth model's nu)."""
+
+    def f(test, p):
+        out = model(test, p)
+        if test == "ucs":
+            out["young_pa"] = factor_e * p["fj_emod"]
+        return out
+
+    return f
+
+
+@pytest.mark.parametrize("mode", ["sequential", "joint"])
+def test_tolerance_is_relative_a_close_start_stops_at_once(mode):
+    """E 0.5% above its target (4.7e7 Pa away) at the start is within tol = 1%: one simulation, converged."""
+    cal = Calibration(offset(1.005), {"young": E_TARGET}, START, tol=0.01, max_sims=10)
+    res = run(cal, mode)
+    assert res["converged"] and res["simulations"] == 1
+    assert res["errors"]["young"] == pytest.approx(0.005, rel=1e-9)
+
+
+@pytest.mark.parametrize("mode", ["sequential", "joint"])
+def test_tolerance_is_relative_a_small_nu_is_not_close_in_absolute_terms(mode):
+    """nu 4% off its target (0.005 away, less than tol = 0.01 in absolute terms) is not converged: the
+    search goes on until the relative error is within 1%."""
+    nu = lambda k: model("ucs", {**TRUE, "fj_kratio": k})["poisson_elastic"]  # noqa: E731
+    target = nu(1.8)
+    start = {**START, "fj_kratio": 1.9}
+    assert 0.03 < nu(1.9) / target - 1 < 0.08 and abs(nu(1.9) - target) < 0.01
+    cal = Calibration(offset(), {"poisson": target}, start, tol=0.01, max_sims=20)
+    res = run(cal, mode)
+    assert res["simulations"] > 1 and res["converged"]
+    assert abs(res["errors"]["poisson"]) <= 0.01
+
+
+def coupled(test, p):
+    """E = 0.66 fj_emod; nu = the smooth model's nu(fj_kratio) x (fj_emod / 1e10)^0.05: moving fj_emod after the
+    nu search moves nu by ~2% (0.003, less than tol = 0.01 in absolute terms)."""
+    out = model(test, p)
+    if test == "ucs":
+        out["young_pa"] = 0.66 * p["fj_emod"]
+        out["poisson_elastic"] *= (p["fj_emod"] / 1e10) ** 0.05
+    return out
+
+
+@pytest.mark.parametrize("mode", ["sequential", "joint"])
+def test_tolerance_is_relative_every_target_checked_after_the_last_move(mode):
+    """Sequential: nu is searched first, then fj_emod moves and pulls nu ~2% off; a new round must follow until
+    every relative error is within tol. Joint: the same check ends the iterations."""
+    tg = {"young": 9.3e9, "poisson": coupled("ucs", {**TRUE, "fj_emod": 9.3e9 / 0.66})["poisson_elastic"]}
+    cal = Calibration(coupled, tg, START, tol=0.01, max_sims=30)
+    res = run(cal, mode)
+    assert res["converged"] and all(abs(e) <= 0.01 for e in res["errors"].values()), res

@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 from labtest_specimens import flat_specimen, hex_specimen
 
+from rockdem.io.runfile import read_run
 from rockdem.labtests import compression_test
 
 SQ3 = np.sqrt(3.0)
@@ -107,6 +108,59 @@ def test_stages_are_ordered_and_start_at_the_first_crack(ucs):
     assert st[0]["cracks_end"] == 0
 
 
+def test_stage_names(ucs):
+    """docs/model.md 9: the five crack-development stages of a compression test, in order."""
+    assert [x["name"] for x in ucs.main.result["stages"]] == ["undamaged", "micro-cracking (linear elastic)",
+                                                             "strain hardening", "fragmentation", "collapse"]
+
+
+def test_force_mismatch_and_stress_are_the_platen_forces(ucs):
+    """stress_axial = (F_top + F_bottom) / (2 W t), force_mismatch = |F_top - F_bottom| / mean (docs/run-file.md);
+    the last sample's platen stresses are the walls' reactions at the end of the run."""
+    t = ucs.main
+    s, g, w = t.series_arrays(), t.geom, t.geom["width"]
+    ft, fb = s["stress_top"] * w, s["stress_bottom"] * w
+    assert ft[-1] == pytest.approx(t.sim.walls.force[g["top_wall"], 1], rel=1e-14)
+    assert fb[-1] == pytest.approx(-t.sim.walls.force[g["bottom_wall"], 1], rel=1e-14)
+    mean = 0.5 * (ft + fb)
+    assert np.allclose(s["stress_axial"], mean / w, rtol=1e-12, atol=0)
+    loaded = mean > 0
+    assert loaded.sum() > 50 and np.all(s["force_mismatch"][~loaded] == 0.0)
+    # (F = stress x W is rounded: a mismatch is good to a few ulp of 1, not of itself)
+    assert np.allclose(s["force_mismatch"][loaded], np.abs(ft - fb)[loaded] / mean[loaded], rtol=1e-9, atol=1e-13)
+    assert s["force_mismatch"][loaded].max() > 1e-3  # the start-up makes the platens differ: not all zeros
+
+
+def test_each_platen_moves_at_the_speed(ucs):
+    """Each platen moves v t toward the centre (10 mm/s), so strain_axial = 2 v t / H0 at every sample."""
+    t = ucs.main
+    g, sim, v = t.geom, t.sim, 0.01
+    move = v * sim.time
+    yb, yt = sim.walls.p0[g["bottom_wall"], 1], sim.walls.p0[g["top_wall"], 1]
+    # positions accumulate v dt every step, each addition rounded to the spacing of the coordinates
+    roundoff = max(1e-12, sim.step * np.spacing(np.abs(g["bounds"]).max()) / move)
+    assert yb - g["y0"][0] == pytest.approx(move, rel=roundoff)
+    assert g["y0"][1] - yt == pytest.approx(move, rel=roundoff)
+    s = t.series_arrays()
+    assert np.allclose(s["strain_axial"][1:], 2 * v * s["time"][1:] / g["h0"], rtol=roundoff, atol=0)
+
+
+def test_snapshots_in_the_order_taken_when_the_stop_falls_on_a_snapshot_step(specimen, tmp_path):
+    """The last periodic snapshot, the peak and the end all at step 400: listed by step, then as taken
+    (in the run file too)."""
+    job = compression_test(specimen, out=tmp_path / "run.h5", speed="10mm/s", max_steps=400, sample_every=100,
+                           snapshot_every=200)  # fmt: skip
+    t = job.main
+    assert t.state.stop_reason == "max_steps"
+    order = t.snapshot_order()
+    assert order[0] == "start" and order[-1] == "end"
+    assert order.index("step_000000200") < order.index("step_000000400") < order.index("end")
+    steps = [t.snapshots[k]["step"] for k in order]
+    assert steps == sorted(steps) and steps[-1] == 400 == t.snapshots["step_000000400"]["step"]
+    assert [x["attrs"]["label"] for x in t.record().snapshots] == order
+    assert read_run(tmp_path / "run.h5").main.labels == order
+
+
 def test_snapshots_start_peak_end(ucs):
     t = ucs.main
     assert set(t.snapshots) == {"start", "peak", "end"}
@@ -150,6 +204,13 @@ def test_hex_lattice_elastic_constants():
     out = job.summary()
     assert out["young_circle_pa"] == pytest.approx(e_ref, rel=0.02)
     assert out["poisson_circle"] == pytest.approx(nu_ref, rel=0.02)
+    # the circle stress's scale: the platen stress F / W (W = nx 2R) averages the interior with the edges, where
+    # every other row ends in a ball with one bonded neighbour above and below instead of two, about half a
+    # column lost: the interior carries nx / (nx - 1/2) x F / W (1.032 here; 1.067 at nx = 8, 1.016 at nx = 32)
+    s = job.main.series_arrays()
+    sel = _pre_peak(s)
+    ratio = s["stress_circle_axial"][sel] / s["stress_axial"][sel]
+    assert sel.sum() > 20 and np.all(np.abs(ratio - 16 / 15.5) < 0.02), (ratio.min(), ratio.max())
 
 
 def test_max_steps_stop(specimen):

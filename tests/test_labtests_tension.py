@@ -42,6 +42,45 @@ def test_grip_and_circle_stress_agree_before_the_peak(tension):
     assert np.all(np.abs(ratio - 1) < 0.05), (ratio.min(), ratio.max())
 
 
+def test_stage_names(tension):
+    """The five bounds of docs/model.md 9 read on a tension curve carry the tension names, in order."""
+    assert [x["name"] for x in tension.main.result["stages"]] == ["undamaged", "micro-cracking (linear elastic)",
+                                                                 "pre-peak crack growth", "post-peak softening",
+                                                                 "residual (separated)"]  # fmt: skip
+
+
+def test_force_mismatch_and_grip_stress_are_the_grip_forces(tension):
+    """stress_grip = (F_top + F_bottom) / (2 W t), force_mismatch = |F_top - F_bottom| / mean (docs/run-file.md);
+    the last sample's grip forces are the sums of the contact forces on the grip balls at the end."""
+    t = tension.main
+    s, g, w = t.series_arrays(), t.geom, t.geom["width"]
+    ft, fb = s["stress_grip_top"] * w, s["stress_grip_bottom"] * w
+    f = t.sim.balls.force
+    assert ft[-1] == pytest.approx(-f[g["grip_top"], 1].sum(), rel=1e-9)
+    assert fb[-1] == pytest.approx(f[g["grip_bottom"], 1].sum(), rel=1e-9)
+    mean = 0.5 * (ft + fb)
+    assert np.allclose(s["stress_grip"], mean / w, rtol=1e-12, atol=0)
+    loaded = mean > 0
+    assert loaded.sum() > 20 and np.all(s["force_mismatch"][~loaded] == 0.0)
+    assert np.allclose(s["force_mismatch"][loaded], np.abs(ft - fb)[loaded] / mean[loaded], rtol=1e-9, atol=1e-13)
+    assert s["force_mismatch"][loaded].max() > 1e-3
+
+
+def test_circle_and_side_ball_poisson_ratios_agree():
+    """An elastic run (strengths out of reach): the circle's and the side balls' lateral strains measure the same
+    nu (as tests/test_labtests_compression.py checks for compression), contraction read as a positive nu."""
+    job = tension_test(flat_specimen(0.02, 0.02), speed="10mm/s", max_strain=4e-4, fj_ten="1GPa", fj_coh="1GPa")
+    t = job.main
+    assert t.state.stop_reason == "max_strain" and t.sim.n_cracks == 0
+    m, c = t.result["macro"], t.result["macro_circle"]
+    assert m.young_method == c.young_method == "regression"
+    assert 0.05 < c.poisson < 0.5
+    assert m.poisson == pytest.approx(c.poisson, rel=0.05)
+    s = t.series_arrays()
+    assert np.array_equal(s["strain_circle_lateral"], s["circle_strain"][:, 0, 0])
+    assert np.array_equal(s["strain_lateral"], s["side_strain_xx"])
+
+
 def test_grips_move_apart_rigidly(tension):
     t = tension.main
     g, sim = t.geom, t.sim

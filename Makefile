@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test bench clean-cache clean
+.PHONY: demo test mutation bench clean-cache clean
 
 $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
@@ -17,6 +17,10 @@ demo: $(STAMP)
 
 test: $(STAMP) clean-cache
 	$(BIN)/python -m pytest
+
+# the mutation check: deliberate bugs (tests/mutation/mutations.py) the suite must catch; slow (tens of minutes)
+mutation: $(STAMP)
+	$(BIN)/python tests/mutation/run.py
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run.py

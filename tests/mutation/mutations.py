@@ -1,0 +1,169 @@
+"""Deliberate bugs the test suite must notice (run by tests/mutation/run.py).
+
+Each :class:`Mutation` is one bug: exact text edits (``old`` must occur exactly once in its
+file; every edit of a mutation is applied together) and the tests that should fail (pytest
+node ids or files: the tests that assert the quantity the bug breaks, so that the check
+stays fast). A mutation that no listed test notices is a hole in the suite: add a test that
+asserts the specified quantity against an independent value, not a bigger test list.
+
+Groups: analysis (the definitions of the macro properties and stages), lab tests (what a
+test measures), measurement, calibration, and the contact laws and integration (kernels:
+run from a fresh Numba cache, so every kernel is compiled from the mutated source).
+"""
+
+from dataclasses import dataclass, field
+
+MACRO = "src/rockdem/analysis/macro.py"
+DAMAGE = "src/rockdem/analysis/damage.py"
+COMP = "src/rockdem/labtests/compression.py"
+TENS = "src/rockdem/labtests/tension.py"
+DRIVER = "src/rockdem/labtests/driver.py"
+LABAN = "src/rockdem/labtests/analysis.py"
+STRESS = "src/rockdem/measure/stress.py"
+CIRCLE = "src/rockdem/measure/circle.py"
+CAL = "src/rockdem/studies/calibrate.py"
+LAWS = "src/rockdem/kernels/laws.py"
+FORCES = "src/rockdem/kernels/forces.py"
+INTEGRATE = "src/rockdem/kernels/integrate.py"
+TIMESTEP = "src/rockdem/kernels/timestep.py"
+CRACKS = "src/rockdem/kernels/cracks.py"
+ENGINE = "src/rockdem/engine.py"
+
+T_ANALYSIS = "tests/test_analysis.py"
+T_COMP = "tests/test_labtests_compression.py"
+T_TENS = "tests/test_labtests_tension.py"
+T_CAL = "tests/test_calibrate.py"
+T_REF = "tests/test_kernels_reference.py"
+
+
+@dataclass(frozen=True)
+class Mutation:
+    """One deliberate bug: ``edits`` [(file, old, new)] applied together; ``tests`` that must fail."""
+
+    name: str
+    why: str
+    edits: tuple
+    tests: tuple
+    source: str = field(default="")  # where the idea came from (an issue), optional
+
+
+MUTATIONS = [
+    # ------------------------------------------------------------------ analysis (issue 17's list first)
+    Mutation("young-secant", "Young's modulus taken as the secant at 50% instead of the ISRM tangent",
+             ((MACRO, "young=float(young),", "young=float(secant),"),),
+             (f"{T_ANALYSIS}::test_young_is_the_tangent_and_the_secant_sees_the_toe",), "issue 17"),
+    Mutation("stage-names-swapped", "stage labels 'strain hardening' and 'fragmentation' swapped",
+             ((DAMAGE, '"strain hardening", "fragmentation"', '"fragmentation", "strain hardening"'),),
+             (f"{T_ANALYSIS}::test_stage_names_in_order",), "issue 17"),
+    Mutation("e50-from-origin", "E50 secant measured from the origin instead of the curve's first point",
+             ((MACRO, "secant = (0.5 * peak - s0) / (e50 - e0) if np.isfinite(e50) and e50 > e0 else np.nan",
+               "secant = 0.5 * peak / e50 if np.isfinite(e50) and e50 > 0 else np.nan"),),
+             (f"{T_ANALYSIS}::test_secant_is_measured_from_the_first_point_of_an_offset_curve",), "issue 17"),
+    Mutation("collapse-without-cracks", "collapse stage allowed with no further cracks (> became >=)",
+             ((DAMAGE, "and cc[-1] > cc[j]:", "and cc[-1] >= cc[j]:"),),
+             (f"{T_ANALYSIS}::test_collapse_needs_cracks_on_the_plateau",), "issue 17"),
+    Mutation("window-widened", "E fit window widened from [0.4, 0.6] to [0.3, 0.7]",
+             ((MACRO, "WINDOW = (0.4, 0.6)", "WINDOW = (0.3, 0.7)"),),
+             (f"{T_ANALYSIS}::test_young_and_poisson_are_read_in_the_40_60_window_only",), "issue 17"),
+    Mutation("poisson-sign", "Poisson's ratio with the sign of the lateral slope kept",
+             ((MACRO, "            poisson = -slope\n", "            poisson = slope\n"),), (T_ANALYSIS,)),
+    Mutation("elastic-fit-past-the-crack", "elastic E and nu fitted past the first crack",
+             ((MACRO, "keep &= strain[pre] < eci", "keep &= strain[pre] < np.inf"),),
+             (f"{T_ANALYSIS}::test_elastic_constants_are_read_before_the_first_crack",)),
+    # ------------------------------------------------------------------ lab tests
+    Mutation("force-mismatch-halved", "compression force_mismatch halved",
+             ((COMP, 'row["force_mismatch"] = abs(ft - fb) / mean',
+               'row["force_mismatch"] = 0.5 * abs(ft - fb) / mean'),),
+             (f"{T_COMP}::test_force_mismatch_and_stress_are_the_platen_forces",), "issue 17"),
+    Mutation("tension-force-mismatch-halved", "tension force_mismatch halved",
+             ((TENS, 'row["force_mismatch"] = abs(ft - fb) / mean',
+               'row["force_mismatch"] = 0.5 * abs(ft - fb) / mean'),),
+             (f"{T_TENS}::test_force_mismatch_and_grip_stress_are_the_grip_forces",)),
+    Mutation("tension-circle-lateral-component", "tension circle lateral strain read from the axial component",
+             ((TENS, 'row["strain_circle_lateral"] = row["circle_strain"][0, 0]',
+               'row["strain_circle_lateral"] = row["circle_strain"][1, 1]'),),
+             (f"{T_TENS}::test_circle_and_side_ball_poisson_ratios_agree",), "issue 17"),
+    Mutation("platen-half-speed", "the top platen moves at half speed",
+             ((COMP, "velocity=(0.0, -v))", "velocity=(0.0, -0.5 * v))"),),
+             (f"{T_COMP}::test_each_platen_moves_at_the_speed",), "issue 17"),
+    Mutation("grip-half-speed", "the bottom grip moves at half speed",
+             ((TENS, "sim.fix_balls(bot, velocity=(0.0, -v))", "sim.fix_balls(bot, velocity=(0.0, -0.5 * v))"),),
+             (f"{T_TENS}::test_grips_move_apart_rigidly",)),
+    Mutation("snapshots-by-label", "snapshots sorted by (step, label): 'end' before the last step's snapshot",
+             ((DRIVER, 'key=lambda k: (self.snapshots[k]["step"], self.snapshots[k]["seq"])',
+               'key=lambda k: (self.snapshots[k]["step"], k)'),),
+             (f"{T_COMP}::test_snapshots_in_the_order_taken_when_the_stop_falls_on_a_snapshot_step",), "issue 17"),
+    Mutation("tension-stage-names", "a tension test labelled with the compression stage names",
+             ((LABAN, 'names = TENSION_STAGE_NAMES if rec.test == "tension" else STAGE_NAMES', "names = STAGE_NAMES"),),
+             (f"{T_TENS}::test_stage_names",)),
+    # ------------------------------------------------------------------ measurement
+    Mutation("circle-stress-no-area", "the 1/area of the measurement-circle stress dropped (both places)",
+             ((STRESS, "s = -s / (np.pi * radius * radius)", "s = -s"),
+              (CIRCLE, 's = -(f.T @ c["branch"][inside]) / (np.pi * radius * radius)',
+               's = -(f.T @ c["branch"][inside])')),
+             (f"{T_COMP}::test_hex_lattice_elastic_constants",), "issue 17"),
+    Mutation("circle-stress-square-area", "the circle stress over the circumscribed square 4 r^2 (both places)",
+             ((STRESS, "s = -s / (np.pi * radius * radius)", "s = -s / (4.0 * radius * radius)"),
+              (CIRCLE, 's = -(f.T @ c["branch"][inside]) / (np.pi * radius * radius)',
+               's = -(f.T @ c["branch"][inside]) / (4.0 * radius * radius)')),
+             (f"{T_COMP}::test_hex_lattice_elastic_constants",)),
+    # ------------------------------------------------------------------ calibration
+    Mutation("secant-previous-residual-sign", "calibration secant with the previous residual's sign flipped",
+             ((CAL, "y0, y1 = f(ys[-2]), f(ys[-1])", "y0, y1 = 2.0 * f(target) - f(ys[-2]), f(ys[-1])"),),
+             (f"{T_CAL}::test_secant_step_lands_on_the_root_of_a_power_law",), "issue 17"),
+    Mutation("search-tolerance-absolute", "the 1-D search's tolerance absolute instead of relative",
+             ((CAL, "if abs(y - target) <= self.tol * target:", "if abs(y - target) <= self.tol:"),),
+             (T_CAL,), "issue 17"),
+    Mutation("converged-tolerance-absolute", "the convergence check's tolerance absolute instead of relative",
+             ((CAL, "return all(abs(e) <= self.tol for e in self.errors(values).values())",
+               "return all(abs(values[k] - self.targets[k]) <= self.tol for k in self.targets)"),),
+             (T_CAL,)),
+    Mutation("broyden-sign", "Broyden's update with the predicted change added instead of subtracted",
+             ((CAL, "J += np.outer(dy - J @ dx, dx) / (dx @ dx)", "J += np.outer(dy + J @ dx, dx) / (dx @ dx)"),),
+             (f"{T_CAL}::test_secant_step_lands_on_the_root_of_a_power_law",)),
+    # ------------------------------------------------------------------ contact laws and integration (kernels)
+    Mutation("fj-ks-times-kratio", "flat-joint k_s = k_n x kappa instead of k_n / kappa",
+             ((LAWS, "return kn, kn / kratio", "return kn, kn * kratio"),),
+             ("tests/test_two_balls.py::test_stiffness_and_geometry_from_parameters",)),
+    Mutation("shear-spin-sign", "relative shear with the spin term's sign flipped",
+             ((LAWS, "return (dvx * tx + dvy * ty - spin) * dt", "return (dvx * tx + dvy * ty + spin) * dt"),),
+             ("tests/test_two_balls.py",)),
+    Mutation("linear-shear-sign", "linear contact shear increment with the wrong sign",
+             ((LAWS, "coulomb_cap(fs_old - ks * ds, mu * fn)", "coulomb_cap(fs_old + ks * ds, mu * fn)"),),
+             (f"{T_REF}::test_linear_forces",)),
+    Mutation("coulomb-bond-sign", "bond shear strength c + sigma tan(phi) instead of c - sigma tan(phi)",
+             ((LAWS, "if tau > coh - sig * tanfa:", "if tau > coh + sig * tanfa:"),), ("tests/test_laws.py",)),
+    Mutation("shear-check-joint-average", "the element shear check with the joint-average normal stress",
+             ((LAWS, "mode = bonded_breaks(sig, abs(f_e) * inv_le, ten, coh, tanfa)",
+               "mode = 1 if sig > ten else bonded_breaks(kn * un, abs(f_e) * inv_le, ten, coh, tanfa)"),),
+             ("tests/test_shear_bending.py",)),
+    Mutation("unbonded-moment-sign", "unbonded element moment with the tilt term's sign flipped",
+             ((LAWS, "- th * (b2 * b - a2 * a) / 3.0)", "+ th * (b2 * b - a2 * a) / 3.0)"),), ("tests/test_laws.py",)),
+    Mutation("intact-bending-sign", "an intact joint's bending moment with the wrong sign",
+             ((LAWS, "fs_sum, -kn * th * (w * w * w) * (1.0 / 12.0)", "fs_sum, kn * th * (w * w * w) * (1.0 / 12.0)"),),
+             ("tests/test_bending.py",)),
+    Mutation("no-friction-after-break", "broken elements without the Coulomb cap",
+             ((LAWS, "f_e = coulomb_cap(f_e, fric * -fne)", "f_e = f_e"),), (f"{T_REF}::test_flat_joint_forces",)),
+    Mutation("element-length-halved", "flat-joint element length Rbar / N instead of 2 Rbar / N",
+             ((LAWS, "return rbar, 2.0 * rbar / nr", "return rbar, rbar / nr"),),
+             ("tests/test_two_balls.py::test_stiffness_and_geometry_from_parameters",)),
+    Mutation("moment-on-b-sign", "the moment on ball b with the shear lever arm added",
+             ((FORCES, "fout[c, 3] = mc - rb * fs_sum", "fout[c, 3] = mc + rb * fs_sum"),),
+             (f"{T_REF}::test_flat_joint_forces",)),
+    Mutation("damping-sign", "local damping that pushes along the velocity",
+             ((INTEGRATE, "return f - alpha * abs(f)", "return f + alpha * abs(f)"),),
+             (f"{T_REF}::test_gather_and_integrate",)),
+    Mutation("disk-inertia", "moment of inertia m R^2 instead of m R^2 / 2",
+             ((ENGINE, "inertia=0.5 * mass * radius**2,", "inertia=mass * radius**2,"),),
+             ("tests/test_after_break.py::test_disk_on_a_frictional_wall_rolls_or_slides",)),
+    Mutation("timestep-too-long", "critical step sqrt(2 m / K) instead of sqrt(m / K)",
+             ((TIMESTEP, "dt = math.sqrt(mass[i] / kt)", "dt = math.sqrt(2.0 * mass[i] / kt)"),),
+             (f"{T_REF}::test_critical_step",)),
+    Mutation("wall-stiffness-halved", "ball-wall k_n = E* t instead of 2 E* t",
+             ((LAWS, "return 2.0 * emod", "return emod"),),
+             ("tests/test_after_break.py::test_ball_bounces_off_a_frictionless_wall",)),
+    Mutation("crack-angle-normal", "crack orientation along the normal instead of the crack plane",
+             ((CRACKS, "ang = math.degrees(math.atan2(ty, tx)) % 180.0",
+               "ang = math.degrees(math.atan2(ny, nx)) % 180.0"),),
+             (f"{T_REF}::test_collect_cracks",)),
+]

@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test browser bench clean-cache clean
+.PHONY: demo test browser mutation bench clean-cache clean
 
 $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
@@ -32,6 +32,10 @@ browser:
 	    echo "no chromium (and no root with apt-get to install it): the browser tests will skip"; \
 	  fi; \
 	fi
+
+# the mutation check: deliberate bugs (tests/mutation/mutations.py) the suite must catch; slow (tens of minutes)
+mutation: $(STAMP)
+	$(BIN)/python tests/mutation/run.py
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run.py

@@ -56,7 +56,7 @@ def test_report_default_folder_page_and_figures(runs, test):
     assert r.exit_code == 0, r.output
     d = run.with_name(f"{test}_report")
     page = _page(d / "index.html")
-    assert set(page.imgs) == {f"{k}.png" for k in R.FIGURES}
+    assert set(page.imgs) == {f"{k}.png" for k in R.FIGURES + R.TEST_FIGURES.get(test, ())}
     for src in page.imgs:
         data = (d / src).read_bytes()
         assert data[:8] == PNG and len(data) > 5000
@@ -77,8 +77,8 @@ def test_report_out_option_and_json(runs, tmp_path):
     assert r.exit_code == 0, r.output
     res = json.loads(r.stdout)
     assert res["kind"] == "run" and res["html"] == str(out / "index.html")
-    assert set(res["figures"]) == set(R.FIGURES)
-    assert all((out / f"{k}.png").exists() for k in R.FIGURES)
+    assert set(res["figures"]) == set(R.FIGURES + R.TEST_FIGURES["ucs"])
+    assert all((out / f"{k}.png").exists() for k in res["figures"])
 
 
 def test_bad_input_exit_2_nothing_written(tmp_path):
@@ -213,3 +213,23 @@ def test_viewer_stress_scale_is_centred_only_when_both_signs_matter():
     positive = stress_scale(np.linspace(1.0, 30.0, 1001))
     assert positive["center"] is None and positive["lo"] == 0.0 and positive["hi"] == pytest.approx(29.71)
     assert len(both["colors"]) == 64 and all(re.fullmatch(r"#[0-9a-f]{6}", c) for c in both["colors"])
+
+
+def test_crack_stress_figure_draws_the_strains_and_stresses_that_define_sigma_ci_and_sigma_cd(runs):
+    """The volumetric curve is axial + lateral strain (2D), and the dashed lines sit at the summary's
+    sigma_ci, sigma_cd and UCS; tension has no such figure."""
+    import numpy as np
+
+    d = R.read_report_data(runs["ucs"])
+    fig, caption = R.report_figure(d, "crack_stresses")
+    s, summ = d["series"], d["summary"]
+    lines = {ln.get_label(): ln for ln in fig.axes[0].get_lines()}
+    vol = lines["volumetric strain (2D: axial + lateral)"]  # up to the peak (the rest is drawn faint)
+    k = int(np.argmax(s["stress_axial"])) + 1
+    assert np.allclose(vol.get_xdata(), 100 * (s["strain_axial"] + s["strain_lateral"])[:k])
+    assert np.allclose(vol.get_ydata(), s["stress_axial"][:k] / 1e6)
+    for key, name in (("sigma_ci_pa", "sigma_ci"), ("sigma_cd_pa", "sigma_cd"), ("ucs_pa", "UCS")):
+        line = next(ln for lab, ln in lines.items() if lab.startswith(name + " ="))
+        assert np.allclose(line.get_ydata(), summ[key] / 1e6)
+    assert "sigma_cd" in caption
+    assert R.report_figure(R.read_report_data(runs["tension"]), "crack_stresses") is None

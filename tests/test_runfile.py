@@ -164,3 +164,27 @@ def test_no_checkpoint_means_no_resume(specimen, tmp_path):
         run_labtest("ucs", specimen, {"speed": "50mm/s", "max_steps": 300}, out=path,
                     progress=lambda info: kill(None))  # fmt: skip
     assert not path.exists()
+
+
+def test_resume_takes_the_lock_and_cleans_what_a_killed_write_left(specimen, tmp_path):
+    """A run file being written (its lock held) cannot be resumed by a second process; the temporary a kill
+    during a write left behind is removed by the next writer, and the resumed run completes."""
+    from rockdem.io.locks import LockedError, lock_path, output_lock
+
+    path = tmp_path / "r.h5"
+
+    def kill(job):
+        raise Interrupt
+
+    with pytest.raises(Interrupt):
+        run_labtest("ucs", specimen, PARAMS, {"fj_ten": "3MPa"}, out=path, on_checkpoint=kill)
+    stale = tmp_path / ".r.h5.k1ll3d.tmp"  # what a kill inside the atomic write leaves (rockdem.io.atomic)
+    with output_lock(path):  # flock locks belong to the open file: this holds it against resume's open
+        stale.write_bytes(b"half an HDF5 file")  # (written under the lock: taking it cleans temporaries)
+        with pytest.raises(LockedError, match="being written by another process"):
+            resume(path)
+    assert stale.exists() and read_summary(path)[0] == "running"  # the refused resume touched nothing
+    resume(path)
+    assert read_summary(path)[0] == "complete"
+    assert not stale.exists() and not lock_path(path).exists()
+    assert not list(tmp_path.glob(".*.tmp"))

@@ -6,6 +6,8 @@
   fragment, a principal stress) with cracks drawn as short segments;
 - :func:`principal_stress_plot`: maps of the per-ball maximum and minimum principal
   stresses side by side (compression positive);
+- :func:`crack_stress_plot`: axial stress against axial, lateral and volumetric strain with
+  sigma_ci, sigma_cd and the UCS (compression);
 - :func:`rosette_plot`: polar histogram of crack orientations;
 - :func:`thumbnail_plot`: a small picture of the specimen and its cracks (no axes), for
   the study dashboard's table.
@@ -116,6 +118,53 @@ def stress_strain_plot(strain, stress, cracks_tension=None, cracks_shear=None, s
     leg.set_zorder(10)
     fig.tight_layout()
     return fig
+
+
+def crack_stress_plot(strain_axial, strain_lateral, stress, sigma_ci=None, sigma_cd=None, ucs=None,
+                      title="crack initiation and crack damage stresses"):  # fmt: skip
+    """Axial stress against the axial, lateral and volumetric strains with sigma_ci, sigma_cd and the UCS (a Figure).
+
+    Compression positive: strain_axial > 0 when shortening, strain_lateral < 0 when the
+    specimen widens; 2D volumetric strain eps_v = eps_a + eps_l (area change per area). The
+    volumetric curve's reversal (its largest value before the peak) is marked: where there is
+    one it is sigma_cd (docs/labtests.md); sigma_ci is the stress at the first crack. The axes
+    frame the curves up to the peak; the post-peak parts are drawn faint.
+    """
+    ea = np.asarray(strain_axial, float)
+    el = np.asarray(strain_lateral, float)
+    sg = np.asarray(stress, float) / 1e6
+    ev = ea + el
+    fig, ax = _subplots((7.4, 5.2))
+    k = int(np.argmax(sg)) if sg.size else 0
+    for x, style, color, lab in ((ea, "-", "k", "axial strain"), (el, "-", "#1f77b4", "lateral strain"),
+                                 (ev, "-", "#2ca02c", "volumetric strain (2D: axial + lateral)")):  # fmt: skip
+        ax.plot(x[: k + 1] * 100, sg[: k + 1], style, color=color, lw=1.4, label=lab)
+        ax.plot(x[k:] * 100, sg[k:], style, color=color, lw=0.8, alpha=0.35)  # after the peak: faint
+    if sg.size:
+        j = int(np.argmax(ev[: k + 1]))
+        if 0 < j < k:
+            ax.plot([ev[j] * 100], [sg[j]], "o", color="#2ca02c", ms=5, label="volumetric reversal")
+        lo = min(float(el[: k + 1].min()), float(ev[: k + 1].min()), 0.0)
+        hi = max(float(ea[: k + 1].max()), 0.0)
+        pad = 0.15 * (hi - lo) if hi > lo else 1e-4
+        ax.set_xlim(100 * (lo - pad), 100 * (hi + pad))  # the part up to the peak (after it, the sides fly off)
+    for value, name, color in ((sigma_ci, "sigma_ci", "#ff7f0e"), (sigma_cd, "sigma_cd", "#d62728"),
+                               (ucs, "UCS", "0.35")):  # fmt: skip
+        if value is not None and np.isfinite(value):
+            ax.axhline(value / 1e6, color=color, ls="--", lw=0.9, label=f"{name} = {value / 1e6:.3g} MPa")
+    ax.axvline(0.0, color="0.6", lw=0.6)
+    ax.set_xlabel("strain [%] (compression positive; lateral and volumetric < 0 when the specimen dilates)")
+    ax.set_ylabel("axial stress [MPa]")
+    ax.grid(alpha=0.3)
+    ax.set_title(title, fontsize=10)
+    ax.legend(loc="lower left", fontsize=7.5)
+    fig.tight_layout()
+    return fig
+
+
+def crack_stress_figure(path, *args, **kwargs):
+    """Write :func:`crack_stress_plot` (same arguments after ``path``) as a PNG; returns ``path``."""
+    return _save(crack_stress_plot(*args, **kwargs), path, 120)
 
 
 def _figure_for(pos, r, extra_width=1.6, height=6.5):

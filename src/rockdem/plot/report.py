@@ -10,6 +10,8 @@ Figures (PNG, in the report folder):
 - ``stress_strain.png``: the test's stress-strain curve (loading sense positive),
   the cumulative crack count by mode on a second axis, the five crack-development
   stages shaded and numbered, the peak marked;
+- ``crack_stresses.png`` (compression): axial stress against the axial, lateral and
+  volumetric strains with sigma_ci, sigma_cd and the UCS drawn (their definitions);
 - ``specimen_cracks.png``: the specimen at the end of the test with every crack as
   an element-long segment along its interface (red tension, black shear);
 - ``fragments.png``: the end state, each fragment its own colour (legend: sizes);
@@ -42,6 +44,7 @@ from . import labtest as F
 from .viewer import write_viewer
 
 FIGURES = ("stress_strain", "specimen_cracks", "fragments", "principal_stress", "rosette", "specimen_radius")
+TEST_FIGURES = {"ucs": ("crack_stresses",)}  # a test's own figures, besides FIGURES
 
 
 # ------------------------------------------------------------------ reading
@@ -204,10 +207,23 @@ def _stress_strain(d):
     return fig, ("Stress against axial strain (black, left axis; loading sense positive; grey: "
                  "the cross-check, the measurement circle's axial stress for ucs or the grip "
                  "force over W for tension) with the cumulative crack count on the right axis "
-                 "(all, tension, shear). Shaded bands: "
-                 "the crack-development stages (1 undamaged, 2 micro-cracking in the linear "
-                 "elastic part, 3 strain hardening, 4 fragmentation, 5 collapse); an absent "
-                 "stage has no band. Red dot: the peak.")  # fmt: skip
+                 "(all, tension, shear). Shaded bands: the crack-development stages ("
+                 + ", ".join(f"{i + 1} {n}" for i, n in enumerate(d["stage_names"] or F.STAGE_NAMES))
+                 + "); an absent stage has no band. Red dot: the peak.")  # fmt: skip
+
+
+def _crack_stresses(d):
+    """Compression only: the strains that define sigma_ci and sigma_cd."""
+    s, summ = d["series"], d["summary"] or {}
+    if d["attrs"].get("test") != "ucs" or not {"strain_axial", "strain_lateral", "stress_axial"} <= set(s):
+        return None
+    fig = F.crack_stress_plot(s["strain_axial"], s["strain_lateral"], s["stress_axial"], summ.get("sigma_ci_pa"),
+                              summ.get("sigma_cd_pa"), summ.get("ucs_pa"))  # fmt: skip
+    return fig, ("Axial stress against the axial (black), lateral (blue) and volumetric (green) strain, compression "
+                 "positive. sigma_ci: the stress at the first crack. sigma_cd: the crack damage stress, where the "
+                 "volumetric strain reverses (the green dot, the specimen starts to dilate) or, without a reversal "
+                 "before the peak, where the curve leaves its linear fit; it is also the bound between stages 2 "
+                 "and 3 of the stress-strain figure.")  # fmt: skip
 
 
 def _end(d):
@@ -303,7 +319,8 @@ def _specimen_phase(d):
 
 
 # name: (builder of (Figure, caption) or None, PNG dpi)
-BUILDERS = {"stress_strain": (_stress_strain, 120), "specimen_cracks": (_specimen_cracks, 130),
+BUILDERS = {"stress_strain": (_stress_strain, 120), "crack_stresses": (_crack_stresses, 120),
+            "specimen_cracks": (_specimen_cracks, 130),
             "fragments": (_fragments, 130), "principal_stress": (_principal_stress, 120), "rosette": (_rosette, 120),
             "specimen_radius": (_specimen_radius, 130), "specimen_phase": (_specimen_phase, 130)}  # fmt: skip
 
@@ -484,7 +501,7 @@ def run_html(d, figs, out_dir):
         return (f"<figure><img src='{html.escape(rel)}' alt='{name}'><figcaption>{html.escape(cap)}</figcaption>"
                 "</figure>")
 
-    parts.append("<h2>Stress, strain and cracks</h2>" + fig("stress_strain"))
+    parts.append("<h2>Stress, strain and cracks</h2>" + fig("stress_strain") + fig("crack_stresses"))
     parts.append("<h2>Cracks and fragments</h2><div class='grid'>" + fig("specimen_cracks") + fig("fragments")
                  + "</div>")  # fmt: skip
     parts.append("<h2>Principal stresses</h2>" + fig("principal_stress"))

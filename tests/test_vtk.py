@@ -200,8 +200,10 @@ def test_ascii_on_request_holds_the_same_arrays_and_is_larger(runs, tmp_path):
     assert size["b"] < 0.8 * size["a"]
 
 
-def test_phase_comes_from_the_specimen_file_the_run_names(tmp_path):
+def test_phase_is_kept_in_the_run_file_and_else_comes_from_the_specimen_file_it_names(tmp_path):
     sf = pytest.importorskip("rockdem.io.specimen_file")
+    from rockdem.io.runfile import read_run
+
     spec = flat_specimen(0.006, 0.012)
     spec.phase = (spec.positions[:, 0] > spec.positions[:, 0].mean()).astype(np.int64)
     spec_path = tmp_path / "spec.h5"
@@ -214,6 +216,10 @@ def test_phase_comes_from_the_specimen_file_the_run_names(tmp_path):
     from rockdem.plot.report import write_run_report
 
     assert "specimen_phase" in write_run_report(run)["figures"]
-    spec_path.unlink()  # gone: no phases, still an export
+    rec = read_run(run)
+    del rec.specimen["phase"]  # a run file written before /specimen/phase: the named specimen file answers
+    np.testing.assert_array_equal(V.specimen_phase(rec), spec.phase)
+    spec_path.unlink()  # the specimen file gone: the run file still carries the phases
     res = V.export_run(run, tmp_path / "vtk2")
-    assert not parse_vtp(res["files"][0])[1]["PointData"]["phase"].any()
+    np.testing.assert_array_equal(parse_vtp(res["files"][0])[1]["PointData"]["phase"], spec.phase)
+    assert V.specimen_phase(rec) is None  # neither source: no phases (the export draws phase 0)

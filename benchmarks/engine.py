@@ -11,6 +11,8 @@ import time
 
 import numpy as np
 
+from timing import machine_load
+
 from rockdem import System
 from rockdem.genesis import make_preset_specimen
 from rockdem.genesis.lattice import jittered_lattice, lattice_pairs
@@ -61,11 +63,13 @@ def engine_benchmark(threads=(1, 2), steps=2000, seed=1, repeats=3, specimen="ge
         sim.run(1)  # compile or load the cache; never timed below
         compile_s = time.perf_counter() - t0
         sim.run(50)
-        sec = np.inf
+        sec, load = np.inf, None
         for _ in range(repeats):
-            t0 = time.perf_counter()
+            t0, snap = time.perf_counter(), machine_load()
             sim.run(steps)
-            sec = min(sec, time.perf_counter() - t0)
+            dt = time.perf_counter() - t0
+            if dt < sec:
+                sec, load = dt, machine_load(snap, threads=nt)
         active = int(sim.fj.active.sum())
         contacts = sim.contacts()["a"].size + int(np.count_nonzero(sim.wc.out[:, 1]))
         yield {
@@ -78,6 +82,7 @@ def engine_benchmark(threads=(1, 2), steps=2000, seed=1, repeats=3, specimen="ge
             "steps_per_s": round(steps / sec, 1),
             "ball_steps_per_s": round(sim.n * steps / sec, 0),
             "compile_seconds": round(compile_s, 3),
+            **load,
         }
 
 

@@ -16,6 +16,8 @@ import time
 
 import numba
 
+from timing import machine_load
+
 from rockdem.genesis import make_preset_specimen
 from rockdem.kernels.jit import set_threads
 
@@ -29,12 +31,11 @@ def genesis_benchmark(preset="thesis-parametric", seed=1, threads=(2,), repeats=
         set_threads(nt)
         best, cpu, spec = float("inf"), None, None
         for _ in range(max(1, int(repeats))):
-            t = time.perf_counter()
-            c = time.process_time()
+            t, c, snap = time.perf_counter(), time.process_time(), machine_load()
             spec = make_preset_specimen(preset, seed=seed)
             sec = time.perf_counter() - t
             if sec < best:
-                best, cpu = sec, time.process_time() - c
+                best, cpu, load = sec, time.process_time() - c, machine_load(snap, threads=numba.get_num_threads())
         st = spec.meta["stats"]
         yield {
             "preset": preset,
@@ -52,6 +53,7 @@ def genesis_benchmark(preset="thesis-parametric", seed=1, threads=(2,), repeats=
             "cpu_seconds": round(cpu, 3),
             "compile_seconds": round(compile_s, 3),
             "hash": spec.content_hash(),
+            **load,
         }
 
 

@@ -12,6 +12,8 @@ import time
 
 import numba
 
+from timing import machine_load
+
 from rockdem.genesis.lattice import flat_lattice_specimen
 from rockdem.kernels.jit import set_threads
 from rockdem.labtests.job import run_labtest
@@ -34,13 +36,14 @@ def labtest_benchmark(specimen, speed=5e-3, threads=None, stop_fraction=0.9, tes
         run_labtest(test, warm, {"max_steps": 200}, MATERIAL)
     out = {"balls": specimen.n_balls, "bonds": specimen.n_bonds, "threads": numba.get_num_threads(), "speed": speed}
     for test in tests:
-        t0 = time.perf_counter()
+        t0, snap = time.perf_counter(), machine_load()
         job = run_labtest(test, specimen, {"speed": speed, "stop_fraction": stop_fraction}, MATERIAL,
                           progress=progress)  # fmt: skip
         sec = time.perf_counter() - t0
         s = job.summary()
         out[test] = {**s, "wall_seconds": round(sec, 2), "steps_per_s": round(s["steps"] / sec, 1),
-                     "stop_reason": job.main.state.stop_reason}  # fmt: skip
+                     "stop_reason": job.main.state.stop_reason,
+                     **machine_load(snap, threads=out["threads"])}  # fmt: skip
     return out
 
 

@@ -1,18 +1,24 @@
 """The benchmark figures the issues name: ``make bench`` (or ``rockdem bench``) runs this.
 
-    python benchmarks/run.py [--json] [--only engine,genesis,labtests,study] [--steps N] [--threads 1,2]
+    python benchmarks/run.py [--json] [--only engine,genesis,labtests,scaling,study,split]
+                             [--steps N] [--threads 1,2] [--sizes 1e3,1e4,1e5,1e6] [--materials 12]
 
-Sections (``--only`` picks some; default all):
+Sections (``--only`` picks some; default all; the whole takes about an hour on 2 cores):
 
-- engine: ball-steps per second on the thesis-parametric genesis specimen (~11,600 disks), 1 and 2 threads;
+- engine: ball-steps per second on the thesis-parametric genesis specimen (~11,600 disks), 1 and 2 threads
+  (fastest of 3 blocks);
 - genesis: time to make the thesis-parametric specimen;
 - labtests: compression to 90% post-peak and direct tension on that specimen with
-  fj_emod 20 GPa, fj_kratio 2, fj_ten 4 MPa, fj_coh 10 MPa (steps, seconds);
-- study: the thesis parametric study (108 materials x 2 tests) extrapolated from the
-  lab-test timings of the grid's centre material, which is that same material: the
-  steps to the peak scale as fj_coh / sqrt(fj_emod) (peak strain ~ UCS / E, time
-  step ~ 1 / sqrt(fj_emod)), whose grid mean (2.20) matches the centre's (2.24).
+  fj_emod 20 GPa, fj_kratio 2, fj_ten 4 MPa, fj_coh 10 MPa (steps, seconds, and the effective
+  throughput balls x steps / wall seconds against the engine's);
+- scaling: genesis seconds, ball-steps/s and memory per ball at 1e3 ... 1e6 balls (scaling.py);
+- study: a random sample of 12 of the 108 parametric materials, both tests, run by the default
+  executor, timed, and the full study extrapolated from it (study_sample.py);
+- split: the same two materials with 1 worker x 2 threads and 2 workers x 1 thread.
 
+Every row records how loaded the machine was (timing.py: the 1-minute load average, the CPU
+time the work got against the wall time) and ``busy`` when it did not get its cores, so a
+slow figure from a shared machine is never read as a slow program.
 With ``--json`` each figure is one JSON line; the others carry a "benchmark" key.
 """
 
@@ -24,7 +30,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-SECTIONS = ("engine", "genesis", "labtests", "study")
+SECTIONS = ("engine", "genesis", "labtests", "scaling", "study", "split")
 
 
 def main(argv=None):
@@ -33,6 +39,8 @@ def main(argv=None):
     ap.add_argument("--only", default=",".join(SECTIONS), help="comma-separated sections: " + ", ".join(SECTIONS))
     ap.add_argument("--steps", type=int, default=2000, help="engine: timed steps per repeat")
     ap.add_argument("--threads", default="1,2", help="engine: comma-separated Numba thread counts")
+    ap.add_argument("--sizes", default="1e3,1e4,1e5,1e6", help="scaling: target ball counts")
+    ap.add_argument("--materials", type=int, default=12, help="study: materials in the random sample")
     a = ap.parse_args(argv)
     chosen = [s.strip() for s in a.only.split(",") if s.strip()]
     bad = [s for s in chosen if s not in SECTIONS]
@@ -40,17 +48,22 @@ def main(argv=None):
         ap.error(f"--only: unknown section(s) {bad}; use {', '.join(SECTIONS)}")
 
     def show(row, text):
+        if not a.json and "busy" in row:
+            text += f"  [load {row['load_1min']:.2f}, cpu/wall {row['cpu_per_wall']:.2f}{', BUSY' if row['busy'] else ''}]"
         print(json.dumps(row) if a.json else text, flush=True)
 
+    engine_rate = None
     if "engine" in chosen:
         from engine import engine_benchmark
 
         for row in engine_benchmark(tuple(int(t) for t in a.threads.split(",")), a.steps):
+            if row["threads"] == 2:
+                engine_rate = row["ball_steps_per_s"]
             show({"benchmark": "engine", **row},
                  f"engine: threads={row['threads']} balls={row['balls']} bonds={row['bonds']} steps={row['steps']} "
                  f"seconds={row['seconds']} ball_steps_per_s={row['ball_steps_per_s']:.3g}")  # fmt: skip
     spec = None
-    if {"genesis", "labtests", "study"} & set(chosen):
+    if {"genesis", "labtests"} & set(chosen):
         from genesis import genesis_benchmark
 
         from rockdem.genesis import make_preset_specimen
@@ -60,29 +73,43 @@ def main(argv=None):
                 show({"benchmark": "genesis", **row},
                      f"genesis: thesis-parametric balls={row['balls']} bonds={row['bonds']} seconds={row['seconds']}")
         spec = make_preset_specimen("thesis-parametric", seed=1)
-    lab = None
-    if "labtests" in chosen or "study" in chosen:
+    if "labtests" in chosen:
         from labtests import labtest_benchmark
 
-        t0 = time.perf_counter()
         lab = labtest_benchmark(spec, threads=2)
         for test in ("ucs", "tension"):
             r = lab[test]
             row = {"benchmark": test, "balls": lab["balls"], "threads": lab["threads"], "steps": r["steps"],
                    "seconds": r["wall_seconds"], "steps_per_s": r["steps_per_s"],
                    "ball_steps_per_s": round(lab["balls"] * r["steps_per_s"]),
-                   "peak_pa": r.get("ucs_pa", r.get("tensile_pa")), "stop_reason": r["stop_reason"]}  # fmt: skip
+                   "of_engine": round(lab["balls"] * r["steps_per_s"] / engine_rate, 3) if engine_rate else None,
+                   "peak_pa": r.get("ucs_pa", r.get("tensile_pa")), "stop_reason": r["stop_reason"],
+                   **{k: r[k] for k in ("load_1min", "cpu_per_wall", "steal_fraction", "busy")}}  # fmt: skip
+            share = f", {row['of_engine']:.0%} of the engine" if row["of_engine"] else ""
             show(row, f"{test}: balls={row['balls']} steps={row['steps']} seconds={row['seconds']} "
-                      f"peak={row['peak_pa'] / 1e6:.3g} MPa ({row['stop_reason']})")
-        lab["seconds"] = time.perf_counter() - t0
+                      f"peak={row['peak_pa'] / 1e6:.3g} MPa ({row['stop_reason']}) "
+                      f"{row['ball_steps_per_s']:.3g} ball-steps/s{share}")  # fmt: skip
+    if "scaling" in chosen:
+        from scaling import scaling
+
+        for row in scaling(tuple(float(x) for x in a.sizes.split(","))):
+            show({"benchmark": "scaling", **row},
+                 f"scaling: {row['balls']:>8d} balls  genesis {row['genesis_seconds']:8.1f} s  "
+                 f"{row['ball_steps_per_s']:.3g} ball-steps/s  state {row['state_bytes_per_ball']} B/ball  "
+                 f"peak {row['peak_bytes_per_ball']} B/ball")  # fmt: skip
     if "study" in chosen:
-        per_material = lab["ucs"]["wall_seconds"] + lab["tension"]["wall_seconds"]
-        total = 108 * per_material
-        row = {"benchmark": "study", "materials": 108, "simulations": 216, "cores": 2,
-               "seconds_per_material": round(per_material, 1), "estimated_seconds": round(total),
-               "estimated_hours": round(total / 3600, 2)}  # fmt: skip
-        show(row, f"study: 216 simulations on 2 cores, estimated {row['estimated_hours']} h "
-                  f"({row['seconds_per_material']} s per material)")
+        from study_sample import sample
+
+        row = sample(a.materials)
+        show(row, f"study: {row['materials']} of {row['of']} materials ({row['simulations']} simulations, "
+                  f"{row['workers']} x {row['threads']}) in {row['seconds']} s; the {2 * row['of']} simulations: "
+                  f"{row['extrapolated_hours']} h ({row['corrected_hours']} h corrected for the sample's mix)")  # fmt: skip
+    if "split" in chosen:
+        from study_sample import split
+
+        for row in split():
+            show(row, f"split: {row['workers']} workers x {row['threads']} threads: {row['simulations']} "
+                      f"simulations in {row['seconds']} s")  # fmt: skip
 
 
 if __name__ == "__main__":

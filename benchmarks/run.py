@@ -49,7 +49,8 @@ def main(argv=None):
 
     def show(row, text):
         if not a.json and "busy" in row:
-            text += f"  [load {row['load_1min']:.2f}, cpu/wall {row['cpu_per_wall']:.2f}{', BUSY' if row['busy'] else ''}]"
+            busy = ", BUSY" if row["busy"] else ""
+            text += f"  [load {row['load_1min']:.2f}, cpu/wall {row['cpu_per_wall']:.2f}{busy}]"
         print(json.dumps(row) if a.json else text, flush=True)
 
     engine_rate = None
@@ -83,12 +84,16 @@ def main(argv=None):
                    "seconds": r["wall_seconds"], "steps_per_s": r["steps_per_s"],
                    "ball_steps_per_s": round(lab["balls"] * r["steps_per_s"]),
                    "of_engine": round(lab["balls"] * r["steps_per_s"] / engine_rate, 3) if engine_rate else None,
-                   "peak_pa": r.get("ucs_pa", r.get("tensile_pa")), "stop_reason": r["stop_reason"],
+                   "in_steps": r["in_steps"], "end_state_ball_steps_per_s": r["end_state_ball_steps_per_s"],
+                   "peak_pa": r.get("ucs_pa", r.get("tensile_pa")),
+                   "stop_reason": r["stop_reason"],
                    **{k: r[k] for k in ("load_1min", "cpu_per_wall", "steal_fraction", "busy")}}  # fmt: skip
             share = f", {row['of_engine']:.0%} of the engine" if row["of_engine"] else ""
             show(row, f"{test}: balls={row['balls']} steps={row['steps']} seconds={row['seconds']} "
                       f"peak={row['peak_pa'] / 1e6:.3g} MPa ({row['stop_reason']}) "
-                      f"{row['ball_steps_per_s']:.3g} ball-steps/s{share}")  # fmt: skip
+                      f"{row['ball_steps_per_s']:.3g} ball-steps/s{share}, "
+                      f"{row['in_steps']:.0%} of the wall time stepping; the engine alone on its end state "
+                      f"{row['end_state_ball_steps_per_s']:.3g}")  # fmt: skip
     if "scaling" in chosen:
         from scaling import scaling
 
@@ -103,7 +108,8 @@ def main(argv=None):
         row = sample(a.materials)
         show(row, f"study: {row['materials']} of {row['of']} materials ({row['simulations']} simulations, "
                   f"{row['workers']} x {row['threads']}) in {row['seconds']} s; the {2 * row['of']} simulations: "
-                  f"{row['extrapolated_hours']} h ({row['corrected_hours']} h corrected for the sample's mix)")  # fmt: skip
+                  f"{row['extrapolated_hours']} h ({row['corrected_hours']} h corrected for the sample's "
+                  "mix)")  # fmt: skip
     if "split" in chosen:
         from study_sample import split
 

@@ -65,7 +65,8 @@ def _run(out_dir, pick, workers):
     cpu = _children_cpu() - cpu0
     cores = ex.workers * ex.threads
     per_wall = cpu / wall / cores if wall > 0 else 0.0
-    return {"workers": ex.workers, "threads": ex.threads, "simulations": len(todo), "genesis_seconds": round(genesis_s, 1),
+    return {"workers": ex.workers, "threads": ex.threads, "simulations": len(todo),
+            "genesis_seconds": round(genesis_s, 1),
             "seconds": round(wall, 1), "failed": sum(r.get("status") == "failed" for r in results),
             "steps": sum(int((r.get("properties") or {}).get("steps") or 0) for r in results),
             "task_seconds": round(sum(r.get("seconds", 0.0) for r in results), 1),

@@ -14,6 +14,7 @@ check -> neighbour rebuild when anything moved more than half the skin.
 """
 
 import math
+import time
 
 import numpy as np
 
@@ -401,16 +402,22 @@ class System:
         self.wc = S.WallContacts(ball, wall, kn, ks, mu, fs, np.zeros((ball.size, 3)), start)
 
     # ------------------------------------------------------------------- run
+    # Wall seconds spent in run() so far (steps and neighbour rebuilds): a lab test's wall time less
+    # this is its own overhead (measurements, snapshots, files), which the benchmarks report.
+    run_seconds = 0.0
+
     def run(self, nsteps):
         """Advance ``nsteps`` steps; raises SimulationBlowup on instability."""
         nsteps = int(nsteps)
         if nsteps < 0:
             raise ValueError(f"nsteps: {nsteps} must be >= 0")
+        t0 = time.perf_counter()
         mark_intact(self.fj)  # intact joints step on one shear value (kernels.forces)
         try:
             self._run(nsteps)
         finally:
             spread_intact(self.fj)
+            self.run_seconds += time.perf_counter() - t0
 
     def _run(self, nsteps):
         b = self.balls

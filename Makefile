@@ -38,7 +38,7 @@ mutation: $(STAMP)
 	$(BIN)/python tests/mutation/run.py
 
 bench: $(STAMP)
-	$(BIN)/python benchmarks/run.py
+	$(BIN)/python benchmarks/run.py $(ARGS)
 
 # Numba's cache does not notice edits to called kernels: start tests from a clean cache.
 clean-cache:

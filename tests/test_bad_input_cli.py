@@ -39,6 +39,8 @@ def files(tmp_path_factory, small_runs):
     (d / "grid_long_rods.toml").write_text('[grid]\n"assignment.angle" = [30]\n[fixed]\n"assignment.length" = "1m"\n')
     (d / "grid_unknown_key.toml").write_text('[study]\npreset = "small"\n[grid]\nspacing = [1, 2]\n')
     (d / "grid_no_base.toml").write_text('[grid]\ngap = ["0.1mm"]\n')
+    (d / "gap_both.toml").write_text('preset = "small"\n[genesis]\ngap = "0.2mm"\ngap_ratio = 0.5\n')
+    (d / "grid_gap_ratio.toml").write_text('[study]\npreset = "small"\n[grid]\ngap = ["0.5R", "-0.2R"]\n')
     (d / "lab.csv").write_text("strain,stress [MPa]\n0,0\n0.001,x\n")
     (d / "lab_ok.csv").write_text("strain,stress [MPa]\n" + "\n".join(f"{e:.5f},{s:.4f}" for e, s in zip(
         np.linspace(0, 0.004, 41), np.concatenate([np.linspace(0, 30, 31), np.linspace(29, 20, 10)]))) + "\n")
@@ -105,6 +107,14 @@ CASES = [
     (["specimen", "small", "--set", "assignment.kind=bogus", "-o", OUT + "/s.h5"], "kind"),
     (["specimen", "small", "--set", "fj_nr=0", "-o", OUT + "/s.h5"], "fj_nr"),
     (["specimen", "small", "--set", "fj_fa=95deg", "-o", OUT + "/s.h5"], "fj_fa"),
+    (["specimen", "small", "--set", "gap=-1mm", "-o", OUT + "/s.h5"], "gap"),
+    (["specimen", "small", "--set", "gap=-0.5R", "-o", OUT + "/s.h5"], "negative"),
+    (["specimen", "small", "--set", "gap=xR", "-o", OUT + "/s.h5"], "'xR' needs a number"),
+    (["specimen", "small", "--set", "gap=0.5mmR", "-o", OUT + "/s.h5"], "'xR' needs a number"),
+    (["specimen", "small", "--set", "gap=infR", "-o", OUT + "/s.h5"], "'xR' needs a number"),
+    (["specimen", "small", "--set", "gap=R", "-o", OUT + "/s.h5"], "'xR' needs a number"),
+    (["specimen", "small", "--set", "gap_ratio=0.5", "-o", OUT + "/s.h5"], "give the installation gap once"),
+    (["specimen", "{inputs}/gap_both.toml", "-o", OUT + "/s.h5"], "give the installation gap once"),
     # lab tests (ucs and tension share their options)
     *[c for test in ("ucs", "tension") for c in [
         ([test, "{inputs}/missing.h5", "-o", OUT + "/r.h5"], "does not exist"),
@@ -179,6 +189,7 @@ CASES = [
     (["study", "run", "{inputs}/grid_unknown_key.toml", "-o", OUT + "/st"], "spacing"),
     (["study", "run", "{inputs}/grid_no_base.toml", "-o", OUT + "/st"], "[study]"),
     (["study", "run", "{inputs}/missing.toml", "-o", OUT + "/st"], "does not exist"),
+    (["study", "run", "{inputs}/grid_gap_ratio.toml", "-o", OUT + "/st"], "negative"),
     # calibrate
     (["calibrate", "--specimen", S, "-o", OUT + "/c"], "give at least one target"),
     (["calibrate", "--ucs", "20MPa", "--tensile", "50MPa", "--specimen", S, "-o", OUT + "/c"], "must exceed"),

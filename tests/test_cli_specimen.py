@@ -7,8 +7,8 @@ import pytest
 from rockdem.io.specimen_file import load_specimen
 from helpers import invoke
 
-KEYS = {"balls", "porosity", "coordination", "bonds", "bonds_per_ball", "bulk_density", "pressure_pa", "seconds",
-        "hash"}  # fmt: skip
+KEYS = {"balls", "porosity", "coordination", "bonds", "bonds_per_ball", "gap_ratio", "bulk_density", "pressure_pa",
+        "seconds", "hash"}  # fmt: skip
 
 
 

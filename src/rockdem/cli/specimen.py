@@ -13,7 +13,8 @@ import typer
 
 from .common import check_output_file, emit_json, fail, parse_sets
 
-JSON_KEYS = ("balls", "porosity", "coordination", "bonds", "bonds_per_ball", "bulk_density", "pressure_pa")
+JSON_KEYS = ("balls", "porosity", "coordination", "bonds", "bonds_per_ball", "gap_ratio", "bulk_density",
+             "pressure_pa")  # fmt: skip
 
 
 def read_source(source):
@@ -53,6 +54,9 @@ def summary_lines(spec, out):
     size = (f"{spec.width * 1e3:.4g} mm disk" if spec.shape == "disk"
             else f"{spec.width * 1e3:.4g} x {spec.height * 1e3:.4g} mm rectangle")  # fmt: skip
     lines.append(f"  {st['balls']} balls in a {size}, {st['bonds']} flat joints ({st['bonds_per_ball']:.3f} per ball)")
+    if st.get("gap_ratio") is not None:
+        lines.append(f"  installation gap {st['gap'] * 1e3:.4g} mm = {st['gap_ratio']:.3f} R_mean "
+                     f"(R_mean {st['radius_mean_nominal'] * 1e3:.4g} mm nominal)")  # fmt: skip
     lines.append(f"  porosity {st['porosity']:.4f}, bulk density {st['bulk_density']:.1f} kg/m^3, "
                  f"coordination {st['coordination']:.3f}")  # fmt: skip
     pm = gen.get("genesis", {}).get("pressure")

@@ -42,7 +42,8 @@ GENESIS_KEYS = schema(
           hi_open=True),
     Param("ratio_limit", "dimensionless", 8e-3, "equilibrium: mean unbalanced force / mean contact force [-]", lo=0,
           lo_open=True),
-    Param("gap", "length", 0.2e-3, "installation gap g_i [m]: flat joints on every pair with gap <= g_i", lo=0),
+    Param("gap", "length", 0.2e-3, "installation gap g_i: a length [m], or 'xR' = x times the mean nominal radius "
+          "R_mean; flat joints on every pair with gap <= g_i", lo=0),
     Param("contact_rule", None, "weaker", "parameters of joints between two phases", choices=CONTACT_RULES),
     Param("pack_emod", "pressure", None, "modulus of the frictionless packing contacts [Pa] (default: phase mean "
           "fj_emod)", lo=0, lo_open=True),
@@ -163,17 +164,13 @@ class GenesisConfig:
         solid = (1.0 - self.porosity) * self.area
         return int(sum(f * solid / (math.pi * p.mean_r2) for f, p in zip(shares, self.phases)))
 
-    @property
-    def packing_modulus(self):
-        """E* of the frictionless packing contacts [Pa]: ``pack_emod``, else the phases' fj_emod weighted
-        by their area shares (random: the fractions; rods: the rods' area fraction; otherwise equal weights).
+    def area_shares(self):
+        """The phases' area shares, summing to 1: random: the fractions; rods: the rods' area fraction for the
+        inclusion phase, the rest phase 0; otherwise equal shares.
 
-        *Decision*: the weights make a mixture with 0% of a phase pack exactly as the specimen of the other
-        phase alone (the packing modulus only steers the packing; P_m is reached either way).
+        *Decision*: with these weights a mixture with 0% of a phase is made exactly as the specimen of the
+        other phase alone (packing modulus, mean radius).
         """
-        if self.pack_emod is not None:
-            return self.pack_emod
-        emod = np.array([p.fj["fj_emod"] for p in self.phases])
         a, n = self.assignment, len(self.phases)
         if a.kind == "random" and a.fractions is not None:
             w = np.asarray(a.fractions, float)
@@ -182,7 +179,30 @@ class GenesisConfig:
             w[0], w[a.phase] = 1.0 - a.fraction, a.fraction
         else:
             w = np.ones(n)
-        return float(np.sum(w * emod) / np.sum(w))
+        return w / np.sum(w)
+
+    @property
+    def packing_modulus(self):
+        """E* of the frictionless packing contacts [Pa]: ``pack_emod``, else the phases' fj_emod weighted
+        by their area shares (:meth:`area_shares`; it only steers the packing, P_m is reached either way)."""
+        if self.pack_emod is not None:
+            return self.pack_emod
+        return float(np.sum(self.area_shares() * np.array([p.fj["fj_emod"] for p in self.phases])))
+
+    @property
+    def mean_radius(self):
+        """R_mean [m], the radius a relative gap (``gap = "0.57R"``) refers to: the mean nominal radius
+        (rmin + rmax) / 2 of each phase, weighted by the phases' area shares (:meth:`area_shares`); a hex
+        lattice: its one radius (rmax of phase 0). The final radii are a few percent smaller (docs/genesis.md,
+        "Resolution and the installation gap")."""
+        if self.method == "hex-lattice":
+            return self.phases[0].rmax
+        return float(np.sum(self.area_shares() * np.array([0.5 * (p.rmin + p.rmax) for p in self.phases])))
+
+    @property
+    def gap_ratio(self):
+        """g_i / R_mean [-]."""
+        return self.gap / self.mean_radius
 
     def phase_index(self, ref, field_name="assignment.phase"):
         if isinstance(ref, str) and not ref.lstrip("-").isdigit():
@@ -279,10 +299,40 @@ def apply_set(raw, name, value):
             raw["phases"][int(head)][sub] = value
         else:
             raise ValueError(f"unknown parameter {name!r}: no phase {head!r} (phases: {names})")
+    elif key == "gap_ratio":
+        raise ValueError(GAP_RATIO_HINT)
     else:
         raise ValueError(f"unknown parameter {name!r}; known: {', '.join(known_names())}, "
                          f"PHASE.key, assignment.key")  # fmt: skip
     return raw
+
+
+# ------------------------------------------------------------------- the gap
+GAP_RATIO_HINT = ("gap_ratio: not a parameter; give the installation gap once, as a length (gap = '0.2mm') or "
+                  "relative to the mean radius (gap = '0.57R')")  # fmt: skip
+
+
+def parse_gap(value):
+    """The installation gap as given: (length [m], None) or (None, ratio x) for ``"xR"`` (x >= 0, x R_mean).
+
+    The one reader of ``gap`` (docs/genesis.md, "Resolution and the installation gap"): a number (SI) or a
+    length with its unit, >= 0; or a text ending in ``R`` whose number x is finite and >= 0. ValueError
+    (one line, naming ``gap``) otherwise.
+    """
+    p = GENESIS_KEYS["gap"]
+    if isinstance(value, str) and value.strip().endswith("R"):
+        text = value.strip()[:-1].strip()
+        try:
+            x = float(text)
+        except ValueError:
+            x = math.nan
+        if not text or not math.isfinite(x) or text.lower().lstrip("+-").startswith(("inf", "nan")):
+            raise ValueError(f"gap: {value!r} is not a ratio to the mean radius: 'xR' needs a number x >= 0 "
+                             f"before the R (e.g. '0.57R')")  # fmt: skip
+        if x < 0:
+            raise ValueError(f"gap: {value!r} is negative (the installation gap is >= 0: a length or 'xR', x >= 0)")
+        return None, x
+    return p.parse(value), None
 
 
 # ---------------------------------------------------------------- validation
@@ -372,6 +422,8 @@ def validate(raw, seed=None, preset=None):
         if not isinstance(sub, dict):
             raise ValueError(f"{table}: expected a table, got {sub!r}")
         bad = sorted(set(sub) - set(keys))
+        if "gap_ratio" in bad:
+            raise ValueError(GAP_RATIO_HINT)
         if bad:
             raise ValueError(f"unknown parameter(s) {bad} in [{table}]; known: {sorted(keys)}")
     method = str(raw.get("method", "pack"))
@@ -397,6 +449,9 @@ def validate(raw, seed=None, preset=None):
         v = given.get(key, p.default)
         if key == "contact_rule" and callable(v):
             gen[key] = v  # a Python rule(params_p, params_q) -> dict
+        elif key == "gap":
+            gap_length, gap_ratio = parse_gap(v)  # a ratio needs the phases and the assignment: resolved below
+            gen[key] = 0.0 if gap_length is None else gap_length
         else:
             gen[key] = None if v is None else p.parse(v)
 
@@ -418,6 +473,8 @@ def validate(raw, seed=None, preset=None):
     cfg = GenesisConfig(method=method, shape=shape, width=width, height=height, phases=phases,
                         assignment=Assignment(), seed=seed, preset=preset or raw.get("preset"), **gen)  # fmt: skip
     cfg.assignment = _assignment(raw.get("assignment", {}) or {}, cfg)
+    if gap_ratio is not None:
+        cfg.gap = gap_ratio * cfg.mean_radius
     return cfg
 
 

@@ -124,6 +124,7 @@ def make_specimen(config, seed=None, overrides=None, progress=None, force=False)
     rods = extra.pop("rods", None)
     stats = specimen_stats(spec, cfg.area, C.measurement_circles(cfg))
     stats.update(extra)
+    stats.update(gap=cfg.gap, gap_ratio=cfg.gap_ratio, radius_mean_nominal=cfg.mean_radius)  # docs/genesis.md
     stats["seconds"] = round(time.perf_counter() - t0, 3)
     spec.meta = {
         "kind": "genesis",

@@ -11,6 +11,12 @@
   material: for tests, the demo and quick runs.
 - ``hex-lattice``: a regular triangular lattice of equal disks (R = 0.25 mm) in 1 cm x 2 cm,
   every touching pair bonded; the thesis-parametric material.
+
+The installation gap: every preset gives it as a length (the thesis states 0.2 mm for the parametric
+specimen). Relative to the mean nominal radius R_mean (``gap = "xR"`` is the other form,
+docs/genesis.md, "Resolution and the installation gap"): thesis-parametric and small 0.2 / 0.35 =
+0.571 R_mean, thesis-calibration 0.2 / 0.8 = 0.25 R_mean, hex-lattice 0.01 / 0.25 = 0.04 R (touching
+pairs only).
 """
 
 import copy
@@ -37,28 +43,28 @@ PRESETS = {
     "thesis-parametric": {
         "method": "pack",
         "specimen": {"shape": "rectangle", "width": "5cm", "height": "10cm"},
-        "genesis": {"porosity": 0.10, "pressure": "0.1MPa", "gap": "0.2mm"},
+        "genesis": {"porosity": 0.10, "pressure": "0.1MPa", "gap": "0.2mm"},  # a length (thesis): 0.571 R_mean
         "phases": [_rock("0.30mm", "0.40mm", 2400.0)],
         "assignment": {"kind": "single"},
     },
     "thesis-calibration": {
         "method": "pack",
         "specimen": {"shape": "rectangle", "width": "10cm", "height": "20cm"},
-        "genesis": {"porosity": 0.10, "pressure": "0.1MPa", "gap": "0.2mm"},
+        "genesis": {"porosity": 0.10, "pressure": "0.1MPa", "gap": "0.2mm"},  # a length: 0.25 R_mean
         "phases": [_rock("0.70mm", "0.90mm", 2245.0, fj_kratio=2.5)],
         "assignment": {"kind": "single"},
     },
     "small": {
         "method": "pack",
         "specimen": {"shape": "rectangle", "width": "1cm", "height": "2cm"},
-        "genesis": {"porosity": 0.10, "pressure": "0.1MPa", "gap": "0.2mm"},
+        "genesis": {"porosity": 0.10, "pressure": "0.1MPa", "gap": "0.2mm"},  # a length: 0.571 R_mean
         "phases": [_rock("0.30mm", "0.40mm", 2400.0)],
         "assignment": {"kind": "single"},
     },
     "hex-lattice": {
         "method": "hex-lattice",
         "specimen": {"shape": "rectangle", "width": "1cm", "height": "2cm"},
-        "genesis": {"gap": "0.01mm"},
+        "genesis": {"gap": "0.01mm"},  # a length: 0.04 R, the touching pairs only
         "phases": [_rock("0.25mm", "0.25mm", 2400.0)],
         "assignment": {"kind": "single"},
     },

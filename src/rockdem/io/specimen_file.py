@@ -82,6 +82,7 @@ def save_specimen(spec, path):
             f.attrs["height"] = float(spec.height)
             f.attrs["n_balls"] = spec.n_balls
             f.attrs["n_bonds"] = spec.n_bonds
+            _write_bond_density(f, spec)
             f.create_dataset("phases_json", data=phases_json)  # datasets: no 64 KiB attribute limit
             f.create_dataset("meta_json", data=meta_json)
             seed = spec.meta.get("seed") if isinstance(spec.meta, dict) else None
@@ -101,6 +102,15 @@ def save_specimen(spec, path):
             if gen is not None:
                 f.create_group("generator").attrs["json"] = _dumps(gen)
     return Path(path)
+
+
+def _write_bond_density(f, spec):
+    """Root attributes ``bonds_per_ball`` = 2 F / N and, for a generated specimen, ``gap_ratio`` = g_i / R_mean
+    (docs/genesis.md, "Resolution and the installation gap"): what carries over between ball sizes."""
+    f.attrs["bonds_per_ball"] = 2.0 * spec.n_bonds / spec.n_balls if spec.n_balls else 0.0
+    ratio = (spec.meta.get("stats") or {}).get("gap_ratio") if isinstance(spec.meta, dict) else None
+    if isinstance(ratio, (int, float, np.integer, np.floating)):
+        f.attrs["gap_ratio"] = float(ratio)
 
 
 def _write_stats(f, stats):

@@ -67,3 +67,18 @@ def test_bad_grid_files(tmp_path):
     other.write_text("[materials]\nfj_emod = [1]\n")
     with pytest.raises(ValueError, match=r"\[grid\]"):
         Grid.from_toml(other)
+
+
+def test_gap_as_ratio_gets_its_own_column_and_mixing_is_refused():
+    """gap = ["0.25R", "0.57R"] is tabulated as gap_ratio (the ratio itself), lengths as gap_m (SI);
+    one grid cannot mix them (one column per name)."""
+    from rockdem.studies.table import grid_column, si_value
+
+    g = Grid({"gap": ["0.25R", "0.57R"]})
+    assert grid_column(g, "gap") == "gap_ratio" and si_value("gap", "0.57R") == 0.57
+    g = Grid({"fj_ten": ["2MPa"]}, {"gap": "0.5R"})
+    assert grid_column(g, "gap") == "gap_ratio"
+    g = Grid({"gap": ["0.2mm", "0.4mm"]})
+    assert grid_column(g, "gap") == "gap_m" and si_value("gap", "0.2mm") == pytest.approx(2e-4)
+    with pytest.raises(ValueError, match="mixes lengths and ratios"):
+        Grid({"gap": ["0.2mm", "0.5R"]})

@@ -24,6 +24,7 @@ COLUMNS = {
     "circle_fraction": ("circle fraction", "-", 1.0),
     "seed": ("seed", "", 1.0),
     "assignment.angle_deg": ("rod angle to the load", "deg", 1.0),
+    "gap_ratio": ("gap / R_mean", "-", 1.0),
     "ucs_pa": ("UCS", "MPa", 1e-6),
     "tensile_pa": ("sigma_t", "MPa", 1e-6),
     "tensile_grip_pa": ("sigma_t (grips)", "MPa", 1e-6),

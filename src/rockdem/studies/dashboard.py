@@ -19,7 +19,7 @@ import math
 from pathlib import Path
 
 from ..plot import columns as C
-from .table import column, si_value
+from .table import column, grid_column, si_value
 
 PROPERTIES = ("ucs_pa", "tensile_pa", "ucs_over_tensile", "young_pa", "poisson", "sigma_ci_pa", "sigma_cd_pa")
 
@@ -161,7 +161,7 @@ def dashboard_html(study, rows, summary, figs, pages, specimen=None):
     {"n_specimens", "n_balls", "width", "height"} or None.
     """
     d = study.design
-    axes = [column(a) for a in d.grid.axes if any(column(a) in r for r in rows)]
+    axes = [c for c in (grid_column(d.grid, a) for a in d.grid.axes) if any(c in r for r in rows)]
     seeded = len(d.seeds) > 1
     if seeded:
         axes.append("seed")
@@ -184,7 +184,7 @@ def dashboard_html(study, rows, summary, figs, pages, specimen=None):
             counts[st] = counts.get(st, 0) + 1
 
     def _fixed(k, v):
-        col = column(k)
+        col = column(k, v)
         u = C.unit(col)
         return f"{C.short(col)} = {_fmt(col, si_value(k, v))}{(' ' + u) if u not in ('', '-') else ''}"
 

@@ -122,6 +122,10 @@ class Grid:
         both = set(self.axes) & set(self.fixed)
         if both:
             raise ValueError(f"grid: {sorted(both)} both varied and fixed")
+        gaps = self.axes.get("gap", [self.fixed["gap"]] if "gap" in self.fixed else [])
+        if len({isinstance(g, str) and g.strip().endswith("R") for g in gaps}) > 1:  # one table column per name
+            raise ValueError(f"grid: gap mixes lengths and ratios to the mean radius ({gaps!r}): give all as "
+                             "lengths or all as 'xR'")  # fmt: skip
 
     @classmethod
     def from_toml(cls, path, force=False):

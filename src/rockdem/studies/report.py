@@ -22,7 +22,7 @@ from ..io.vtk import specimen_phase
 from ..plot import columns as C
 from ..plot import study as F
 from .dashboard import dashboard_html
-from .table import column, si_value, study_rows, summary_rows, write_table
+from .table import grid_column, si_value, study_rows, summary_rows, write_table
 
 # E three ways: the 40-60% tangent (not valid past sigma_cd), the secant to half the peak, before the first crack
 TREND_PROPS = ("ucs_pa", "young_pa", "young_secant_pa", "young_elastic_pa", "ucs_strain_at_peak", "tensile_pa")
@@ -35,7 +35,7 @@ def x_of(design, value):
         value = json.loads(value)
     if isinstance(value, (list, tuple)):  # phase fractions
         return 100.0 * float(value[0]), "mixture 1 [% of area]" if d_is_mixture(design) else f"{name}[0] [%]"
-    col = column(name)
+    col = grid_column(design.grid, name)  # the table's column: ``value`` may be a table value already
     return float(C.shown(col, float(si_value(name, value)))), C.label(col)
 
 
@@ -65,7 +65,7 @@ def _run(study, row, test="ucs", labels=("start", "end")):
 def trend_outputs(study, rows, fig_dir):
     """The figures of a study over one variable; returns [(path, caption)]."""
     d = study.design
-    xcol = column(d.x)
+    xcol = grid_column(d.grid, d.x)
     members = _members(study, rows)
     xlab = None
     points = []
@@ -185,7 +185,7 @@ def write_study_outputs(study, run_reports=False, progress=None):
     fig_dir = study.dir / "figures"
     fig_dir.mkdir(parents=True, exist_ok=True)
     figs = trend_outputs(study, rows, fig_dir) if study.design.x else F.study_figures(rows, fig_dir)
-    grid_cols = [column(k) for k in (*study.design.grid.axes, *study.design.grid.fixed)]
+    grid_cols = [grid_column(study.design.grid, k) for k in (*study.design.grid.axes, *study.design.grid.fixed)]
     pages = run_pages(study, write=run_reports, progress=progress)
     page = study.dir / "report.html"
     html = dashboard_html(study, rows, summary_rows(rows, grid_cols), figs, pages, specimen_facts(study))

@@ -21,7 +21,7 @@ import math
 
 import numpy as np
 
-from ..genesis.config import ASSIGNMENT_KEYS, GENESIS_KEYS, PHASE_KEYS, SPECIMEN_KEYS
+from ..genesis.config import ASSIGNMENT_KEYS, GENESIS_KEYS, PHASE_KEYS, SPECIMEN_KEYS, parse_gap
 from ..io.atomic import atomic_write_bytes, atomic_write_text
 from ..labtests.params import TEST
 from ..model.params import FLAT_JOINT
@@ -60,16 +60,32 @@ def _param(name):
     return table.get(last)
 
 
-def column(name):
-    """The table column of a grid name, with its unit: fj_emod -> fj_emod_pa, assignment.angle -> assignment.angle_deg."""
+def gap_ratio_given(name, value):
+    """Whether ``value`` of grid name ``name`` is an installation gap relative to the mean radius ("0.57R")."""
+    return name == "gap" and isinstance(value, str) and value.strip().endswith("R")
+
+
+def column(name, value=None):
+    """The table column of a grid name, with its unit: fj_emod -> fj_emod_pa, assignment.angle -> assignment.angle_deg;
+    ``gap`` -> gap_m, or gap_ratio when its values are ratios to R_mean (``value``: one of the grid's values)."""
+    if gap_ratio_given(name, value):
+        return "gap_ratio"
     p = _param(name)
     return name + SUFFIX.get(p.dimension if p is not None else None, "")
+
+
+def grid_column(grid, name):
+    """The table column of grid name ``name`` as ``grid`` gives it (gap_ratio when the grid's gaps are ratios)."""
+    vals = grid.axes.get(name) or ([grid.fixed[name]] if name in grid.fixed else [None])
+    return column(name, vals[0])
 
 
 def si_value(name, value):
     """A grid value in SI (genesis values are kept as given in the grid: '0.2mm' -> 0.0002); lists as JSON text."""
     if isinstance(value, (list, dict)):
         return json.dumps(value)
+    if gap_ratio_given(name, value):
+        return parse_gap(value)[1]
     p = _param(name)
     if kind_of(name) == "genesis" and p is not None and p.dimension is not None and not isinstance(value, bool):
         return p.parse(value)
@@ -81,7 +97,7 @@ def study_rows(study):
     results = study.results()
     rows = []
     for p in study.design.points():
-        row = {"material": p.material, "seed": p.seed, **{column(k): si_value(k, v) for k, v in p.values.items()}}
+        row = {"material": p.material, "seed": p.seed, **{column(k, v): si_value(k, v) for k, v in p.values.items()}}
         status = []
         for test in study.tests:
             r = results.get(f"{p.id}-{test}")
@@ -164,7 +180,7 @@ def _csv(rows):
 def write_table(study):
     """Write DIR/results.csv and DIR/summary.csv (and .parquet with pandas + pyarrow); returns the paths."""
     rows = study_rows(study)
-    grid_cols = [column(k) for k in (*study.design.grid.axes, *study.design.grid.fixed)]
+    grid_cols = [grid_column(study.design.grid, k) for k in (*study.design.grid.axes, *study.design.grid.fixed)]
     summ = summary_rows(rows, grid_cols)
     paths = []
     for name, table in (("results", rows), ("summary", summ)):

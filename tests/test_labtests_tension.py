@@ -25,7 +25,7 @@ def test_summary(tension):
     assert list(out) == ["tensile_pa", "tensile_grip_pa", "strain_at_peak", "cracks_tension", "cracks_shear",
                          "fragments", "steps", "seconds", "max_step_strain_rate", "stop_reason", "valid",
                          "not_valid_because"]  # fmt: skip
-    assert out["stop_reason"] == "split" and out["valid"] == {k: True for k in out["valid"]}
+    assert out["stop_reason"] in ("split", "bridged") and out["valid"] == {k: True for k in out["valid"]}
     assert 0.5e6 < out["tensile_pa"] < 4e6  # below the bond strength fj_ten = 4 MPa
     assert out["tensile_grip_pa"] == pytest.approx(out["tensile_pa"], rel=0.1)
     assert out["cracks_tension"] > 0
@@ -99,9 +99,13 @@ def test_grips_move_apart_rigidly(tension):
     assert s["strain_axial"][-1] == pytest.approx(2 * move / g["h0"], rel=max(1e-12, roundoff))
 
 
-def test_runs_until_the_specimen_is_split(tension):
-    """By default a tension test stops at the first sample where no fragment holds balls of both grips."""
-    t = tension.main
+def test_runs_until_the_specimen_is_split(specimen, monkeypatch):
+    """The split rule stops a tension test at the first sample where no fragment holds balls of both grips
+    (the bridged form out of the way: this lattice is bridged from ~1.2 x the peak strain, split at ~12 x)."""
+    from rockdem.labtests import recorders as R
+
+    monkeypatch.setattr(R, "BRIDGE_STRAIN", float("inf"))
+    t = tension_test(specimen, speed="10mm/s").main
     s = t.series_arrays()
     assert t.state.stop_reason == "split"
     end = t.snapshot_record("end")["fragment_id"]
@@ -129,7 +133,7 @@ def test_rerun_is_bit_identical(specimen):
     only measure how busy the machine is."""
     a = tension_test(specimen, speed="50mm/s")
     b = tension_test(specimen, speed="50mm/s")
-    assert a.main.state.stop_reason == "split" and a.main.sim.n_cracks > 0
+    assert a.main.state.stop_reason in ("split", "bridged") and a.main.sim.n_cracks > 0
     sa, sb = a.main.series_arrays(), b.main.series_arrays()
     for k in sa:
         assert np.array_equal(sa[k], sb[k], equal_nan=True), k
@@ -146,3 +150,52 @@ def test_check_rate_reports_the_change(specimen):
     assert out["tensile_half_speed_pa"] == job.rate.result["summary"]["tensile_pa"]
     assert out["rate_change"] == pytest.approx((out["tensile_half_speed_pa"] - out["tensile_pa"]) / out["tensile_pa"])
     assert abs(out["rate_change"]) < 0.1
+
+
+def _fake(strain, stress, grip, cracks, peak_sample):
+    from types import SimpleNamespace
+
+    series = {"step": list(range(len(strain))), "strain_axial": strain, "stress_axial": stress, "stress_grip": grip,
+              "cracks_total": cracks}  # fmt: skip
+    return SimpleNamespace(series=series, state=SimpleNamespace(peak=max(stress), peak_sample=peak_sample),
+                           last=lambda k: series[k][-1])  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    "strain_end, stress_end, grip_end, cracks, expected",
+    [
+        (2.0e-4, 0.05, 0.05, 10, True),  # twice the peak strain, 5% of the peak: bridged
+        (1.9e-4, 0.05, 0.05, 10, False),  # not yet twice the peak strain
+        (2.0e-4, 0.2, 0.05, 10, False),  # the circle still carries 20% of the peak
+        (2.0e-4, 0.05, 0.2, 10, False),  # the grips still pull 20% of the peak
+        (2.0e-4, 0.05, 0.05, 0, False),  # no crack: an intact specimen is never bridged
+    ],
+)
+def test_bridged_rule(strain_end, stress_end, grip_end, cracks, expected):
+    """Broken across but for a bridge: >= 2 x the strain at the peak and <= 10% of the peak, circle and grips."""
+    from rockdem.labtests import recorders as R
+
+    t = _fake([0.0, 1e-4, strain_end], [0.0, 1.0, stress_end], [0.0, 1.0, grip_end], [0, cracks, cracks], 1)
+    assert R.bridged(t) is expected
+
+
+def test_a_bridged_specimen_stops_with_its_peak_valid():
+    """A crack across the gauge length can leave a chain of balls bonded from grip to grip (this packing: the
+    mortar at g_i = 0.57 R_mean, W / R_mean = 30): the split rule never holds while the chain carries ~1% of
+    the peak. The test stops as ``bridged`` at twice the peak strain, the peak valid (before the fix it ran to
+    max_strain and its tensile strength was 'not valid')."""
+    from rockdem.genesis import make_specimen
+
+    r = 0.35e-3
+    over = {"rmin": r * 6 / 7, "rmax": r * 8 / 7, "width": 30 * r, "height": 60 * r, "gap": "0.57R",
+            "fj_emod": "8.1GPa", "fj_kratio": 2.5, "fj_ten": "4.52MPa", "fj_coh": "14.6MPa", "density": 2245}  # fmt: skip
+    job = tension_test(make_specimen("small", seed=1, overrides=over), speed="5mm/s", max_strain=3e-3)
+    out, t = job.summary(), job.main
+    s = t.series_arrays()
+    assert out["stop_reason"] == "bridged" and all(out["valid"].values())
+    labels, g = t.fragment_labels(), t.geom
+    assert set(labels[g["grip_top"]]) & set(labels[g["grip_bottom"]]) - {-1}  # still one piece from grip to grip
+    ip = t.state.peak_sample
+    assert s["strain_axial"][-1] >= 2 * s["strain_axial"][ip] and s["strain_axial"][-2] < 2 * s["strain_axial"][ip]
+    assert max(s["stress_axial"][-1], s["stress_grip"][-1]) <= 0.1 * out["tensile_pa"]
+    assert out["tensile_pa"] == s["stress_axial"][ip] and out["strain_at_peak"] < 1e-3

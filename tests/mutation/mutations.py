@@ -18,6 +18,7 @@ DAMAGE = "src/rockdem/analysis/damage.py"
 COMP = "src/rockdem/labtests/compression.py"
 TENS = "src/rockdem/labtests/tension.py"
 DRIVER = "src/rockdem/labtests/driver.py"
+RECORDERS = "src/rockdem/labtests/recorders.py"
 LABAN = "src/rockdem/labtests/analysis.py"
 STRESS = "src/rockdem/measure/stress.py"
 CIRCLE = "src/rockdem/measure/circle.py"
@@ -75,6 +76,10 @@ MUTATIONS = [
              ((COMP, 'row["force_mismatch"] = abs(ft - fb) / mean',
                'row["force_mismatch"] = 0.5 * abs(ft - fb) / mean'),),
              (f"{T_COMP}::test_force_mismatch_and_stress_are_the_platen_forces",), "issue 17"),
+    Mutation("bridged-grip-ignored", "the bridged stop rule reads the circle stress only, not the grips' too",
+             ((RECORDERS, 'return max(test.last("stress_axial"), test.last("stress_grip")) <= BRIDGE_FRACTION',
+               'return test.last("stress_axial") <= BRIDGE_FRACTION'),),
+             (f"{T_TENS}::test_bridged_rule",), "issue 16"),
     Mutation("tension-force-mismatch-halved", "tension force_mismatch halved",
              ((TENS, 'row["force_mismatch"] = abs(ft - fb) / mean',
                'row["force_mismatch"] = 0.5 * abs(ft - fb) / mean'),),

@@ -12,7 +12,7 @@
 | checkpoint_every | steps | 0 | steps between checkpoints in the run file (0: none) |
 | snapshot_every | steps | 0 | steps between extra snapshots (0: start, peak, end only) |
 | quasi_static_limit | - | 1.1e-8 x 0.1 m / H | step strain rate above which the run warns (refused above 100x) |
-| stop_rule | - | auto | post_peak (stop_fraction after the peak), split (tension: the grips in two fragments); auto: post_peak for compression, split for tension |
+| stop_rule | - | auto | post_peak (stop_fraction after the peak), split (tension: the grips in two fragments, or bridged by a chain carrying <= 10% of the peak at >= 2 x its strain); auto: post_peak for compression, split for tension |
 
 :class:`TestParams` holds all of them, validated (defaults filled in);
 :func:`split_parameters` sorts a mixed {name: value} (e.g. ``--set`` options) into

@@ -27,6 +27,10 @@ from ..state import MODE_SHEAR, MODE_TENSION, SIM_DT
 
 # stop reasons (TestRecord.state["stop_reason"])
 POST_PEAK, SPLIT, MAX_STRAIN, MAX_STEPS, BLOW_UP = "post_peak", "split", "max_strain", "max_steps", "blow_up"
+BRIDGED = "bridged"  # the split rule's second form (:func:`bridged`)
+# bridged: a modelling choice (docs/labtests.md, stop rules): at BRIDGE_STRAIN x the strain at the peak an intact
+# specimen would carry that many times its peak; one carrying at most BRIDGE_FRACTION of it is broken across
+BRIDGE_STRAIN, BRIDGE_FRACTION = 2.0, 0.1
 # warning kinds
 QUASI_STATIC = "quasi_static"
 
@@ -222,11 +226,29 @@ def split(test):
     return test.state.peak > 0 and top.isdisjoint(bottom)
 
 
+def bridged(test):
+    """Broken across but for a bridge (tension): at least BRIDGE_STRAIN x the strain at the peak, and the stress
+    (circle and grips alike) at most BRIDGE_FRACTION x the peak, once the specimen has cracked.
+
+    A crack across the gauge length whose branches overlap, or that runs round a ball, can leave a chain of
+    balls still bonded from grip to grip: :func:`split` never holds, while the chain carries a few percent of
+    the peak over any strain (resolution study, docs/genesis.md).
+    """
+    st = test.state
+    if st.peak <= 0 or test.last("cracks_total") <= 0:
+        return False
+    i = len(test.series["step"]) - 1
+    e_peak = test.series["strain_axial"][st.peak_sample]
+    if i <= st.peak_sample or e_peak <= 0 or test.last("strain_axial") < BRIDGE_STRAIN * e_peak:
+        return False
+    return max(test.last("stress_axial"), test.last("stress_grip")) <= BRIDGE_FRACTION * st.peak
+
+
 def stop_reason(test):
     """The first stop rule that holds at the last sample, or ''.
 
     The test's stop rule (``test.stop_rule()``: post_peak, or split for a tension test by
-    default), then the maximum strain and the maximum steps.
+    default; the split rule stops a bridged specimen too), then the maximum strain and the maximum steps.
     """
     p = test.params
     rule = test.stop_rule()
@@ -234,6 +256,8 @@ def stop_reason(test):
         return POST_PEAK
     if rule == SPLIT and split(test):
         return SPLIT
+    if rule == SPLIT and bridged(test):
+        return BRIDGED
     if test.last("strain_axial") >= p["max_strain"]:
         return MAX_STRAIN
     if p["max_steps"] and test.sim.step >= p["max_steps"]:

@@ -86,6 +86,6 @@ class TensionTest(LabTest):
             **common_summary(a, rec),
         }
         reason = rec.state["stop_reason"]
-        peak = (reason in (R.POST_PEAK, R.SPLIT), f"stopped by {reason or 'nothing'} before the specimen split or "
-                                                  "softened")  # fmt: skip
+        peak = (reason in (R.POST_PEAK, R.SPLIT, R.BRIDGED),
+                f"stopped by {reason or 'nothing'} before the specimen split or softened")  # fmt: skip
         return with_validity(out, {"tensile_pa": peak, "tensile_grip_pa": peak, "strain_at_peak": peak})

@@ -1,10 +1,11 @@
 """Resolution study: what carries over between ball sizes, gaps and specimens (docs/genesis.md, "Resolution
 and the installation gap").
 
-    python benchmarks/resolution.py                     # the reduced study (W / R_mean 30-80; ~30-60 min on 2 cores)
+    python benchmarks/resolution.py                     # the reduced study (W / R_mean 30-80; ~35 min on 2 cores)
+    python benchmarks/resolution.py --jobs 2            # two runs at once
     python benchmarks/resolution.py --full              # W / R_mean 30-150, 7 gap ratios at W / R_mean 80
     python benchmarks/resolution.py --only gap,cause --seeds 1,2 --out /tmp/res
-    python benchmarks/resolution.py --figures docs/images   # also write the figures there
+    python benchmarks/resolution.py --figures docs/images   # also write the figures there (resolution-*.png)
 
 Every point is a genesis specimen (the ``small`` preset's procedure, H = 2 W, radii uniform in
 R_mean (1 +- d)) with the mortar material of the thesis calibration (``MORTAR``), tested in
@@ -24,7 +25,7 @@ UCS / fj_coh. The groups:
   material (fj_emod 20 GPa, fj_ten 4 MPa, fj_coh 15 MPa, density 2400), the mortar with only its
   fj_coh / fj_ten raised to the parametric one's (3.75), the mortar with only fj_emod and density of
   the parametric material, and the calibration specimen's radius range (0.7-0.9 mm: d = 1/8 instead of
-  1/7);
+  1/7); and the parametric material again at W / R_mean 60 (``--full``: 150), paired with the mortar there;
 - ``thesis`` (``--full`` only): the two thesis specimens' resolutions and radius ranges (W / R_mean
   142.9 with d = 1/7, 125 with d = 1/8) with the mortar at the same gap ratio.
 
@@ -41,6 +42,7 @@ import json
 import math
 import os
 import sys
+import textwrap
 import time
 from pathlib import Path
 
@@ -62,9 +64,9 @@ SPEED = 5e-3  # [m/s] each platen or grip (the lab tests' default)
 TENSION_MAX_STRAIN = 3e-3  # about 8x the tensile peak strain: a tension run not split by then is invalid (cost cap)
 
 REDUCED = {"gap_wr": 40, "gap_ratios": [0.1, 0.25, 0.57, 0.8], "res_gap": 0.57, "resolutions": [30, 40, 60, 80],
-           "cause_wr": 40, "thesis": False}  # fmt: skip
+           "cause_wr": 40, "cause_check_wr": 60, "thesis": False}  # fmt: skip
 FULL = {"gap_wr": 80, "gap_ratios": [0.1, 0.2, 0.25, 0.3, 0.4, 0.57, 0.7, 0.8], "res_gap": 0.57,
-        "resolutions": [30, 40, 60, 80, 110, 150], "cause_wr": 80, "thesis": True}  # fmt: skip
+        "resolutions": [30, 40, 60, 80, 110, 150], "cause_wr": 80, "cause_check_wr": 150, "thesis": True}  # fmt: skip
 METRICS = [  # (name, label, summary key, test, normalising material key or None, validity key)
     ("bonds_per_ball", "bonds/ball", None, None, None, None),
     ("e_ratio", "E/fj_emod", "young_pa", "ucs", "fj_emod", "young_pa"),
@@ -93,6 +95,10 @@ def design(cfg, only):
                 point("cause", 2, w, g, "mortar-coh3.75", label="mortar, fj_coh/fj_ten 3.75"),
                 point("cause", 3, w, g, "mortar-stiff", label="mortar, fj_emod 20 GPa"),
                 point("cause", 4, w, g, d=D_CALIBRATION, label="mortar, radii 0.7-0.9 (d 1/8)")]  # fmt: skip
+        w2 = cfg.get("cause_check_wr")
+        if w2:  # the material factor again at a higher resolution, paired with the mortar there
+            pts += [point("cause", 5, w2, g, label=f"mortar (base), W/R {w2:g}"),
+                    point("cause", 6, w2, g, "parametric", label=f"parametric material, W/R {w2:g}")]  # fmt: skip
     if "thesis" in only and cfg["thesis"]:  # the two thesis specimens' resolutions and radius ranges, mortar, 0.57 R
         pts += [point("thesis", 0, 0.05 / 0.35e-3, cfg["res_gap"], label="thesis-parametric 5 x 10 cm"),
                 point("thesis", 1, 0.10 / 0.80e-3, cfg["res_gap"], d=D_CALIBRATION,
@@ -234,12 +240,15 @@ def findings(summary):
             out[group][m[0]] = {"change": diff, "relative": rel, "spread": spread, "beyond_spread": beyond}
     es = [e for e in summary if e["group"] == "cause"]
     if es:
-        base = es[0]
+        bases = {e["wr"]: e for e in es if e["material"] == "mortar" and e["d"] == D_PARAMETRIC}
         out["cause"] = {}
-        for e in es[1:]:
+        for e in es:
+            base = bases.get(e["wr"], es[0])
+            if e is base:
+                continue
             row = {}
             for m in METRICS:
-                if e["d"] == base["d"]:  # same packings: paired differences
+                if e["d"] == base["d"] and e["wr"] == base["wr"]:  # same packings: paired differences
                     mm, ss, n = paired(base, e, m[0])
                     row[m[0]] = {"paired_change": mm, "std": ss, "n": n,
                                  "relative": mm / base[m[0]]["mean"] if base[m[0]]["n"] else math.nan,
@@ -252,8 +261,9 @@ def findings(summary):
     return out
 
 
-def figures(summary, folder):
-    """gap.png, resolution.png, cause.png: each ratio against the group's variable (mean +- std over seeds)."""
+def figures(summary, folder, prefix=""):
+    """PREFIXgap.png, PREFIXresolution.png, PREFIXcause.png: each ratio against the group's variable (mean +- std
+    over seeds)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -286,12 +296,12 @@ def figures(summary, folder):
         fixed = (f"W / R_mean = {es[0]['wr']:g}" if group == "gap" else f"g_i / R_mean = {es[0]['gap']:g}")
         fig.suptitle(f"{group}: {fixed}, mortar material, mean +- std over seeds {es[0]['seeds']}", fontsize=10)
         fig.tight_layout()
-        path = Path(folder) / f"{group}.png"
+        path = Path(folder) / f"{prefix}{group}.png"
         fig.savefig(path, dpi=70)
         written.append(str(path))
     es = [e for e in summary if e["group"] == "cause"]
     if es:
-        fig = Figure(figsize=(10, 3.6))
+        fig = Figure(figsize=(10, 4.0))
         axes = fig.subplots(1, 4)
         for ax, (name, ylabel) in zip(axes, [("e_ratio", "E / fj_emod"), ("nu", "nu"), ("t_ratio", "sigma_t / fj_ten"),
                                              ("ucs_ratio", "UCS / fj_coh")]):  # fmt: skip
@@ -304,9 +314,10 @@ def figures(summary, folder):
             ax.set_ylim(bottom=min(0.0, min((y for y in ys if math.isfinite(y)), default=0.0)))
             ax.grid(alpha=0.3, axis="y")
         names = "; ".join(f"{i}: {e['label']}" for i, e in enumerate(es))
-        fig.suptitle(f"cause (W / R_mean {es[0]['wr']:g}, g_i / R_mean {es[0]['gap']:g}): {names}", fontsize=8)
+        fig.suptitle(textwrap.fill(f"cause (W / R_mean {es[0]['wr']:g} unless named, g_i / R_mean {es[0]['gap']:g}): "
+                                   f"{names}", 140), fontsize=8)  # fmt: skip
         fig.tight_layout()
-        path = Path(folder) / "cause.png"
+        path = Path(folder) / f"{prefix}cause.png"
         fig.savefig(path, dpi=70)
         written.append(str(path))
     return written
@@ -330,6 +341,7 @@ def write_csv(rows, path):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawTextHelpFormatter)
     ap.add_argument("--full", action="store_true", help="the full study (W / R_mean up to 150; hours on 2 cores)")
+    ap.add_argument("--jobs", type=int, default=1, help="runs at once, one process each (default 1)")
     ap.add_argument("--only", default="gap,resolution,cause,thesis",
                     help="groups to run: gap, resolution, cause, thesis (the last with --full only)")
     ap.add_argument("--seeds", default="1,2,3", help="packing seeds (default 1,2,3)")
@@ -343,6 +355,8 @@ def main(argv=None):
     if bad:
         ap.error(f"--only: unknown group(s) {sorted(bad)}")
     seeds = [int(s) for s in args.seeds.split(",") if s.strip()]
+    if args.jobs < 1:
+        ap.error("--jobs must be >= 1")
     cfg = FULL if args.full else REDUCED
     out = Path(args.out)
     runs = out / "runs"
@@ -352,33 +366,44 @@ def main(argv=None):
 
     pts = design(cfg, only)
     start, t0 = machine_load(), time.perf_counter()
-    rows_by, all_rows, done = {}, [], {}
-    total = len(pts) * len(seeds)
-    for i, p in enumerate(pts):
-        rows_by[id(p)] = []
+    tasks = {}  # config id -> (point, seed): points shared between groups run once
+    for p in pts:
         for seed in seeds:
-            key = config_id(p, seed)
-            if key not in done:
-                done[key] = run_point(p, seed, runs)
-                all_rows.append(done[key])
-                r = done[key]
-                print(f"[{len(done)}/{total}] {key}: {r['balls']} balls, UCS {r['ucs'].get('ucs_pa', 0) / 1e6:.3g} MPa "
-                      f"({r['ucs']['wall_s']:.0f} s), sigma_t {r['tension'].get('tensile_pa', 0) / 1e6:.3g} MPa "
-                      f"({time.perf_counter() - t0:.0f} s so far)", file=sys.stderr, flush=True)  # fmt: skip
-            rows_by[id(p)].append(done[key])
+            tasks.setdefault(config_id(p, seed), (p, seed))
+    order = sorted(tasks, key=lambda k: -tasks[k][0]["wr"])  # the largest first: the jobs end together
+    done = {}
+
+    def report(key, r):
+        done[key] = r
+        print(f"[{len(done)}/{len(tasks)}] {key}: {r['balls']} balls, UCS {r['ucs'].get('ucs_pa', 0) / 1e6:.3g} MPa "
+              f"({r['ucs']['wall_s']:.0f} s), sigma_t {r['tension'].get('tensile_pa', 0) / 1e6:.3g} MPa "
+              f"({time.perf_counter() - t0:.0f} s so far)", file=sys.stderr, flush=True)  # fmt: skip
+
+    if args.jobs == 1:
+        for key in order:
+            report(key, run_point(*tasks[key], runs))
+    else:
+        import multiprocessing as mp
+        from concurrent.futures import ProcessPoolExecutor, as_completed
+
+        with ProcessPoolExecutor(args.jobs, mp_context=mp.get_context("spawn")) as pool:
+            futs = {pool.submit(run_point, *tasks[key], runs): key for key in order}
+            for f in as_completed(futs):
+                report(futs[f], f.result())
+    rows_by = {id(p): [done[config_id(p, seed)] for seed in seeds] for p in pts}
     summary = summarise(pts, rows_by)
     result = {"config": cfg, "seeds": seeds, "speed": SPEED, "r_mean": R_MEAN, "pack_emod": PACK_EMOD,
               "materials": MATERIALS, "wall_s": round(time.perf_counter() - t0, 1),
               "load": machine_load(start, threads=args.threads), "summary": summary,
               "findings": findings(summary)}  # fmt: skip
-    write_csv(all_rows, out / "results.csv")
+    write_csv([done[k] for k in tasks], out / "results.csv")
     (out / "summary.json").write_text(json.dumps(result, indent=1, default=float))
     text = table(summary)
     (out / "table.txt").write_text(text + "\n")
     figs = figures(summary, out)
     if args.figures:
         Path(args.figures).mkdir(parents=True, exist_ok=True)
-        figs += figures(summary, args.figures)
+        figs += figures(summary, args.figures, prefix="resolution-")
     print(text)
     print(json.dumps({"wall_s": result["wall_s"], "load": result["load"], "figures": figs,
                       "findings": result["findings"]}, default=float))  # fmt: skip

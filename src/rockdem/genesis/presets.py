@@ -12,16 +12,21 @@
 - ``hex-lattice``: a regular triangular lattice of equal disks (R = 0.25 mm) in 1 cm x 2 cm,
   every touching pair bonded; the thesis-parametric material.
 
-The installation gap: every preset gives it as a length (the thesis states 0.2 mm for the parametric
-specimen). Relative to the mean nominal radius R_mean (``gap = "xR"`` is the other form,
-docs/genesis.md, "Resolution and the installation gap"): thesis-parametric and small 0.2 / 0.35 =
-0.571 R_mean, thesis-calibration 0.2 / 0.8 = 0.25 R_mean, hex-lattice 0.01 / 0.25 = 0.04 R (touching
-pairs only).
+The installation gap (docs/genesis.md, "Resolution and the installation gap"): thesis-parametric and
+small give it as a length, the thesis's 0.2 mm (0.2 / 0.35 = 0.571 R_mean); hex-lattice 0.01 mm (0.04 R:
+touching pairs only). thesis-calibration gives it as a ratio, ``THESIS_GAP_RATIO`` = 0.5714 R_mean
+(0.457 mm). *Decision*: the thesis states the gap only for the parametric specimen; the resolution
+study shows that the bond density, E / fj_emod and UCS / fj_coh follow the gap ratio, not its length,
+so the calibration specimen takes the parametric specimen's ratio (0.2 mm as a length would be 0.25
+R_mean: 5.07 bonds per ball instead of 5.6, E / fj_emod 0.99 instead of 1.1, and strength ratios that
+do not carry over from the parametric study).
 """
 
 import copy
 
 from .config import apply_set, merge_raw, validate
+
+THESIS_GAP_RATIO = "0.5714R"  # 0.2 mm / 0.35 mm: the thesis-parametric specimen's g_i / R_mean
 
 THESIS_MATERIAL = {
     "fj_emod": "20GPa",  # placeholder (middle of the parametric grid)
@@ -50,7 +55,7 @@ PRESETS = {
     "thesis-calibration": {
         "method": "pack",
         "specimen": {"shape": "rectangle", "width": "10cm", "height": "20cm"},
-        "genesis": {"porosity": 0.10, "pressure": "0.1MPa", "gap": "0.2mm"},  # a length: 0.25 R_mean
+        "genesis": {"porosity": 0.10, "pressure": "0.1MPa", "gap": THESIS_GAP_RATIO},  # 0.457 mm (decision, above)
         "phases": [_rock("0.70mm", "0.90mm", 2245.0, fj_kratio=2.5)],
         "assignment": {"kind": "single"},
     },

@@ -11,6 +11,7 @@ its own overridable list (fractions, angles). The specimens are the thesis's 10 
 with radii 0.7-0.9 mm; decisions the thesis does not state are marked below.
 """
 
+from ..genesis.presets import THESIS_GAP_RATIO
 from .design import StudyDesign
 from .grid import QUICK_GRID, THESIS_GRID, Grid
 
@@ -33,7 +34,7 @@ LINEATION_ANGLES = tuple(float(a) for a in range(0, 91, 10))  # Table 4.4, degre
 RODS = {"kind": "rods", "phase": "inclusion", "fraction": 0.15}
 
 _SPECIMEN = {"shape": "rectangle", "width": "10cm", "height": "20cm"}
-_GENESIS = {"porosity": 0.10, "pressure": "0.1MPa", "gap": "0.2mm"}
+_GENESIS = {"porosity": 0.10, "pressure": "0.1MPa", "gap": THESIS_GAP_RATIO}  # 0.457 mm at R_mean 0.8 mm
 # --quick: 3 cm x 6 cm with the same radii (about 1,000 balls): a smoke test, not the thesis's numbers
 _QUICK = {"specimen": {"shape": "rectangle", "width": "3cm", "height": "6cm"}}
 

@@ -51,6 +51,14 @@ def test_every_preset_states_its_gap():
         assert (length is None) != (ratio is None), name
 
 
+def test_the_calibration_specimen_has_the_parametric_specimens_gap_ratio():
+    """The preset decision (docs/genesis.md, "Resolution and the installation gap"): thesis-calibration bonds
+    at the gap ratio of thesis-parametric (0.2 mm on R_mean 0.35 mm), 0.457 mm on its 0.7-0.9 mm balls."""
+    par, cal = preset_config("thesis-parametric"), preset_config("thesis-calibration")
+    assert cal.gap / 0.8e-3 == pytest.approx(par.gap / 0.35e-3, rel=1e-3)
+    assert cal.gap == pytest.approx(0.457e-3, rel=1e-3)
+
+
 def test_the_ratio_and_the_equal_length_make_the_same_specimen():
     """``gap = "xR"`` is only another way to write the length x R_mean: the same bonds, the same hash."""
     a = make_specimen("small", seed=2, overrides={"gap": "0.3R"})

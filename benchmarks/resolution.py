@@ -11,10 +11,10 @@ Every point is a genesis specimen (the ``small`` preset's procedure, H = 2 W, ra
 R_mean (1 +- d)) with the mortar material of the thesis calibration (``MORTAR``), tested in
 unconfined compression and direct tension at the lab tests' default speed (5 mm/s per platen or
 grip, so the strain applied per wave crossing, 2 v / c, is the same at every size), three packing
-seeds each (a tension run not split at 0.3% strain, about 8 x its peak strain, is stopped there and
-counts as invalid: a cost cap). Reported per point, mean +- standard deviation over the seeds whose
-value is valid (the runs' ``valid`` flags, docs/labtests.md): bonds per ball, E / fj_emod (ISRM tangent), E_el / fj_emod
-(before the first crack), nu (side balls) and nu_circle (measurement circle), sigma_t / fj_ten,
+seeds each (a tension run neither split nor bridged by 0.3% strain, about 8 x its peak strain, is
+stopped there and counts as invalid: a cost cap; docs/labtests.md, stop rules). Reported per point, mean +- standard deviation over the seeds whose
+value is valid (the runs' ``valid`` flags, docs/labtests.md): bonds per ball, E / fj_emod (ISRM
+tangent), E_el / fj_emod (before the first crack), nu (side balls) and nu_circle (measurement circle), sigma_t / fj_ten,
 UCS / fj_coh. The groups:
 
 - ``gap``: the gap ratio g_i / R_mean at a fixed resolution;
@@ -32,7 +32,8 @@ UCS / fj_coh. The groups:
 The model has no length scale of its own (2D, unit thickness; tests/test_resolution.py checks that a
 specimen with every length doubled gives the same numbers), so R_mean is fixed at 0.35 mm and the
 resolution is set by W. Results go to OUT/runs/*.json (a killed study resumes where it stopped),
-OUT/results.csv (one row per run), OUT/summary.json, OUT/table.txt (a Markdown table) and the figures OUT/{gap,resolution,cause}.png.
+OUT/results.csv (one row per run), OUT/summary.json, OUT/table.txt (a Markdown table) and the figures
+OUT/{gap,resolution,cause}.png.
 Numba runs on one thread (``--threads``): the machine is shared and small systems gain nothing.
 """
 

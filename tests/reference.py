@@ -141,6 +141,57 @@ def flat_joint_forces(balls, fj, dt):
     return nbreak, ndel
 
 
+def smooth_joint_forces(balls, sj, dt):
+    """Reference of kernels.forces.smooth_joint_forces (docs/model.md 2.3), in vector form per joint.
+
+    The relative contact-point displacement delta = [(v_b - v_a) - (omega_a r_a + omega_b r_b) t] dt
+    is split on the joint's normal n_j and tangent t_j; forces F = -F_n n_j + F_s t_j act at
+    the contact point. Returns the number of joints that broke.
+    """
+    nbreak = 0
+    for c in range(sj.a.size):
+        ia, ib = int(sj.a[c]), int(sj.b[c])
+        _, n, t, _, ra, rb = _frame(balls.pos, balls.radius, ia, ib)
+        spin = balls.omega[ia] * ra + balls.omega[ib] * rb
+        delta = ((balls.vel[ib] - balls.vel[ia]) - spin * t) * dt
+        nj = sj.normal[c]
+        tj = np.array([-nj[1], nj[0]])
+        kn_a, ks_a = sj.kn[c] * sj.area[c], sj.ks[c] * sj.area[c]  # K_n, K_s [N/m]
+        un = sj.un[c] + delta @ nj
+        fs_try = sj.fs[c] - ks_a * (delta @ tj)
+        broke = 0
+        fn = fs = 0.0
+        if sj.bonded[c]:
+            fn = kn_a * un
+            broke = bonded_breaks(fn / sj.area[c], abs(fs_try) / sj.area[c], sj.ten[c], sj.coh[c], sj.tanfa[c])
+            fs = fs_try
+        if broke or not sj.bonded[c]:
+            fn = fs = 0.0
+            closure = sj.ud[c] - un  # > 0: the joint is pressed together
+            branch = balls.pos[ib] - balls.pos[ia]
+            shadows_overlap = abs(branch @ tj) < balls.radius[ia] + balls.radius[ib]
+            if closure > 0.0 and shadows_overlap:
+                fn = -kn_a * closure
+                cap = sj.fric[c] * kn_a * closure
+                fs = fs_try
+                if abs(fs_try) > cap:
+                    fs = math.copysign(cap, fs_try)
+                    if not broke:  # slip dilates the joint (not in the step it breaks)
+                        slip = (abs(fs_try) - cap) / ks_a
+                        sj.ud[c] += sj.tanda[c] * slip
+                        fn -= kn_a * sj.tanda[c] * slip
+        if broke:
+            sj.bonded[c] = 0
+            sj.event[c] = broke
+            nbreak += 1
+        sj.un[c] = un
+        sj.fs[c] = fs
+        f = -fn * nj + fs * tj
+        ft = f @ t
+        sj.out[c] = [f[0], f[1], -ra * ft, -rb * ft]
+    return nbreak
+
+
 def linear_forces(balls, lin, dt):
     """Reference of kernels.forces.linear_forces (vectorised over contacts)."""
     a, b = lin.a, lin.b
@@ -209,11 +260,11 @@ def move_walls(walls, dt):
 
 
 # -------------------------------------------------------------- integration
-def ball_sums(n, fj, lin, wc):
+def ball_sums(n, fj, lin, sj, wc):
     """(force (n, 2), moment (n,)) on every ball from all contact slots."""
     force = np.zeros((n, 2))
     moment = np.zeros(n)
-    for slots in (fj, lin):
+    for slots in (fj, lin, sj):
         np.add.at(force, slots.b, slots.out[:, 0:2])
         np.add.at(force, slots.a, -slots.out[:, 0:2])
         np.add.at(moment, slots.a, slots.out[:, 2])
@@ -235,10 +286,10 @@ def find_bad_ball(balls, dt, blow_frac):
     return int(bad[0]) if bad.size else -1
 
 
-def gather_and_integrate(balls, fj, lin, wc, dt, alpha, gx, gy, half_skin, blow_frac):
+def gather_and_integrate(balls, fj, lin, sj, wc, dt, alpha, gx, gy, half_skin, blow_frac):
     """Reference of kernels.integrate.gather_and_integrate: returns (moved balls, bad ball or -1)."""
     n = balls.pos.shape[0]
-    force, moment = ball_sums(n, fj, lin, wc)
+    force, moment = ball_sums(n, fj, lin, sj, wc)
     balls.force[:] = force
     balls.moment[:] = moment
     f = force + balls.ext_force + balls.mass[:, None] * np.array([gx, gy])
@@ -257,7 +308,7 @@ def gather_and_integrate(balls, fj, lin, wc, dt, alpha, gx, gy, half_skin, blow_
 
 
 # ---------------------------------------------------------------- time step
-def ball_critical_steps(balls, fj, lin, wc):
+def ball_critical_steps(balls, fj, lin, sj, wc):
     """Per-ball critical step with the kernel's documented stiffness sums (timestep.py docstring)."""
     n = balls.pos.shape[0]
     r2 = balls.radius**2
@@ -274,6 +325,10 @@ def ball_critical_steps(balls, fj, lin, wc):
     for side in (lin.a, lin.b):
         np.add.at(kt, side, lin.kn + lin.ks)
         np.add.at(kr, side, lin.ks * r2[side])
+    kn_sj, ks_sj = sj.kn * sj.area, sj.ks * sj.area  # the joint frame's springs may act at the full lever arm
+    for side in (sj.a, sj.b):
+        np.add.at(kt, side, kn_sj + ks_sj)
+        np.add.at(kr, side, np.maximum(kn_sj, ks_sj) * r2[side])
     np.add.at(kt, wc.ball, wc.kn + wc.ks)
     np.add.at(kr, wc.ball, wc.ks * r2[wc.ball])
     with np.errstate(divide="ignore"):
@@ -282,8 +337,8 @@ def ball_critical_steps(balls, fj, lin, wc):
     return np.minimum(dt_t, dt_r)
 
 
-def critical_step(balls, fj, lin, wc, safety):
-    return safety * float(np.min(ball_critical_steps(balls, fj, lin, wc)))
+def critical_step(balls, fj, lin, sj, wc, safety):
+    return safety * float(np.min(ball_critical_steps(balls, fj, lin, sj, wc)))
 
 
 # --------------------------------------------------------------- neighbours
@@ -324,8 +379,10 @@ def wall_candidates(pos, radius, p0, p1, skin):
 
 
 # ------------------------------------------------------------------- cracks
-def collect_cracks(balls, fj, step, time, stress, strain, ci, cf, n):
-    """One record per flagged element (joint order, then element), docs/model.md 5; clears the flags."""
+def collect_cracks(balls, fj, sj, step, time, stress, strain, ci, cf, n):
+    """One record per flagged element (joint order, then element), then per broken smooth joint
+    (mode 2 + break kind, at the contact point, along the joint plane, length A / t), docs/model.md 5;
+    clears the flags."""
     for c in np.flatnonzero(fj.flag):
         fj.flag[c] = 0
         ia, ib = int(fj.a[c]), int(fj.b[c])
@@ -345,11 +402,22 @@ def collect_cracks(balls, fj, step, time, stress, strain, ci, cf, n):
             ci[n] = [step, mode, ia, ib, c, e]
             cf[n] = [time, x[0], x[1], ang, le, stress, strain]
             n += 1
+    for c in np.flatnonzero(sj.event):
+        ia, ib = int(sj.a[c]), int(sj.b[c])
+        _, nvec, _, _, ra, _ = _frame(balls.pos, balls.radius, ia, ib)
+        xc = balls.pos[ia] + ra * nvec
+        ang = math.degrees(math.atan2(sj.normal[c, 0], -sj.normal[c, 1]))  # t_j = (-n_y, n_x)
+        ang = ang + 180.0 if ang < 0 else ang
+        ang = 0.0 if ang >= 180.0 else ang
+        ci[n] = [step, 2 + int(sj.event[c]), ia, ib, c, 0]
+        cf[n] = [time, xc[0], xc[1], ang, sj.area[c], stress, strain]
+        sj.event[c] = 0
+        n += 1
     return n
 
 
 # ---------------------------------------------------------------- the loop
-def run_steps(nsteps, balls, walls, fj, lin, wc, sim, istate, ci, cf, auto_dt, blow_frac):
+def run_steps(nsteps, balls, walls, fj, lin, sj, wc, sim, istate, ci, cf, auto_dt, blow_frac):
     """Reference of kernels.loop.run_steps, composed of the functions above (same order of operations)."""
     from rockdem import state as S
     from rockdem.kernels.loop import BLOWUP, DONE, REBUILD
@@ -359,14 +427,15 @@ def run_steps(nsteps, balls, walls, fj, lin, wc, sim, istate, ci, cf, auto_dt, b
     for s in range(nsteps):
         nbreak, ndel = flat_joint_forces(balls, fj, dt)
         linear_forces(balls, lin, dt)
+        nbreak += smooth_joint_forces(balls, sj, dt)
         wall_forces(balls, walls, wc, dt)
         wall_reactions(walls, wc)
         if nbreak:
             istate[1] = collect_cracks(
-                balls, fj, istate[0], sim[S.SIM_TIME], sim[S.SIM_STRESS], sim[S.SIM_STRAIN], ci, cf, istate[1]
+                balls, fj, sj, istate[0], sim[S.SIM_TIME], sim[S.SIM_STRESS], sim[S.SIM_STRAIN], ci, cf, istate[1]
             )
         nmoved, bad = gather_and_integrate(
-            balls, fj, lin, wc, dt, sim[S.SIM_ALPHA], sim[S.SIM_GX], sim[S.SIM_GY], half_skin, blow_frac
+            balls, fj, lin, sj, wc, dt, sim[S.SIM_ALPHA], sim[S.SIM_GX], sim[S.SIM_GY], half_skin, blow_frac
         )
         sim[S.SIM_WALLDISP] += move_walls(walls, dt)
         sim[S.SIM_TIME] += dt
@@ -374,7 +443,7 @@ def run_steps(nsteps, balls, walls, fj, lin, wc, sim, istate, ci, cf, auto_dt, b
         if bad >= 0:
             return s + 1, BLOWUP, bad
         if ndel and auto_dt:
-            new_dt = critical_step(balls, fj, lin, wc, sim[S.SIM_SAFETY])
+            new_dt = critical_step(balls, fj, lin, sj, wc, sim[S.SIM_SAFETY])
             if np.isfinite(new_dt):
                 dt = new_dt
                 sim[S.SIM_DT] = dt

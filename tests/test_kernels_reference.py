@@ -38,8 +38,12 @@ def same_state(kernel_tup, ref_tup, rtol=RTOL, skip=()):
             close(a, b, rtol, what=name)
 
 
-def random_system(seed, n_side=10, walls=True, bonded_every=1):
-    """A packed System with random joints and a random, partly damaged state (see the module docstring)."""
+def random_system(seed, n_side=10, walls=True, bonded_every=1, smooth=True):
+    """A packed System with random joints and a random, partly damaged state (see the module docstring).
+
+    With ``smooth`` a fifth of the pairs are smooth joints (random planes, parameters and state,
+    bonded or not, some far apart with their shadows apart: out of range).
+    """
     rng = np.random.default_rng(seed)
     # a disordered triangular packing in which about half the neighbours overlap a little
     spacing = 0.8e-3
@@ -66,6 +70,8 @@ def random_system(seed, n_side=10, walls=True, bonded_every=1):
         fj_nr=rng.integers(1, 6, k),
         fj_rmul=rng.uniform(0.5, 1.0, k),
     )
+    if smooth:
+        _add_random_smooth_joints(sim, rng, pairs, spacing, kn_typ, u_typ)
     if walls:
         lo, hi = pos.min(axis=0) - rad.max(), pos.max(axis=0) + rad.max()
         sim.add_wall((lo[0] - 1e-3, lo[1] + 0.2e-3), (hi[0] + 1e-3, lo[1] + 0.2e-3), velocity=(0, 0.01), fric=0.3)
@@ -83,6 +89,7 @@ def random_system(seed, n_side=10, walls=True, bonded_every=1):
     b.ext_moment[:] = rng.normal(0, 1e-4, nb)
     b.fix[:] = rng.choice([0, 0, 0, 1, 2, 3], nb)
     # damage: a third intact, a third partly broken, a third fully broken (some of those deleted)
+    k = fj.a.size
     kind = rng.integers(0, 3, k)
     nrmax = fj.bonded.shape[1]
     used = np.arange(nrmax)[None, :] < fj.nr[:, None]
@@ -98,7 +105,39 @@ def random_system(seed, n_side=10, walls=True, bonded_every=1):
     fj.fse[:] = rng.normal(0, 1, (k, nrmax)) * (ks_typ * u_typ)[:, None] * used
     sim.lin.fs[:] = rng.normal(0, 1, sim.lin.fs.size) * 1e-2
     sim.wc.fs[:] = rng.normal(0, 1, sim.wc.fs.size) * 1e-2
+    sj = sim.sj
+    m = sj.a.size
+    if m:
+        sj.bonded[:] = rng.random(m) < 0.5
+        sj.un[:] = rng.normal(0, u_typ, m)
+        sj.ud[:] = np.where(sj.bonded == 0, rng.uniform(0, u_typ, m), 0.0)
+        sj.fs[:] = rng.normal(0, 3, m) * sj.ks * sj.area * u_typ
     return sim
+
+
+def _add_random_smooth_joints(sim, rng, pairs, spacing, kn_typ, u_typ):
+    """A fifth of the bonded pairs become smooth joints, plus three far pairs whose shadows on the joint are apart."""
+    pick = pairs[rng.random(len(pairs)) < 0.2]
+    far = []
+    n = sim.n
+    pos = sim.balls.pos
+    for i in rng.choice(n, 6, replace=False):
+        d = np.hypot(*(pos - pos[i]).T)
+        j = int(np.argmin(np.where((d > 2.2 * spacing) & (d < 3.5 * spacing), d, np.inf)))
+        far.append(sorted((int(i), j)))
+    far = [f for f in {tuple(f) for f in far} if f not in {tuple(p) for p in pick.tolist()}][:3]
+    k = len(pick)
+    dips = rng.uniform(0, 180, k)
+    br = pos[[f[1] for f in far]] - pos[[f[0] for f in far]]
+    far_dips = np.degrees(np.arctan2(br[:, 1], br[:, 0]))  # the plane contains the branch: shadows apart
+    all_pairs = np.vstack([pick, np.array(far, np.int64).reshape(-1, 2)])
+    m = len(all_pairs)
+    sim.add_smooth_joints(
+        all_pairs, dip=np.concatenate([dips, far_dips]), sj_kn=rng.uniform(0.5, 2.0, m) * kn_typ,
+        sj_ks=rng.uniform(0.3, 1.0, m) * kn_typ, sj_bonded=1, sj_ten=rng.uniform(0.0, 1.0, m) * kn_typ * u_typ,
+        sj_coh=rng.uniform(0.2, 2.0, m) * kn_typ * u_typ, sj_fa=rng.uniform(0, 60, m), sj_fric=rng.uniform(0, 1, m),
+        sj_da=rng.uniform(0, 30, m), sj_rmul=rng.uniform(0.5, 1.0, m),
+    )  # fmt: skip
 
 
 SEEDS = [0, 1, 2, 3]
@@ -155,6 +194,46 @@ def test_flat_joint_forces_all_intact_fast_path():
 
 
 @pytest.mark.parametrize("seed", SEEDS)
+def test_smooth_joint_forces(seed):
+    sim = random_system(seed)
+    dt = sim.dt
+    sj_k, sj_r = ref.copy_state(sim.sj), ref.copy_state(sim.sj)
+    got = forces.smooth_joint_forces(sim.balls, sj_k, dt)
+    want = ref.smooth_joint_forces(ref.copy_state(sim.balls), sj_r, dt)
+    assert got == want
+    same_state(sj_k, sj_r)
+    # the random state exercised every branch
+    was = sim.sj
+    assert np.any(sj_r.event == 1) and np.any(sj_r.event == 2)
+    held = (was.bonded == 1) & (sj_r.bonded == 1)
+    assert np.any(held)
+    unb = was.bonded == 0
+    loaded = np.any(sj_r.out[:, :2] != 0, axis=1)
+    assert np.any(unb & loaded & (sj_r.ud > was.ud)), "unbonded joints that slip and dilate"
+    assert np.any(unb & loaded & (sj_r.ud == was.ud)), "unbonded joints that stick"
+    assert np.any(unb & ~loaded & (sj_r.un < sj_r.ud)), "closed but out of range (shadows apart)"
+    assert np.any(unb & ~loaded & (sj_r.un >= sj_r.ud)), "open"
+
+
+def test_smooth_joint_replaces_the_flat_joint_and_is_no_linear_candidate():
+    """docs/model.md 2.3: installing a smooth joint on a bonded pair removes its flat joint; the pair never
+    appears among the linear candidates."""
+    sim = random_system(0, smooth=False)
+    pairs = np.column_stack([sim.fj.a[:5], sim.fj.b[:5]])
+    nf = sim.fj.a.size
+    sim.add_smooth_joints(pairs, dip=30.0, sj_kn=1e13, sj_ks=1e13)
+    assert sim.fj.a.size == nf - 5
+    key = lambda a, b: set((a * sim.n + b).tolist())  # noqa: E731
+    assert not key(sim.fj.a, sim.fj.b) & key(pairs[:, 0], pairs[:, 1])
+    sim.rebuild()
+    assert not key(sim.lin.a, sim.lin.b) & key(pairs[:, 0], pairs[:, 1])
+    with pytest.raises(ValueError, match="already has a smooth joint"):
+        sim.add_flat_joints(pairs[:1], fj_emod=1e9, fj_kratio=1.0, fj_ten=1e6, fj_coh=1e6)
+    with pytest.raises(ValueError, match="already has a smooth joint"):
+        sim.add_smooth_joints(pairs[:1], dip=0.0, sj_kn=1e13, sj_ks=1e13)
+
+
+@pytest.mark.parametrize("seed", SEEDS)
 def test_linear_forces(seed):
     sim = random_system(seed, bonded_every=3)
     lin_k, lin_r = ref.copy_state(sim.lin), ref.copy_state(sim.lin)
@@ -197,14 +276,16 @@ def test_move_walls():
 def test_gather_and_integrate(seed, alpha, gravity):
     sim = random_system(seed, bonded_every=2)
     dt = sim.dt
-    balls, fj, lin, wc = sim.balls, sim.fj, sim.lin, sim.wc
+    balls, fj, lin, sj, wc = sim.balls, sim.fj, sim.lin, sim.sj, sim.wc
     forces.flat_joint_forces(balls, fj, dt)  # realistic contact outputs
     forces.linear_forces(balls, lin, dt)
+    forces.smooth_joint_forces(balls, sj, dt)
     forces.wall_forces(balls, sim.walls, wc, dt)
     half_skin = 0.5 * sim.sim[S.SIM_SKIN]
     b_k, b_r = ref.copy_state(balls), ref.copy_state(balls)
-    got = integrate.gather_and_integrate(b_k, fj, lin, wc, dt, alpha, gravity[0], gravity[1], True, half_skin, 0.25)
-    want = ref.gather_and_integrate(b_r, fj, lin, wc, dt, alpha, gravity[0], gravity[1], half_skin, 0.25)
+    got = integrate.gather_and_integrate(b_k, fj, lin, sj, wc, dt, alpha, gravity[0], gravity[1], True, half_skin,
+                                         0.25)  # fmt: skip
+    want = ref.gather_and_integrate(b_r, fj, lin, sj, wc, dt, alpha, gravity[0], gravity[1], half_skin, 0.25)
     assert tuple(got) == want
     same_state(b_k, b_r)
     # fixed balls kept their prescribed velocity / rotation rate
@@ -223,8 +304,8 @@ def test_gather_and_integrate_flags_moved_and_bad_balls():
     b.vel[7] = [0.0, 0.3 * b.radius[7] / dt]
     b.omega[9] = np.nan
     b_k, b_r = ref.copy_state(b), ref.copy_state(b)
-    got = integrate.gather_and_integrate(b_k, sim.fj, sim.lin, sim.wc, dt, 0.0, 0.0, 0.0, False, 1e-9, 0.25)
-    want = ref.gather_and_integrate(b_r, sim.fj, sim.lin, sim.wc, dt, 0.0, 0.0, 0.0, 1e-9, 0.25)
+    got = integrate.gather_and_integrate(b_k, sim.fj, sim.lin, sim.sj, sim.wc, dt, 0.0, 0.0, 0.0, False, 1e-9, 0.25)
+    want = ref.gather_and_integrate(b_r, sim.fj, sim.lin, sim.sj, sim.wc, dt, 0.0, 0.0, 0.0, 1e-9, 0.25)
     assert tuple(got) == want and want[1] == 3 and want[0] == sim.n
     assert integrate.find_bad_ball(b_k, dt, 0.25) == ref.find_bad_ball(b_r, dt, 0.25) == 3
     # a fixed ball is never "bad": prescribed motion is the user's business
@@ -237,19 +318,20 @@ def test_gather_and_integrate_flags_moved_and_bad_balls():
 def test_critical_step(seed):
     sim = random_system(seed, bonded_every=2)
     out = np.empty(sim.n)
-    timestep.ball_critical_steps(sim.balls, sim.fj, sim.lin, sim.wc, out)
-    close(out, ref.ball_critical_steps(sim.balls, sim.fj, sim.lin, sim.wc))
+    timestep.ball_critical_steps(sim.balls, sim.fj, sim.lin, sim.sj, sim.wc, out)
+    close(out, ref.ball_critical_steps(sim.balls, sim.fj, sim.lin, sim.sj, sim.wc))
+    assert sim.sj.a.size > 0
     for safety in (0.8, 0.3):
-        assert timestep.critical_step(sim.balls, sim.fj, sim.lin, sim.wc, safety) == pytest.approx(
-            ref.critical_step(sim.balls, sim.fj, sim.lin, sim.wc, safety), rel=RTOL
+        assert timestep.critical_step(sim.balls, sim.fj, sim.lin, sim.sj, sim.wc, safety) == pytest.approx(
+            ref.critical_step(sim.balls, sim.fj, sim.lin, sim.sj, sim.wc, safety), rel=RTOL
         )
 
 
 def test_critical_step_free_ball_is_infinite():
     sim = System([[0.0, 0.0], [1.0, 0.0]], 1e-3, 2500.0, timestep=1e-6)
     sim.rebuild()
-    assert timestep.critical_step(sim.balls, sim.fj, sim.lin, sim.wc, 0.8) == np.inf
-    assert ref.critical_step(sim.balls, sim.fj, sim.lin, sim.wc, 0.8) == np.inf
+    assert timestep.critical_step(sim.balls, sim.fj, sim.lin, sim.sj, sim.wc, 0.8) == np.inf
+    assert ref.critical_step(sim.balls, sim.fj, sim.lin, sim.sj, sim.wc, 0.8) == np.inf
 
 
 # ---------------------------------------------------------------- neighbours
@@ -312,17 +394,24 @@ def test_wall_candidates_vs_brute_force(seed):
 def test_collect_cracks(seed):
     sim = random_system(seed)
     fj = ref.copy_state(sim.fj)
+    sj = ref.copy_state(sim.sj)
     forces.flat_joint_forces(sim.balls, fj, sim.dt)  # flags the elements that break
+    forces.smooth_joint_forces(sim.balls, sj, sim.dt)  # and the smooth joints
     nflag = int(np.count_nonzero(fj.event))
-    assert nflag > 0
-    cap = nflag + 5
+    nsj = int(np.count_nonzero(sj.event))
+    assert nflag > 0 and nsj > 0
+    cap = nflag + nsj + 5
     ci_k, cf_k = np.zeros((cap, 6), np.int64), np.zeros((cap, 7))
     ci_r, cf_r = ci_k.copy(), cf_k.copy()
     ci_k[0] = ci_r[0] = 42  # an earlier record stays untouched
     fj_k, fj_r = ref.copy_state(fj), ref.copy_state(fj)
-    n_k = cracks.collect_cracks(sim.balls, fj_k, 17, 3.5e-3, -2e6, 1e-3, ci_k, cf_k, 1)
-    n_r = ref.collect_cracks(sim.balls, fj_r, 17, 3.5e-3, -2e6, 1e-3, ci_r, cf_r, 1)
-    assert n_k == n_r == 1 + nflag
+    sj_k, sj_r = ref.copy_state(sj), ref.copy_state(sj)
+    n_k = cracks.collect_cracks(sim.balls, fj_k, sj_k, 17, 3.5e-3, -2e6, 1e-3, ci_k, cf_k, 1)
+    n_r = ref.collect_cracks(sim.balls, fj_r, sj_r, 17, 3.5e-3, -2e6, 1e-3, ci_r, cf_r, 1)
+    assert n_k == n_r == 1 + nflag + nsj
+    assert set(ci_k[1 + nflag:n_k, 1].tolist()) <= {3, 4} and set(ci_k[1:1 + nflag, 1].tolist()) <= {1, 2}
+    same_state(sj_k, sj_r)
+    assert not sj_k.event.any()
     np.testing.assert_array_equal(ci_k, ci_r)
     for j, name in enumerate(S.CRACK_FLOAT_FIELDS):
         close(cf_k[:, j], cf_r[:, j], what=name)
@@ -343,20 +432,22 @@ def test_run_steps_against_reference_loop(seed):
     sim.rebuild()
     sim.set_context(-1e6, 2e-4)
     cap = int(sim.fj.nr.sum())  # every element could break: the reference's buffers never fill
+    cap += sim.sj.a.size
     args = lambda rows: (  # noqa: E731
         ref.copy_state(sim.balls), ref.copy_state(sim.walls), ref.copy_state(sim.fj), ref.copy_state(sim.lin),
-        ref.copy_state(sim.wc), sim.sim.copy(), sim.istate.copy(), np.zeros((rows, len(S.CRACK_INT_FIELDS)), np.int64),
-        np.zeros((rows, len(S.CRACK_FLOAT_FIELDS))),
+        ref.copy_state(sim.sj), ref.copy_state(sim.wc), sim.sim.copy(), sim.istate.copy(),
+        np.zeros((rows, len(S.CRACK_INT_FIELDS)), np.int64), np.zeros((rows, len(S.CRACK_FLOAT_FIELDS))),
     )  # fmt: skip
     k_args, r_args = args(1), args(cap)  # the kernel starts with one row and grows its buffers
     *got, ci, cf = loop.run_steps(5, *k_args, True, 0.25, True)
     want = ref.run_steps(5, *r_args, True, 0.25)
     assert tuple(got) == want
-    for k, r in zip(k_args[:5], r_args[:5], strict=True):
+    for k, r in zip(k_args[:6], r_args[:6], strict=True):
         same_state(k, r, rtol=1e-9)
-    close(k_args[5], r_args[5], rtol=1e-12)
-    np.testing.assert_array_equal(k_args[6], r_args[6])
-    n = k_args[6][1]
+    close(k_args[6], r_args[6], rtol=1e-12)
+    np.testing.assert_array_equal(k_args[7], r_args[7])
+    n = k_args[7][1]
     assert n > 1  # cracks formed, more than the first buffer held
-    np.testing.assert_array_equal(ci[:n], r_args[7][:n])
-    close(cf[:n], r_args[8][:n], rtol=1e-9)
+    assert np.any(ci[:n, 1] >= 3)  # smooth joints among them
+    np.testing.assert_array_equal(ci[:n], r_args[8][:n])
+    close(cf[:n], r_args[9][:n], rtol=1e-9)

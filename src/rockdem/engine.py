@@ -5,10 +5,12 @@ Build one from arrays, install flat joints, run steps, read the state::
     sim = System(pos, radius, density=2400.0, lin_emod=20e9, lin_kratio=2.0, lin_fric=0.5)
     sim.add_wall((0, 0), (0.05, 0), velocity=(0, 0.005))
     sim.add_flat_joints(pairs, fj_emod=20e9, fj_kratio=2.0, fj_ten=4e6, fj_coh=10e6)
+    sim.add_smooth_joints(crossing_pairs, dip=30.0, sj_kn=3e13, sj_ks=1.5e13, sj_fric=0.6)
     sim.run(1000)
 
 One step, in order (see :mod:`rockdem.kernels.loop`): flat-joint forces and
-breakage -> linear forces -> wall forces and reactions -> crack records ->
+breakage -> linear forces -> smooth-joint forces and breakage -> wall forces
+and reactions -> crack records ->
 gather, damping, centred-difference integration -> walls move -> blow-up
 check -> neighbour rebuild when anything moved more than half the skin.
 """
@@ -19,11 +21,11 @@ import numpy as np
 
 from . import state as S
 from .kernels import loop
-from .kernels.laws import fj_geometry, fj_stiffness, linear_pair_stiffness, wall_normal_stiffness
+from .kernels.laws import fj_geometry, fj_stiffness, linear_pair_stiffness, sj_area, wall_normal_stiffness
 from .kernels.forces import mark_intact, spread_intact
 from .kernels.neighbors import candidate_pairs, find_in_rows, wall_candidates
 from .kernels.timestep import critical_step
-from .model.params import compact, flat_joint_arrays, positive_array
+from .model.params import compact, flat_joint_arrays, positive_array, smooth_joint_arrays
 from .model.units import parse_quantity
 
 
@@ -81,6 +83,53 @@ def _make_fj(a, b, n, nrmax):
         trans_start=tstart,
         trans_idx=tidx,
     )
+
+
+def _empty_sj(n):
+    return _make_sj(np.zeros(0, np.int64), np.zeros(0, np.int64), n)
+
+
+def _make_sj(a, b, n):
+    """Smooth-joint arrays for sorted pairs (a, b): parameters and state zero, unbonded."""
+    s = a.size
+    z = lambda: np.zeros(s)  # noqa: E731
+    row, tstart, tidx = S.csr_transpose(a, b, n)
+    return S.SmoothJoints(
+        a=a, b=b, normal=np.zeros((s, 2)), kn=z(), ks=z(), area=z(), ten=z(), coh=z(), tanfa=z(), fric=z(),
+        tanda=z(), un=z(), ud=z(), fs=z(), bonded=np.zeros(s, np.uint8), event=np.zeros(s, np.int8),
+        out=np.zeros((s, 4)), row_start=row, trans_start=tstart, trans_idx=tidx,
+    )  # fmt: skip
+
+
+def _pairs(name, pairs, n):
+    """(a, b) of a (k, 2) pair list with a < b; ValueError for ids outside [0, n) or a ball paired with itself."""
+    pairs = np.asarray(pairs, np.int64).reshape(-1, 2)
+    bad = (pairs.min(axis=1) < 0) | (pairs.max(axis=1) >= n) | (pairs[:, 0] == pairs[:, 1]) if pairs.size else []
+    if np.any(bad):
+        i = int(np.argmax(bad))
+        raise ValueError(f"{name}: row {i} {pairs[i].tolist()} has a ball id outside [0, {n}) or pairs a ball "
+                         f"with itself")  # fmt: skip
+    return pairs.min(axis=1), pairs.max(axis=1)
+
+
+def _joint_normals(normal, dip, k):
+    """(k, 2) unit normals from ``normal`` ((2,) or (k, 2)) or ``dip`` [deg] (scalar or (k,)): exactly one given.
+
+    A joint plane at dip delta (its trace's angle from the x axis, counter-clockwise) has the
+    normal (-sin delta, cos delta).
+    """
+    if (normal is None) == (dip is None):
+        raise ValueError("smooth joints: give the joint orientation as normal=... or dip=... (one of them)")
+    if dip is not None:
+        d = np.radians(np.broadcast_to(np.asarray(dip, np.float64), (k,)))
+        nv = np.column_stack([-np.sin(d), np.cos(d)])
+    else:
+        nv = np.broadcast_to(np.asarray(normal, np.float64), (k, 2)).copy()
+    length = np.hypot(nv[:, 0], nv[:, 1])
+    bad = ~np.isfinite(length) | (length == 0)
+    if np.any(bad):
+        raise ValueError(f"smooth joints: joint {int(np.argmax(bad))} has no direction (normal {nv[np.argmax(bad)]})")
+    return nv / length[:, None]
 
 
 def linear_pair_law(balls, a, b):
@@ -170,6 +219,9 @@ class System:
         )
         self.fj = _empty_fj(n)
         self.fj_params = {}
+        self.sj = _empty_sj(n)
+        self.sj_params = {}
+        self.sj_tag = np.zeros(0, np.int64)
         self.sim = np.zeros(S.SIM_SIZE)
         self.sim[S.SIM_ALPHA] = damping
         self.sim[S.SIM_SKIN] = skin
@@ -264,6 +316,8 @@ class System:
         b.inertia[:] = 0.5 * b.mass * radius**2
         if self.fj.a.size:
             self._apply_fj_params()
+        if self.sj.a.size:
+            self._apply_sj_params()
         self._stale = True
 
     def add_flat_joints(self, pairs, **params):
@@ -272,7 +326,7 @@ class System:
         ``params``: the fj_* parameters (scalars, unit strings or one value per
         pair; see rockdem.model.params.FLAT_JOINT). Installation records
         the current gap g_c0 and relative rotation, so a new joint carries no force.
-        A pair that already has a joint raises ValueError.
+        A pair that already has a joint (flat or smooth) raises ValueError.
         """
         pairs = np.asarray(pairs, np.int64).reshape(-1, 2)
         k = pairs.shape[0]
@@ -285,6 +339,11 @@ class System:
         p = flat_joint_arrays(params, k)
         a = pairs.min(axis=1)
         b = pairs.max(axis=1)
+        if self.sj.a.size and k:
+            hit = find_in_rows(self.sj.row_start, self.sj.b, a, b) >= 0
+            if hit.any():
+                i = int(np.argmax(hit))
+                raise ValueError(f"pairs: {[int(a[i]), int(b[i])]} already has a smooth joint")
         old = self.fj
         all_a = np.concatenate([old.a, a])
         all_b = np.concatenate([old.b, b])
@@ -351,6 +410,89 @@ class System:
         fj.rbar[:], fj.le[:] = fj_geometry(p["fj_rmul"], fj.nr, ra, rb)
         fj.lkn[:], fj.lks[:], fj.lmu[:] = linear_pair_law(self.balls, fj.a, fj.b)
 
+    def _keep_flat_joints(self, keep):
+        """Drop the flat joints where ``keep`` (F,) is False (their state and parameters go with them)."""
+        old = self.fj
+        idx = np.flatnonzero(keep)
+        fj = _make_fj(old.a[idx], old.b[idx], self.n, old.bonded.shape[1])
+        for name in ("gc0", "dth0", "active", "bonded", "fse", "fs1", "intact", "event", "flag", "out"):
+            getattr(fj, name)[:] = getattr(old, name)[idx]
+        self.fj_params = {k: compact(np.ascontiguousarray(v[idx])) for k, v in self.fj_params.items()}
+        self.fj = fj
+        self._apply_fj_params()
+
+    def add_smooth_joints(self, pairs, normal=None, dip=None, tag=None, **params):
+        """Install smooth joints (docs/model.md 2.3) between ball pairs (k, 2).
+
+        The joint plane is given by its unit ``normal`` ((2,) or (k, 2)) or its ``dip`` [deg]
+        (the trace's angle from the x axis, counter-clockwise; scalar or (k,)); each normal is
+        oriented from a's side to b's side (n_j . (x_b - x_a) > 0). ``params``: the sj_*
+        parameters (rockdem.model.params.SMOOTH_JOINT; scalars, unit strings or one value per
+        pair); sj_bonded says whether a joint starts bonded. ``tag``: an integer per pair kept
+        with the joint (``sj_tag``: genesis stores the fracture index; default -1).
+        A new joint carries no force (u_n = u_d = F_s = 0). *Decision* (as PFC replaces the
+        contact model): a pair's flat joint, if it has one, is removed; a smooth-joint pair is
+        never a linear candidate. A pair that already has a smooth joint raises ValueError.
+        """
+        a, b = _pairs("pairs", pairs, self.n)
+        k = a.size
+        p = smooth_joint_arrays(params, k)
+        nv = _joint_normals(normal, dip, k)
+        tag = np.full(k, -1, np.int64) if tag is None else np.broadcast_to(np.asarray(tag, np.int64), (k,)).copy()
+        old = self.sj
+        all_a = np.concatenate([old.a, a])
+        all_b = np.concatenate([old.b, b])
+        key = all_a * self.n + all_b
+        uniq, counts = np.unique(key, return_counts=True)
+        if (counts > 1).any():
+            dup = int(uniq[counts > 1][0])
+            raise ValueError(f"pairs: {[dup // self.n, dup % self.n]} is given twice or already has a smooth joint")
+        if self.fj.a.size and k:
+            self._keep_flat_joints(~np.isin(self.fj.a * self.n + self.fj.b, a * self.n + b))
+        branch = self.balls.pos[b] - self.balls.pos[a]
+        flip = np.sum(nv * branch, axis=1) < 0
+        nv[flip] *= -1.0
+        order = np.lexsort((all_b, all_a))
+        sj = _make_sj(all_a[order], all_b[order], self.n)
+        sj.normal[:] = np.concatenate([old.normal, nv])[order]
+        for name in ("un", "ud", "fs", "out"):
+            getattr(sj, name)[:] = np.concatenate([getattr(old, name), np.zeros((k,) + getattr(old, name).shape[1:])])[
+                order]  # fmt: skip
+        sj.bonded[:] = np.concatenate([old.bonded, p["sj_bonded"].astype(np.uint8)])[order]
+        self.sj_params = {
+            name: compact(np.concatenate([self.sj_params.get(name, np.zeros(0, arr.dtype)), arr])[order])
+            for name, arr in p.items()
+        }
+        self.sj_tag = np.concatenate([self.sj_tag, tag])[order]
+        self.sj = sj
+        self._apply_sj_params()
+        self._stale = True
+
+    def set_smooth_joint_params(self, **params):
+        """Change the parameters of the installed smooth joints (scalars or one value per joint).
+
+        sj_bonded, if given, sets the bond state too (1 bonds a joint again, 0 unbonds it).
+        """
+        p = smooth_joint_arrays(params, self.sj.a.size, require_all=False)
+        self.sj_params.update(p)
+        if "sj_bonded" in p:
+            self.sj.bonded[:] = p["sj_bonded"]
+        self._apply_sj_params()
+        self._stale = True
+
+    def _apply_sj_params(self):
+        sj, p = self.sj, self.sj_params
+        if sj.a.size == 0:
+            return
+        sj.kn[:] = p["sj_kn"]
+        sj.ks[:] = p["sj_ks"]
+        sj.area[:] = sj_area(p["sj_rmul"], self.balls.radius[sj.a], self.balls.radius[sj.b])
+        sj.ten[:] = p["sj_ten"]
+        sj.coh[:] = p["sj_coh"]
+        sj.tanfa[:] = np.tan(np.radians(p["sj_fa"]))
+        sj.fric[:] = p["sj_fric"]
+        sj.tanda[:] = np.tan(np.radians(p["sj_da"]))
+
 
     # ------------------------------------------------------------ neighbours
     def rebuild(self):
@@ -360,6 +502,9 @@ class System:
         a_, b_, row = candidate_pairs(b.pos, b.radius, skin)
         if self.fj.a.size:  # pairs with a flat-joint slot are handled there
             keep = find_in_rows(self.fj.row_start, self.fj.b, a_, b_) < 0
+            a_, b_ = a_[keep], b_[keep]
+        if self.sj.a.size:  # and pairs with a smooth-joint slot there
+            keep = find_in_rows(self.sj.row_start, self.sj.b, a_, b_) < 0
             a_, b_ = a_[keep], b_[keep]
         row, tstart, tidx = S.csr_transpose(a_, b_, self.n)
         old = self.lin
@@ -374,7 +519,7 @@ class System:
         b.pos_build[:] = b.pos
         self.sim[S.SIM_WALLDISP] = 0.0
         if self.auto_dt:
-            dt = critical_step(b, self.fj, self.lin, self.wc, self.sim[S.SIM_SAFETY])
+            dt = critical_step(b, self.fj, self.lin, self.sj, self.wc, self.sim[S.SIM_SAFETY])
             if not math.isfinite(dt):
                 if self.sim[S.SIM_DT] > 0:
                     dt = self.sim[S.SIM_DT]  # nothing touches now: keep the last step
@@ -425,6 +570,7 @@ class System:
                 self.walls,
                 self.fj,
                 self.lin,
+                self.sj,
                 self.wc,
                 self.sim,
                 self.istate,
@@ -479,7 +625,8 @@ class System:
 
     @property
     def cracks(self):
-        """Crack records as a dict of arrays (docs/model.md 5); mode 1 tension, 2 shear."""
+        """Crack records as a dict of arrays (docs/model.md 5); mode 1 tension, 2 shear (flat-joint elements),
+        3 tension, 4 shear (smooth joints)."""
         return self.cracks_since(0)
 
     def cracks_since(self, start):
@@ -497,9 +644,10 @@ class System:
     def contacts(self):
         """Contacts that carry load or a bond now, as a dict of arrays.
 
-        kind 0 flat joint, 1 linear ball-ball; index: slot in fj or lin; a, b ball ids;
-        fx, fy force on b [N] (last step); branch vector from a to b [m];
-        bonded: number of bonded elements (0 for linear contacts).
+        kind 0 flat joint, 1 linear ball-ball (or a deleted flat joint's slot), 2 smooth joint;
+        index: slot in fj, lin or sj; a, b ball ids; fx, fy force on b [N] (last step);
+        branch vector from a to b [m]; bonded: number of bonded elements (0 for linear
+        contacts; 1 for a bonded smooth joint). Smooth joints are listed when bonded or loaded.
         Reads the slots of the last step as they are (a stale neighbour list still
         holds the last step's contacts; rebuilding here would zero their forces).
         """
@@ -509,17 +657,21 @@ class System:
         live_fj = (fj.active != 0) | np.any(fj.out[:, :2] != 0, axis=1)
         af = np.flatnonzero(live_fj)
         al = np.flatnonzero(np.any(lin.out[:, :2] != 0, axis=1))
-        a = np.concatenate([fj.a[af], lin.a[al]])
-        b = np.concatenate([fj.b[af], lin.b[al]])
+        sj = self.sj
+        asj = np.flatnonzero((sj.bonded != 0) | np.any(sj.out[:, :2] != 0, axis=1))
+        a = np.concatenate([fj.a[af], lin.a[al], sj.a[asj]])
+        b = np.concatenate([fj.b[af], lin.b[al], sj.b[asj]])
         return {
-            "kind": np.concatenate([1 - fj.active[af].astype(np.int8), np.ones(al.size, np.int8)]),
+            "kind": np.concatenate([1 - fj.active[af].astype(np.int8), np.ones(al.size, np.int8),
+                                    np.full(asj.size, 2, np.int8)]),  # fmt: skip
             "a": a,
             "b": b,
-            "index": np.concatenate([af, al]),
-            "fx": np.concatenate([fj.out[af, 0], lin.out[al, 0]]),
-            "fy": np.concatenate([fj.out[af, 1], lin.out[al, 1]]),
+            "index": np.concatenate([af, al, asj]),
+            "fx": np.concatenate([fj.out[af, 0], lin.out[al, 0], sj.out[asj, 0]]),
+            "fy": np.concatenate([fj.out[af, 1], lin.out[al, 1], sj.out[asj, 1]]),
             "branch": pos[b] - pos[a],
-            "bonded": np.concatenate([fj.bonded[af].sum(axis=1), np.zeros(al.size, np.int64)]).astype(np.int64),
+            "bonded": np.concatenate([fj.bonded[af].sum(axis=1), np.zeros(al.size, np.int64),
+                                      sj.bonded[asj]]).astype(np.int64),  # fmt: skip
         }
 
     # ------------------------------------------------------------ checkpoint
@@ -527,17 +679,25 @@ class System:
         """Everything needed to continue bit-identically, as {name: numpy array}.
 
         Keys are "balls/pos", "fj/fse", ..., "sim", "istate", "cracks/int",
-        "cracks/float", "fj_params/<name>" and "flags" (auto_dt, stale, blow_frac).
+        "cracks/float", "fj_params/<name>" and "flags" (auto_dt, stale, blow_frac); with smooth
+        joints also "sj/<field>", "sj_params/<name>" and "sj_tag" (none without them, so a
+        checkpoint of a system without smooth joints is what it was before they existed).
         """
         if self.lin is None:
             self.rebuild()
         out = {}
-        for group, tup in (("balls", self.balls), ("walls", self.walls), ("fj", self.fj), ("lin", self.lin),
-                           ("wc", self.wc)):  # fmt: skip
+        groups = [("balls", self.balls), ("walls", self.walls), ("fj", self.fj), ("lin", self.lin), ("wc", self.wc)]
+        if self.sj.a.size:
+            groups.append(("sj", self.sj))
+        for group, tup in groups:
             for name, arr in tup._asdict().items():
                 out[f"{group}/{name}"] = arr.copy()
         for name, arr in self.fj_params.items():
             out[f"fj_params/{name}"] = arr.copy()
+        if self.sj.a.size:
+            for name, arr in self.sj_params.items():
+                out[f"sj_params/{name}"] = arr.copy()
+            out["sj_tag"] = self.sj_tag.copy()
         n = self.n_cracks
         out["cracks/int"] = self._crack_int[:n].copy()
         out["cracks/float"] = self._crack_float[:n].copy()
@@ -563,6 +723,11 @@ class System:
         self.wc = get("wc", S.WallContacts)
         self.fj_params = {k.split("/", 1)[1]: compact(np.array(v)) for k, v in state.items()
                           if k.startswith("fj_params/")}  # fmt: skip
+        n = self.balls.pos.shape[0]
+        self.sj = get("sj", S.SmoothJoints) if "sj/a" in state else _empty_sj(n)
+        self.sj_params = {k.split("/", 1)[1]: compact(np.array(v)) for k, v in state.items()
+                          if k.startswith("sj_params/")}  # fmt: skip
+        self.sj_tag = np.array(state["sj_tag"], np.int64) if "sj_tag" in state else np.full(self.sj.a.size, -1)
         self.sim = np.array(state["sim"], np.float64)
         self.istate = np.array(state["istate"], np.int64)
         self.density = np.array(state["density"])

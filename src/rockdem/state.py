@@ -1,8 +1,8 @@
 """The simulation state: structure of arrays, grouped in named tuples.
 
 Kernels take these tuples directly (Numba treats them as tuples of arrays).
-Shapes: N balls, W walls, F flat joints (with up to R elements each), C linear
-ball-ball candidate pairs, K ball-wall candidate pairs. SI units, unit
+Shapes: N balls, W walls, F flat joints (with up to R elements each), S smooth joints,
+C linear ball-ball candidate pairs, K ball-wall candidate pairs. SI units, unit
 thickness t = 1 m (a disk's "volume" is its area times 1 m).
 """
 
@@ -78,10 +78,36 @@ FlatJoints = namedtuple(
     ],
 )
 
+SmoothJoints = namedtuple(
+    "SmoothJoints",
+    [
+        "a",  # (S,) int64 first ball (a < b), sorted by (a, b); never a pair with a flat-joint or linear slot
+        "b",  # (S,) int64 second ball
+        "normal",  # (S, 2) unit joint normal n_j, fixed in space, oriented from a's side to b's side [-]
+        "kn",  # (S,) normal stiffness sj_kn [Pa/m]
+        "ks",  # (S,) shear stiffness sj_ks [Pa/m]
+        "area",  # (S,) cross-section A = 2 Rbar t, Rbar = sj_rmul min(R_a, R_b) [m^2]
+        "ten",  # (S,) tensile strength sj_ten [Pa] (bonded)
+        "coh",  # (S,) cohesion sj_coh [Pa] (bonded)
+        "tanfa",  # (S,) tan(sj_fa) [-] (bonded)
+        "fric",  # (S,) friction coefficient sj_fric [-] (unbonded)
+        "tanda",  # (S,) tan(sj_da), dilation per unit slip [-] (unbonded)
+        "un",  # (S,) normal opening along n_j since installation [m] (contact-point motion of b against a)
+        "ud",  # (S,) dilation: opening at which the unbonded joint is stress-free [m]
+        "fs",  # (S,) shear force on b along t_j = (-n_jy, n_jx) [N]
+        "bonded",  # (S,) uint8, 1 while bonded
+        "event",  # (S,) int8 break this step: 1 tension, 2 shear (cleared when recorded)
+        "out",  # (S, 4) force on b (x, y) [N], moment on a, on b [N m]
+        "row_start",  # (N+1,) smooth joints with a == i are row_start[i]:row_start[i+1]
+        "trans_start",  # (N+1,) smooth joints with b == i are trans_idx[trans_start[i]:...]
+        "trans_idx",  # (S,) int64
+    ],
+)
+
 Linear = namedtuple(
     "Linear",
     [
-        "a",  # (C,) int64 (a < b), sorted by (a, b); never a pair that has a flat-joint slot
+        "a",  # (C,) int64 (a < b), sorted by (a, b); never a pair that has a flat-joint or smooth-joint slot
         "b",  # (C,) int64
         "kn",  # (C,) normal stiffness [N/m]
         "ks",  # (C,) shear stiffness [N/m]
@@ -115,7 +141,11 @@ SIM_SIZE = 10
 # Crack record columns (docs/model.md 5): integer and float parts.
 CRACK_INT_FIELDS = ("step", "mode", "ball_a", "ball_b", "contact", "element")
 CRACK_FLOAT_FIELDS = ("time", "x", "y", "angle_deg", "length", "stress", "strain")
+# Crack modes: flat-joint element breaks 1, 2; bonded smooth-joint breaks 3, 4 (their ``contact``
+# is the smooth-joint index, ``element`` 0).
 MODE_TENSION, MODE_SHEAR = 1, 2
+MODE_SJ_TENSION, MODE_SJ_SHEAR = 3, 4
+SJ_MODE_OFFSET = 2  # smooth-joint crack mode = break kind (1 tension, 2 shear) + SJ_MODE_OFFSET
 
 
 def csr_transpose(first, second, n):

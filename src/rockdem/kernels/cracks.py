@@ -1,8 +1,8 @@
 """Crack records (docs/model.md section 5), gathered serially after the force loop.
 
-The force loop only flags broken elements; this pass turns flags into records
-in a fixed order (joint index, then element), so the record list does not
-depend on the thread count. The buffers start small and double when full
+The force loop only flags broken elements and smooth joints; this pass turns flags
+into records in a fixed order (flat joint, then element; then smooth joint), so the
+record list does not depend on the thread count. The buffers start small and double when full
 (:func:`grow_crack_buffers`): no record is ever dropped, and a specimen pays
 only for the cracks it has.
 """
@@ -11,19 +11,38 @@ import math
 
 import numpy as np
 
+from ..state import SJ_MODE_OFFSET
 from .jit import njit
 from .laws import lever_arms, unit_normal
 
 
-@njit
-def collect_cracks(balls, fj, step, time, stress, strain, ci, cf, n):
-    """Append one record per flagged element to (ci, cf) from row n; returns the new n.
+@njit(inline="always")
+def _direction_deg(tx, ty):
+    """Angle of the direction (t_x, t_y) from the x axis in [0, 180) [deg]."""
+    ang = math.degrees(math.atan2(ty, tx)) % 180.0
+    if ang >= 180.0:
+        ang = 0.0
+    return ang
 
-    ci columns: step, mode (1 tension, 2 shear), ball a, ball b, contact, element.
-    cf columns: time [s], x, y (element centroid) [m], orientation of the
-    interface direction t in [0, 180) [deg], element length [m], axial stress [Pa]
-    and strain [-] of the test at that step.
+
+@njit
+def collect_cracks(balls, fj, sj, step, time, stress, strain, ci, cf, n):
+    """Append one record per flagged element, then per broken smooth joint, to (ci, cf) from row n;
+    returns the new n.
+
+    ci columns: step, mode (1 tension, 2 shear; smooth joints 3 tension, 4 shear), ball a,
+    ball b, contact (flat-joint or smooth-joint index), element (0 for a smooth joint).
+    cf columns: time [s], x, y (element centroid; a smooth joint's contact point) [m],
+    orientation of the interface direction t (a smooth joint's plane t_j) in [0, 180) [deg],
+    element length (a smooth joint's 2 Rbar = A / t) [m], axial stress [Pa] and strain [-]
+    of the test at that step.
     """
+    n = _collect_flat_joint_cracks(balls, fj, step, time, stress, strain, ci, cf, n)
+    return _collect_smooth_joint_cracks(balls, sj, step, time, stress, strain, ci, cf, n)
+
+
+@njit
+def _collect_flat_joint_cracks(balls, fj, step, time, stress, strain, ci, cf, n):
     pos = balls.pos
     for c in range(fj.a.shape[0]):
         if fj.flag[c] == 0:
@@ -38,9 +57,7 @@ def collect_cracks(balls, fj, step, time, stress, strain, ci, cf, n):
         ra, _ = lever_arms(balls.radius[ia], balls.radius[ib], d - balls.radius[ia] - balls.radius[ib])
         cx = pos[ia, 0] + ra * nx
         cy = pos[ia, 1] + ra * ny
-        ang = math.degrees(math.atan2(ty, tx)) % 180.0
-        if ang >= 180.0:
-            ang = 0.0
+        ang = _direction_deg(tx, ty)
         nr = fj.nr[c]
         le = 2.0 * fj.rbar[c] / nr
         for e in range(nr):
@@ -63,6 +80,38 @@ def collect_cracks(balls, fj, step, time, stress, strain, ci, cf, n):
             cf[n, 5] = stress
             cf[n, 6] = strain
             n += 1
+    return n
+
+
+@njit
+def _collect_smooth_joint_cracks(balls, sj, step, time, stress, strain, ci, cf, n):
+    pos = balls.pos
+    for c in range(sj.a.shape[0]):
+        mode = sj.event[c]
+        if mode == 0:
+            continue
+        sj.event[c] = 0
+        ia = sj.a[c]
+        ib = sj.b[c]
+        dx = pos[ib, 0] - pos[ia, 0]
+        dy = pos[ib, 1] - pos[ia, 1]
+        d = math.sqrt(dx * dx + dy * dy)
+        nx, ny, _, _ = unit_normal(dx, dy, d)
+        ra, _ = lever_arms(balls.radius[ia], balls.radius[ib], d - balls.radius[ia] - balls.radius[ib])
+        ci[n, 0] = step
+        ci[n, 1] = mode + SJ_MODE_OFFSET
+        ci[n, 2] = ia
+        ci[n, 3] = ib
+        ci[n, 4] = c
+        ci[n, 5] = 0
+        cf[n, 0] = time
+        cf[n, 1] = pos[ia, 0] + ra * nx
+        cf[n, 2] = pos[ia, 1] + ra * ny
+        cf[n, 3] = _direction_deg(-sj.normal[c, 1], sj.normal[c, 0])
+        cf[n, 4] = sj.area[c]
+        cf[n, 5] = stress
+        cf[n, 6] = strain
+        n += 1
     return n
 
 

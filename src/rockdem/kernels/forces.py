@@ -8,12 +8,13 @@ results do not depend on the thread count. Families (docs/model.md 2):
   (or one whose outer element breaks) :func:`.laws.flat_joint_law` on its per-element
   shears ``fse``; a deleted joint's slot holds the pair's linear contact (:func:`.laws.linear_law`);
 - linear ball-ball candidates (``Linear``): :func:`.laws.linear_law`;
+- smooth joints (``SmoothJoints``): :func:`.laws.smooth_joint_law` in the joint's frame;
 - ball-wall candidates (``WallContacts``): :func:`.laws.linear_law`, the wall as body b.
 
-:func:`contact_forces` runs all three in one ``prange`` over F + C + K slots (one
-parallel region per step instead of three); :func:`flat_joint_forces`,
-:func:`linear_forces` and :func:`wall_forces` run one family (the tests use them). Each
-slot function is the one home of its family's loop body.
+:func:`contact_forces` runs all four in one ``prange`` over F + C + S + K slots (one
+parallel region per step); :func:`flat_joint_forces`, :func:`linear_forces`,
+:func:`smooth_joint_forces` and :func:`wall_forces` run one family (the tests use them).
+Each slot function is the one home of its family's loop body.
 
 Ball and contact indices are read as unsigned (they are never negative): Numba then
 skips the negative-index wrap-around on every array access of the hot loops.
@@ -34,7 +35,10 @@ from .laws import (
     flat_joint_law,
     lever_arms,
     linear_law,
+    relative_displacement,
     relative_shear,
+    sj_in_range,
+    smooth_joint_law,
     unit_normal,
     unit_normal_inv,
 )
@@ -151,6 +155,50 @@ def _linear_slot(c, pos, vel, radius, omega, la, lb, lkn, lks, lmu, lfs, lout, d
 
 
 @njit(inline="always")
+def _sj_slot(c, pos, vel, radius, omega, sa, sb, snormal, skn, sks, sarea, sten, scoh, stanfa, sfric, standa, sun,
+             sud, sfs, sbonded, sevent, sout, dt):  # fmt: skip
+    """Smooth-joint slot ``c`` over one step (docs/model.md 2.3); returns 1 if it broke, else 0.
+
+    The step's relative contact-point displacement (:func:`.laws.relative_displacement`, contact
+    frame n, t of the line of centres) is projected on the joint frame n_j, t_j = (-n_jy, n_jx).
+    Force on b: F = -F_n n_j + F_s t_j (F_n tension positive), applied at the contact point:
+    M_a = -r_a (F . t), M_b = -r_b (F . t).
+    """
+    ia = np.uint64(sa[c])
+    ib = np.uint64(sb[c])
+    dx = pos[ib, 0] - pos[ia, 0]
+    dy = pos[ib, 1] - pos[ia, 1]
+    d = math.sqrt(dx * dx + dy * dy)
+    nx, ny, tx, ty = unit_normal(dx, dy, d)
+    rad_a = radius[ia]
+    rad_b = radius[ib]
+    ra, rb = lever_arms(rad_a, rad_b, d - rad_a - rad_b)
+    ux, uy = relative_displacement(vel[ib, 0] - vel[ia, 0], vel[ib, 1] - vel[ia, 1], tx, ty,
+                                   omega[ia] * ra + omega[ib] * rb, dt)  # fmt: skip
+    jx = snormal[c, 0]
+    jy = snormal[c, 1]
+    fn, fs, un, ud, mode = smooth_joint_law(sbonded[c] != 0, ux * jx + uy * jy, ux * -jy + uy * jx, sun[c], sud[c],
+                                            sfs[c], skn[c], sks[c], sarea[c], sten[c], scoh[c], stanfa[c], sfric[c],
+                                            standa[c], sj_in_range(dx, dy, -jy, jx, rad_a, rad_b))  # fmt: skip
+    sun[c] = un
+    sud[c] = ud
+    sfs[c] = fs
+    nb = 0
+    if mode != 0:
+        sbonded[c] = 0
+        sevent[c] = mode
+        nb = 1
+    fx = -fn * jx - fs * jy
+    fy = -fn * jy + fs * jx
+    ft = fx * tx + fy * ty
+    sout[c, 0] = fx
+    sout[c, 1] = fy
+    sout[c, 2] = -ra * ft
+    sout[c, 3] = -rb * ft
+    return nb
+
+
+@njit(inline="always")
 def _wall_slot(k, pos, vel, radius, omega, p0, p1, wvel, cball, cwall, ckn, cks, cmu, cfs, cout, dt):
     """Ball-wall slot ``k`` (the wall plays b, the ball a): the force and moment on the ball.
 
@@ -181,13 +229,18 @@ def _wall_slot(k, pos, vel, radius, omega, p0, p1, wvel, cball, cwall, ckn, cks,
 
 # ----------------------------------------------------------------- all families, one region
 @njit
-def contact_forces(balls, walls, fj, lin, wc, dt):
-    """Every contact slot over one step (flat joints, linear pairs, ball-wall); returns (breaks, deletions)."""
+def contact_forces(balls, walls, fj, lin, sj, wc, dt):
+    """Every contact slot over one step (flat joints, linear pairs, smooth joints, ball-wall).
+
+    Returns (breaks: flat-joint elements plus smooth joints, flat joints deleted).
+    """
     return _contact_forces(
         balls.pos, balls.vel, balls.radius, balls.theta, balls.omega,
         fj.a, fj.b, fj.active, fj.intact, fj.gc0, fj.dth0, fj.kn, fj.ks, fj.ten, fj.coh, fj.tanfa, fj.fric,
         fj.rbar, fj.le, fj.nr, fj.lkn, fj.lks, fj.lmu, fj.bonded, fj.fse, fj.fs1, fj.event, fj.flag, fj.out,
         lin.a, lin.b, lin.kn, lin.ks, lin.mu, lin.fs, lin.out,
+        sj.a, sj.b, sj.normal, sj.kn, sj.ks, sj.area, sj.ten, sj.coh, sj.tanfa, sj.fric, sj.tanda, sj.un, sj.ud,
+        sj.fs, sj.bonded, sj.event, sj.out,
         walls.p0, walls.p1, walls.vel, wc.ball, wc.wall, wc.kn, wc.ks, wc.mu, wc.fs, wc.out, dt,
     )  # fmt: skip
 
@@ -196,22 +249,29 @@ def contact_forces(balls, walls, fj, lin, wc, dt):
 def _contact_forces(pos, vel, radius, theta, omega, fa, fb, active, intact, gc0, dth0, fkn, fks, ften, fcoh, ftanfa,
                     ffric, frbar, fle, fnr, lkn, lks, lmu, fbonded, ffse, fs1, fevent, fflag, fout,
                     la, lb, llkn, llks, llmu, lfs, lout,
+                    sa, sb, snormal, skn, sks, sarea, sten, scoh, stanfa, sfric, standa, sun, sud, sfs, sbonded, sevent,
+                    sout,
                     p0, p1, wvel, cball, cwall, ckn, cks, cmu, cfs, cout, dt):  # fmt: skip
     nf = fa.shape[0]
     nl = la.shape[0]
+    nfl = nf + nl
+    nfls = nfl + sa.shape[0]
     nbreak = 0
     ndel = 0
-    for k in prange(nf + nl + cball.shape[0]):
+    for k in prange(nfls + cball.shape[0]):
         if k < nf:
             kin = _joint_kinematics(k, pos, vel, radius, theta, omega, fa, fb, dt)
             nb, nd = _fj_slot(k, kin, active, intact, gc0, dth0, fkn, fks, ften, fcoh, ftanfa, ffric, frbar, fle, fnr,
                               lkn, lks, lmu, fbonded, ffse, fs1, fevent, fflag, fout)  # fmt: skip
             nbreak += nb
             ndel += nd
-        elif k < nf + nl:
+        elif k < nfl:
             _linear_slot(k - nf, pos, vel, radius, omega, la, lb, llkn, llks, llmu, lfs, lout, dt)
+        elif k < nfls:
+            nbreak += _sj_slot(k - nfl, pos, vel, radius, omega, sa, sb, snormal, skn, sks, sarea, sten, scoh, stanfa,
+                               sfric, standa, sun, sud, sfs, sbonded, sevent, sout, dt)  # fmt: skip
         else:
-            _wall_slot(k - nf - nl, pos, vel, radius, omega, p0, p1, wvel, cball, cwall, ckn, cks, cmu, cfs, cout, dt)
+            _wall_slot(k - nfls, pos, vel, radius, omega, p0, p1, wvel, cball, cwall, ckn, cks, cmu, cfs, cout, dt)
     return nbreak, ndel
 
 
@@ -252,6 +312,24 @@ def linear_forces(balls, lin, dt):
 def _linear_forces(pos, vel, radius, omega, la, lb, lkn, lks, lmu, lfs, lout, dt):
     for c in prange(la.shape[0]):
         _linear_slot(c, pos, vel, radius, omega, la, lb, lkn, lks, lmu, lfs, lout, dt)
+
+
+@njit
+def smooth_joint_forces(balls, sj, dt):
+    """Every smooth-joint slot (:func:`_sj_slot`); returns the number of smooth joints that broke."""
+    return _smooth_joint_forces(balls.pos, balls.vel, balls.radius, balls.omega, sj.a, sj.b, sj.normal, sj.kn, sj.ks,
+                                sj.area, sj.ten, sj.coh, sj.tanfa, sj.fric, sj.tanda, sj.un, sj.ud, sj.fs, sj.bonded,
+                                sj.event, sj.out, dt)  # fmt: skip
+
+
+@pjit
+def _smooth_joint_forces(pos, vel, radius, omega, sa, sb, snormal, skn, sks, sarea, sten, scoh, stanfa, sfric, standa,
+                         sun, sud, sfs, sbonded, sevent, sout, dt):  # fmt: skip
+    nbreak = 0
+    for c in prange(sa.shape[0]):
+        nbreak += _sj_slot(c, pos, vel, radius, omega, sa, sb, snormal, skn, sks, sarea, sten, scoh, stanfa, sfric,
+                           standa, sun, sud, sfs, sbonded, sevent, sout, dt)  # fmt: skip
+    return nbreak
 
 
 @njit

@@ -33,15 +33,15 @@ def _gather_pairs(fx, fy, m, i, out, row, tstart, tidx):
 
 
 @njit
-def gather_and_integrate(balls, fj, lin, wc, dt, alpha, gx, gy, has_ext, half_skin, blow_frac):
+def gather_and_integrate(balls, fj, lin, sj, wc, dt, alpha, gx, gy, has_ext, half_skin, blow_frac):
     """Sum the contact slots of every ball, then one centred-difference step.
 
     v(t + dt/2) = v(t - dt/2) + F_damped / m dt, x(t + dt) = x(t) + v(t + dt/2) dt
     (same for theta with I and the moment). Balls with prescribed velocity
     (fix bit 0) or rotation (bit 1) keep it. External forces and gravity are added only when
     ``has_ext`` says there are any (the caller checks once per run). The gather order per ball is fixed
-    (flat joints as a, as b; linear as a, as b; walls), so results do not depend
-    on the thread count.
+    (flat joints as a, as b; linear as a, as b; smooth joints as a, as b, when there are any;
+    walls), so results do not depend on the thread count.
 
     Returns (balls moved more than half the skin since the last build,
     index of a bad ball or -1). A ball is bad when its state is not finite or
@@ -69,6 +69,10 @@ def gather_and_integrate(balls, fj, lin, wc, dt, alpha, gx, gy, has_ext, half_sk
         lin.row_start,
         lin.trans_start,
         lin.trans_idx,
+        sj.out,
+        sj.row_start,
+        sj.trans_start,
+        sj.trans_idx,
         wc.out,
         wc.start,
         dt,
@@ -105,6 +109,10 @@ def _gather_and_integrate(
     lrow,
     ltstart,
     ltidx,
+    sout,
+    srow,
+    ststart,
+    stidx,
     wout,
     wstart,
     dt,
@@ -117,11 +125,14 @@ def _gather_and_integrate(
 ):
     # Arrays, not tuples: a Numba parfor can lose writes made through tuple members.
     n = pos.shape[0]
+    has_sj = sout.shape[0] > 0  # without smooth joints their (empty) rows are not even read
     nmoved = 0
     nbad = 0
     for i in prange(n):
         fx, fy, m = _gather_pairs(0.0, 0.0, 0.0, i, fout, frow, ftstart, ftidx)
         fx, fy, m = _gather_pairs(fx, fy, m, i, lout, lrow, ltstart, ltidx)
+        if has_sj:
+            fx, fy, m = _gather_pairs(fx, fy, m, i, sout, srow, ststart, stidx)
         for k in range(np.uint64(wstart[i]), np.uint64(wstart[i + 1])):
             fx += wout[k, 0]
             fy += wout[k, 1]

@@ -62,6 +62,18 @@ def relative_shear(dvx, dvy, tx, ty, spin, dt):
 
 
 @njit(inline="always")
+def relative_displacement(dvx, dvy, tx, ty, spin, dt):
+    """Relative displacement of b's contact point against a's over one step, as a vector [m]:
+
+        delta = [(v_b - v_a) - (omega_a r_a + omega_b r_b) t] dt
+
+    (t the contact tangent, ``spin`` = omega_a r_a + omega_b r_b [m/s]); its component along t
+    is :func:`relative_shear`. The smooth joint projects it onto its own frame (docs/model.md 2.3).
+    """
+    return (dvx - spin * tx) * dt, (dvy - spin * ty) * dt
+
+
+@njit(inline="always")
 def coulomb_cap(fs, cap):
     """Clamp shear force ``fs`` [N] to ``|fs| <= cap`` (cap >= 0) [N]."""
     if fs > cap:
@@ -306,3 +318,73 @@ def flat_joint_law(c, un, th, ds, kn, ks, ten, coh, tanfa, fric, rbar, le, nr, b
 def fj_interface_open(un, th, rbar):
     """True when the whole interface is open: g(xi) > 0 at both ends xi = +-Rbar."""
     return un + th * rbar > 0.0 and un - th * rbar > 0.0
+
+
+# ----------------------------------------------------------------- smooth joints
+
+
+@njit(inline="always")
+def sj_area(rmul, ra, rb):
+    """Smooth-joint cross-section A = 2 Rbar t, Rbar = lambda min(R_a, R_b) [m^2] (t = 1 m; as a flat joint)."""
+    return 2.0 * rmul * np.minimum(ra, rb)
+
+
+@njit(inline="always")
+def sj_in_range(dx, dy, jtx, jty, ra, rb):
+    """True while the two balls' shadows on the joint plane overlap: |(x_b - x_a) . t_j| < R_a + R_b.
+
+    An unbonded smooth joint acts only then (docs/model.md 2.3); (dx, dy) = x_b - x_a [m].
+    """
+    return abs(dx * jtx + dy * jty) < ra + rb
+
+
+@njit(inline="always")
+def sj_stiffness(kn, ks, area):
+    """(K_n = k_n A, K_s = k_s A) [N/m] of a smooth joint (k_n, k_s [Pa/m], A [m^2])."""
+    return kn * area, ks * area
+
+
+@njit(inline="always")
+def smooth_joint_law(bonded, dn, ds, un, ud, fs, kn, ks, area, ten, coh, tanfa, fric, tanda, in_range):
+    """One smooth joint over one step, in the joint's frame (docs/model.md 2.3).
+
+    ``dn``, ``ds``: the step's relative contact-point displacement of b against a along the joint
+    normal n_j and tangent t_j [m] (:func:`relative_displacement` projected); ``un``: the normal
+    opening so far [m]; ``ud``: the dilation (the opening at which an unbonded joint is
+    stress-free) [m]; ``fs``: the shear force on b along t_j [N]. k_n, k_s [Pa/m], A [m^2].
+
+    - shear trial F_s* = F_s - k_s A delta_s;
+    - bonded: F_n = k_n A u_n (tension positive), F_s = F_s*; strength of
+      :func:`bonded_breaks` with sigma = F_n / A, tau = |F_s*| / A (tension sigma > sj_ten, else
+      shear tau > sj_coh - sigma tan(sj_fa)); a joint that breaks takes the unbonded law in the
+      same step, without dilation in that step (the released shear is not slip yet);
+    - unbonded: compression only, F_n = k_n A (u_n - u_d) while u_n < u_d and ``in_range``, else
+      F_n = F_s = 0; Coulomb |F_s| <= mu (-F_n); a slip s = (|F_s*| - mu (-F_n)) / (k_s A) moves
+      u_d by tan(sj_da) s and adds k_n A tan(sj_da) s to the compression.
+
+    Returns (F_n tension positive [N], F_s [N], u_n [m], u_d [m], break: 0, 1 tension, 2 shear).
+    """
+    un = un + dn
+    f_try = fs - ks * area * ds
+    mode = 0
+    fn = 0.0
+    f_out = 0.0
+    if bonded:
+        fn = kn * area * un
+        mode = bonded_breaks(fn / area, abs(f_try) / area, ten, coh, tanfa)
+        f_out = f_try
+    if mode != 0 or not bonded:
+        fn = 0.0
+        f_out = 0.0
+        g = un - ud
+        if g < 0.0 and in_range:
+            fn = kn * area * g
+            cap = -fric * fn
+            if abs(f_try) > cap:
+                if mode == 0:
+                    slip = (abs(f_try) - cap) / (ks * area)
+                    ud += tanda * slip
+                    fn -= kn * area * tanda * slip
+                f_try = coulomb_cap(f_try, cap)
+            f_out = f_try
+    return fn, f_out, un, ud, mode

@@ -3,9 +3,10 @@
 Order of operations in one step (positions at t, velocities at t - dt/2):
 
 1. contact forces, one parallel region: flat joints (element breakage, joint
-   deletion), linear ball-ball pairs (without a flat-joint slot), ball-wall pairs;
+   deletion), linear ball-ball pairs (without a flat-joint or smooth-joint slot),
+   smooth joints (breakage), ball-wall pairs;
 2. the wall reaction forces (serial: fixed order);
-3. crack records for the elements that broke in 1 (only in a step with breaks);
+3. crack records for the elements and smooth joints that broke in 1 (only in a step with breaks);
 4. gather per ball, damping, centred-difference update of v, x, omega, theta (the
    second parallel region);
 5. walls move by their prescribed velocity; time and step advance;
@@ -37,7 +38,7 @@ DONE, REBUILD, BLOWUP = 0, 1, 2
 
 
 @njit
-def run_steps(nsteps, balls, walls, fj, lin, wc, sim, istate, ci, cf, auto_dt, blow_frac, has_ext):
+def run_steps(nsteps, balls, walls, fj, lin, sj, wc, sim, istate, ci, cf, auto_dt, blow_frac, has_ext):
     """Advance up to ``nsteps`` steps.
 
     ``sim``: float parameters/state (see rockdem.state.SIM_*); ``istate``:
@@ -48,16 +49,16 @@ def run_steps(nsteps, balls, walls, fj, lin, wc, sim, istate, ci, cf, auto_dt, b
     dt = sim[SIM_DT]
     half_skin = 0.5 * sim[SIM_SKIN]
     for s in range(nsteps):
-        nbreak, ndel = contact_forces(balls, walls, fj, lin, wc, dt)
+        nbreak, ndel = contact_forces(balls, walls, fj, lin, sj, wc, dt)
         wall_reactions(walls, wc)
         if nbreak > 0:
             if istate[1] + nbreak > ci.shape[0]:
                 ci, cf = grow_crack_buffers(ci, cf, istate[1] + nbreak)
             istate[1] = collect_cracks(
-                balls, fj, istate[0], sim[SIM_TIME], sim[SIM_STRESS], sim[SIM_STRAIN], ci, cf, istate[1]
+                balls, fj, sj, istate[0], sim[SIM_TIME], sim[SIM_STRESS], sim[SIM_STRAIN], ci, cf, istate[1]
             )
         nmoved, bad = gather_and_integrate(
-            balls, fj, lin, wc, dt, sim[SIM_ALPHA], sim[SIM_GX], sim[SIM_GY], has_ext, half_skin, blow_frac
+            balls, fj, lin, sj, wc, dt, sim[SIM_ALPHA], sim[SIM_GX], sim[SIM_GY], has_ext, half_skin, blow_frac
         )
         sim[SIM_WALLDISP] += move_walls(walls, dt)
         sim[SIM_TIME] += dt
@@ -65,7 +66,7 @@ def run_steps(nsteps, balls, walls, fj, lin, wc, sim, istate, ci, cf, auto_dt, b
         if bad >= 0:
             return s + 1, BLOWUP, bad, ci, cf
         if ndel > 0 and auto_dt:
-            new_dt = critical_step(balls, fj, lin, wc, sim[SIM_SAFETY])
+            new_dt = critical_step(balls, fj, lin, sj, wc, sim[SIM_SAFETY])
             if new_dt < np.inf:
                 dt = new_dt
                 sim[SIM_DT] = dt

@@ -1,6 +1,6 @@
 """Serial jitted sums behind the measurements of rockdem.measure (fixed order: reproducible).
 
-They read the engine's contact slots directly (``fj.out``, ``lin.out``,
+They read the engine's contact slots directly (``fj.out``, ``lin.out``, ``sj.out``,
 ``wc.out``: forces of the last step) instead of :meth:`System.contacts`, which
 may rebuild the neighbour lists and would then see zero linear forces. Plain
 arrays in, plain numbers or arrays out; every kernel has a NumPy twin in the
@@ -12,7 +12,7 @@ import math
 import numpy as np
 
 from .jit import njit
-from .laws import fj_interface_stiffness, lever_arms, unit_normal
+from .laws import fj_interface_stiffness, lever_arms, sj_stiffness, unit_normal
 
 
 @njit(inline="always")
@@ -37,19 +37,28 @@ def _loaded_pair(pos, radius, a, b, out, c):
     return True, fx, fy, ia, ib, lx, ly, d, arm_a, arm_b
 
 
+@njit(inline="always")
+def _family(fam, fa, fb, fout, la, lb, lout, sa, sb, sout):
+    """(a, b, out) of ball-pair family ``fam``: 0 flat joints, 1 linear, 2 smooth joints."""
+    if fam == 0:
+        return fa, fb, fout
+    if fam == 1:
+        return la, lb, lout
+    return sa, sb, sout
+
+
 @njit
-def circle_force_branch_sum(pos, radius, fa, fb, fout, la, lb, lout, cx, cy, r):
+def circle_force_branch_sum(pos, radius, fa, fb, fout, la, lb, lout, sa, sb, sout, cx, cy, r):
     """sum_c F_i L_j [N m] over ball-ball slots whose contact point lies in the circle.
 
-    F is the force on ball b (last step), L = x_b - x_a; slots without force add
-    nothing. Returns a (2, 2) array; the circle stress is -sum / (pi r^2).
+    Families in order: flat joints, linear, smooth joints. F is the force on ball b (last
+    step), L = x_b - x_a; slots without force add nothing. Returns a (2, 2) array; the
+    circle stress is -sum / (pi r^2).
     """
     s = np.zeros((2, 2))
     r2 = r * r
-    for fam in range(2):
-        a = fa if fam == 0 else la
-        b = fb if fam == 0 else lb
-        out = fout if fam == 0 else lout
+    for fam in range(3):
+        a, b, out = _family(fam, fa, fb, fout, la, lb, lout, sa, sb, sout)
         for c in range(a.shape[0]):
             loaded, fx, fy, ia, ib, lx, ly, d, arm_a, _ = _loaded_pair(pos, radius, a, b, out, c)
             if not loaded:
@@ -150,7 +159,7 @@ def sum_rows(arr, ids):
 
 @njit
 def contact_strain_energy(pos, radius, fa, fb, factive, fkn, fks, frbar, flkn, flks, fout, la, lb, lkn, lks, lout,
-                          wkn, wks, wout):  # fmt: skip
+                          snormal, skn, sks, sarea, sout, wkn, wks, wout):  # fmt: skip
     """Elastic energy stored in the contact springs [J] (t = 1 m).
 
     Each contact: F_n^2 / (2 K_n) + F_s^2 / (2 K_s), K the contact's normal and
@@ -158,7 +167,9 @@ def contact_strain_energy(pos, radius, fa, fb, factive, fkn, fks, frbar, flkn, f
     K_n, K_s, K_r from :func:`.laws.fj_interface_stiffness`, with M_c from the
     moments on a and b. Partially broken joints use the intact stiffnesses (an
     estimate: the ratio to the kinetic energy is a quasi-static check, not a
-    balance). Linear contacts without shear stiffness store no shear energy.
+    balance). Linear contacts without shear stiffness store no shear energy. A
+    smooth joint's force is split along its own normal n_j and tangent t_j, with
+    K_n = k_n A, K_s = k_s A (:func:`.laws.sj_stiffness`; exact while it is elastic).
     """
     e = 0.0
     for c in range(fa.shape[0]):
@@ -198,6 +209,17 @@ def contact_strain_energy(pos, radius, fa, fb, factive, fkn, fks, frbar, flkn, f
         e += fn * fn / (2.0 * lkn[c])
         if lks[c] > 0.0:
             e += fs * fs / (2.0 * lks[c])
+    for c in range(skn.shape[0]):
+        fx = sout[c, 0]
+        fy = sout[c, 1]
+        if fx == 0.0 and fy == 0.0:
+            continue
+        jx = snormal[c, 0]
+        jy = snormal[c, 1]
+        fn = fx * jx + fy * jy
+        fs = -fx * jy + fy * jx
+        k_n, k_s = sj_stiffness(skn[c], sks[c], sarea[c])
+        e += fn * fn / (2.0 * k_n) + fs * fs / (2.0 * k_s)
     for k in range(wkn.shape[0]):
         f2 = wout[k, 0] * wout[k, 0] + wout[k, 1] * wout[k, 1]
         if f2 > 0.0:
@@ -206,17 +228,16 @@ def contact_strain_energy(pos, radius, fa, fb, factive, fkn, fks, frbar, flkn, f
 
 
 @njit
-def ball_stress_sums(n, pos, radius, fa, fb, fout, la, lb, lout, wball, wout):
+def ball_stress_sums(n, pos, radius, fa, fb, fout, la, lb, lout, sa, sb, sout, wball, wout):
     """sum over each ball's contacts of (x_c - x_i) (x) F_i [N m], (n, 2, 2).
 
-    F_i is the force on ball i, x_c the contact point. Ball-wall contacts put
-    the contact point at distance R against the force (frictionless walls).
+    F_i is the force on ball i, x_c the contact point (a smooth joint's too: its force acts
+    there). Ball-wall contacts put the contact point at distance R against the force
+    (frictionless walls). Families in order: flat joints, linear, smooth joints, walls.
     """
     s = np.zeros((n, 2, 2))
-    for fam in range(2):
-        a = fa if fam == 0 else la
-        b = fb if fam == 0 else lb
-        out = fout if fam == 0 else lout
+    for fam in range(3):
+        a, b, out = _family(fam, fa, fb, fout, la, lb, lout, sa, sb, sout)
         for c in range(a.shape[0]):
             loaded, fx, fy, ia, ib, lx, ly, d, arm_a, arm_b = _loaded_pair(pos, radius, a, b, out, c)
             if not loaded:

@@ -6,7 +6,10 @@ dt_i = min(sqrt(m / K_t), sqrt(I / K_r)), dt = safety * min_i dt_i.
 stiffnesses of the spec, K_t adds each contact's shear stiffness and K_r adds
 k_s r^2 of each contact (shear acting at lever arm r), so that rotation driven
 by shear stays stable for fj_kratio as low as 1. A flat joint contributes
-K_n + K_s to K_t and K_r + K_s r^2 to K_r (:func:`.laws.fj_interface_stiffness`).
+K_n + K_s to K_t and K_r + K_s r^2 to K_r (:func:`.laws.fj_interface_stiffness`). A smooth
+joint contributes K_n + K_s (k_n A, k_s A) to K_t and max(K_n, K_s) r^2 to K_r: its normal
+and shear springs act along the joint's frame, which may make any angle with the line of
+centres, so the lever arm of either may be the full r (docs/model.md 4).
 Linear candidates count whether or not they touch at the moment (they may
 touch before the next rebuild).
 """
@@ -16,20 +19,23 @@ import math
 import numpy as np
 
 from .jit import njit, pjit, prange
-from .laws import fj_interface_stiffness
+from .laws import fj_interface_stiffness, sj_stiffness
 
 
 @njit
-def ball_critical_steps(balls, fj, lin, wc, out):
+def ball_critical_steps(balls, fj, lin, sj, wc, out):
     """Write each ball's critical step [s] into ``out`` (inf for a free ball)."""
     _ball_critical_steps(balls.radius, balls.mass, balls.inertia, fj.active, fj.kn, fj.ks, fj.rbar, fj.lkn, fj.lks,
                          fj.row_start, fj.trans_start, fj.trans_idx, lin.kn, lin.ks, lin.row_start, lin.trans_start,
-                         lin.trans_idx, wc.kn, wc.ks, wc.start, out)  # fmt: skip
+                         lin.trans_idx, sj.kn, sj.ks, sj.area, sj.row_start, sj.trans_start, sj.trans_idx, wc.kn,
+                         wc.ks, wc.start, out)  # fmt: skip
 
 
 @pjit
 def _ball_critical_steps(radius, mass, inertia, factive, fkn, fks, frbar, flkn, flks, frow, ftstart, ftidx, lkn, lks,
-                         lrow, ltstart, ltidx, wkn, wks, wstart, out):  # fmt: skip
+                         lrow, ltstart, ltidx, skn, sks, sarea, srow, ststart, stidx, wkn, wks, wstart,
+                         out):  # fmt: skip
+    has_sj = skn.shape[0] > 0
     for i in prange(radius.shape[0]):
         kt = 0.0
         kr = 0.0
@@ -50,6 +56,13 @@ def _ball_critical_steps(radius, mass, inertia, factive, fkn, fks, frbar, flkn, 
             c = lrow[i] + k if k < nl else ltidx[ltstart[i] + k - nl]
             kt += lkn[c] + lks[c]
             kr += lks[c] * r2
+        if has_sj:
+            ns = srow[i + 1] - srow[i]
+            for k in range(ns + ststart[i + 1] - ststart[i]):
+                c = srow[i] + k if k < ns else stidx[ststart[i] + k - ns]
+                k_n, k_s = sj_stiffness(skn[c], sks[c], sarea[c])
+                kt += k_n + k_s
+                kr += max(k_n, k_s) * r2
         for k in range(wstart[i], wstart[i + 1]):
             kt += wkn[k] + wks[k]
             kr += wks[k] * r2
@@ -62,10 +75,10 @@ def _ball_critical_steps(radius, mass, inertia, factive, fkn, fks, frbar, flkn, 
 
 
 @njit
-def critical_step(balls, fj, lin, wc, safety):
+def critical_step(balls, fj, lin, sj, wc, safety):
     """safety * min over balls of the critical step [s]; inf if nothing touches."""
     out = np.empty(balls.pos.shape[0])
-    ball_critical_steps(balls, fj, lin, wc, out)
+    ball_critical_steps(balls, fj, lin, sj, wc, out)
     dt = np.inf
     for i in range(out.shape[0]):
         dt = min(dt, out[i])

@@ -23,10 +23,10 @@ from ..kernels.measure import ball_stress_sums, circle_force_branch_sum, sum_row
 
 def circle_stress_slots(sim, center, radius):
     """2x2 average stress [Pa] in the circle, tension positive, from the last step's contact forces."""
-    b, fj, lin = sim.balls, sim.fj, sim.lin
+    b, fj, lin, sj = sim.balls, sim.fj, sim.lin, sim.sj
     if lin is None:
         return np.zeros((2, 2))
-    s = circle_force_branch_sum(b.pos, b.radius, fj.a, fj.b, fj.out, lin.a, lin.b, lin.out,
+    s = circle_force_branch_sum(b.pos, b.radius, fj.a, fj.b, fj.out, lin.a, lin.b, lin.out, sj.a, sj.b, sj.out,
                                 float(center[0]), float(center[1]), float(radius))  # fmt: skip
     s = -s / (np.pi * radius * radius)
     return 0.5 * (s + s.T)
@@ -34,21 +34,25 @@ def circle_stress_slots(sim, center, radius):
 
 def ball_stress(sim):
     """(N, 2, 2) stress of each ball [Pa], tension positive, from the last step's contact forces."""
-    b, fj, lin, wc = sim.balls, sim.fj, sim.lin, sim.wc
+    b, fj, lin, sj, wc = sim.balls, sim.fj, sim.lin, sim.sj, sim.wc
     if lin is None:
         return np.zeros((sim.n, 2, 2))
     wball = wc.ball if wc is not None else np.zeros(0, np.int64)
     wout = wc.out if wc is not None else np.zeros((0, 3))
-    return ball_stress_from_slots(b.pos, b.radius, fj.a, fj.b, fj.out, lin.a, lin.b, lin.out, wball, wout)
+    return ball_stress_from_slots(b.pos, b.radius, fj.a, fj.b, fj.out, lin.a, lin.b, lin.out, wball, wout, sj.a, sj.b,
+                                  sj.out)  # fmt: skip
 
 
-def ball_stress_from_slots(pos, radius, fa, fb, fout, la, lb, lout, wball, wout):
+def ball_stress_from_slots(pos, radius, fa, fb, fout, la, lb, lout, wball, wout, sa=None, sb=None, sout=None):
     """(N, 2, 2) per-ball stress [Pa], tension positive, from saved contact slots (a snapshot).
 
     fa, fb, fout: flat-joint pairs and slots (force on b, moments); la, lb, lout: linear
-    pairs and slots; wball, wout: ball-wall contacts (force on the ball).
+    pairs and slots; wball, wout: ball-wall contacts (force on the ball); sa, sb, sout:
+    smooth-joint pairs and slots (none if not given).
     """
-    s = ball_stress_sums(pos.shape[0], pos, radius, fa, fb, fout, la, lb, lout, wball, wout)
+    if sout is None:
+        sa, sb, sout = np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros((0, 4))
+    s = ball_stress_sums(pos.shape[0], pos, radius, fa, fb, fout, la, lb, lout, sa, sb, sout, wball, wout)
     s /= (np.pi * radius**2)[:, None, None]
     return 0.5 * (s + np.swapaxes(s, 1, 2))
 

@@ -4,8 +4,8 @@ A :class:`Param` states a parameter's name, unit family (``dimension``), default
 range and meaning; :meth:`Param.parse` turns a number (SI) or a text with a unit
 (``"0.2mm"``, ``"10GPa"``, ``"30deg"``) into an SI value, or raises a one-line
 ValueError that names the parameter and says what is allowed. Schemas are dicts of
-Params: :data:`FLAT_JOINT` (fj_*, here), ``rockdem.labtests.params.TEST`` and the
-genesis tables of ``rockdem.genesis.config``.
+Params: :data:`FLAT_JOINT` (fj_*, here), :data:`SMOOTH_JOINT` (sj_*, here, docs/model.md 2.3),
+``rockdem.labtests.params.TEST`` and the genesis tables of ``rockdem.genesis.config``.
 
 :class:`Values` is a validated, read-only mapping over one schema. It is built once,
 where input enters (the command line, a TOML file, a Python call), and trusted
@@ -243,6 +243,85 @@ def flat_joint_arrays(params, n, require_all=True):
             out[name] = p.parse_array(p.default, n)
         if name in out:
             out[name] = compact(out[name])
+    return out
+
+
+# ------------------------------------------------------------------ smooth joints
+SMOOTH_JOINT = schema(
+    Param("sj_kn", "stress_per_length", REQUIRED, "smooth-joint normal stiffness k_n [Pa/m]", lo=0, lo_open=True),
+    Param("sj_ks", "stress_per_length", REQUIRED, "smooth-joint shear stiffness k_s [Pa/m]", lo=0, lo_open=True),
+    Param("sj_bonded", "count", 0, "1: bonded when installed, 0: unbonded [-]", lo=0, hi=1, integer=True),
+    Param("sj_ten", "pressure", 0.0, "smooth-joint tensile strength [Pa] (bonded; required then)", lo=0),
+    Param("sj_coh", "pressure", 0.0, "smooth-joint cohesion [Pa] (bonded; required then)", lo=0),
+    Param("sj_fa", "angle", 30.0, "smooth-joint friction angle of the bonded strength [deg]", lo=0, hi=90,
+          hi_open=True),
+    Param("sj_fric", "dimensionless", 0.5, "smooth-joint friction coefficient, unbonded [-]", lo=0),
+    Param("sj_da", "angle", 0.0, "smooth-joint dilation angle, unbonded [deg]", lo=0, hi=90, hi_open=True),
+    Param("sj_rmul", "dimensionless", 1.0, "smooth-joint radius multiplier lambda [-]", lo=0, lo_open=True),
+)
+SJ_BONDED_NEEDS = ("sj_ten", "sj_coh")  # a bonded smooth joint must be given its strengths
+
+
+def as_flag(value):
+    """``value`` with booleans and their texts (true/false, yes/no, on/off) as 1/0; anything else unchanged."""
+    if isinstance(value, (bool, np.bool_)):
+        return int(value)
+    if isinstance(value, str) and value.strip().lower() in ("true", "false", "yes", "no", "on", "off"):
+        return int(value.strip().lower() in ("true", "yes", "on"))
+    return value
+
+
+def smooth_joint_values(raw, where="", require=True):
+    """Validated smooth-joint values {sj_*: SI value} from ``raw`` (sj_bonded as 0/1, angles in degrees).
+
+    With ``require`` missing names take their defaults and a missing sj_kn or sj_ks raises; a
+    bonded joint (sj_bonded = 1) must be given sj_ten and sj_coh. Unknown names raise.
+    """
+    raw = {k: as_flag(v) if k == "sj_bonded" else v for k, v in dict(raw).items()}
+    err = unknown_names(SMOOTH_JOINT, raw)
+    if err:
+        raise ValueError(f"{where}smooth joint: {err}")
+    out = {}
+    for name, p in SMOOTH_JOINT.items():
+        if name in raw:
+            out[name] = p.parse(raw[name], where)
+        elif require:
+            if p.required:
+                raise ValueError(f"{where}{name}: missing ({p.doc})")
+            out[name] = p.default
+    if require and out["sj_bonded"] == 1:
+        missing = [k for k in SJ_BONDED_NEEDS if k not in raw]
+        if missing:
+            raise ValueError(f"{where}{missing[0]}: missing (a bonded smooth joint needs sj_ten and sj_coh)")
+    return out
+
+
+def smooth_joint_arrays(params, n, require_all=True):
+    """Per-contact smooth-joint parameters: {name: (n,) array} (sj_bonded int64), checked; one value for
+    every contact is a read-only view of that value (:func:`compact`).
+
+    ``params`` maps names to scalars, unit strings or arrays of n. With ``require_all`` missing
+    optional names take their defaults, and sj_kn, sj_ks (and sj_ten, sj_coh where bonded) must be given.
+    """
+    params = {k: as_flag(v) if k == "sj_bonded" else v for k, v in dict(params).items()}
+    err = unknown_names(SMOOTH_JOINT, params)
+    if err:
+        raise ValueError(f"smooth joints: {err}")
+    out = {}
+    for name, p in SMOOTH_JOINT.items():
+        if name in params:
+            out[name] = p.parse_array(params[name], n)
+        elif require_all:
+            if p.required:
+                raise ValueError(f"missing smooth-joint parameter {name} ({p.doc})")
+            out[name] = p.parse_array(p.default, n)
+        if name in out:
+            out[name] = compact(out[name])
+    if require_all and n and np.any(out["sj_bonded"] == 1):
+        missing = [k for k in SJ_BONDED_NEEDS if k not in params]
+        if missing:
+            raise ValueError(f"missing smooth-joint parameter {missing[0]} (a bonded smooth joint needs sj_ten and "
+                             f"sj_coh)")  # fmt: skip
     return out
 
 

@@ -17,6 +17,11 @@ UNITS = {
     "speed": {"m/s": 1.0, "mm/s": 1e-3, "cm/s": 1e-2, "um/s": 1e-6},
     "density": {"kg/m^3": 1.0, "kg/m3": 1.0, "g/cm^3": 1e3, "g/cm3": 1e3},
     "time": {"s": 1.0, "ms": 1e-3, "us": 1e-6, "ns": 1e-9},
+    "stress_per_length": {  # stiffness per area, e.g. a smooth joint's k_n [Pa/m]
+        **{f"{p}Pa/m": f for p, f in _PREFIX.items() if p in ("", "k", "M", "G", "T")},
+        **{f"{p}Pa/mm": f * 1e3 for p, f in _PREFIX.items() if p in ("", "k", "M", "G", "T")},
+    },
+    "per_length": {"1/m": 1.0, "m/m^2": 1.0, "m/m2": 1.0, "1/cm": 1e2, "1/mm": 1e3},  # e.g. P21 [m/m^2]
     "dimensionless": {"": 1.0, "%": 0.01},
     "count": {"": 1.0},
 }

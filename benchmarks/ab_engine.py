@@ -1,0 +1,81 @@
+"""Interleaved A/B of the engine: this checkout against another source tree, on the thesis specimen.
+
+    python benchmarks/ab_engine.py --base /tmp/base/src [--rounds 5] [--threads 2] [--steps 2000]
+
+Both sides run the same timed block (benchmarks/engine.py: the thesis-parametric specimen, seed 1,
+between closing platens; the fastest of 3 blocks of ``steps`` steps) in their own process, A then B,
+``rounds`` times; the best ball-steps/s of each side is compared (the machine's noise only ever
+slows a run down). The specimen is made once with this checkout and saved to a temporary file that
+both read (a specimen file without smooth joints is format 1, which any rockdem reads). Each row
+carries the machine load (benchmarks/timing.py). The other tree is typically ``git archive`` of a
+commit: ``git archive HEAD~1 | tar -x -C /tmp/base``.
+"""
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+
+CHILD = r"""
+import json, sys, time
+sys.path.insert(0, {bench!r})
+import numpy as np
+from rockdem.io.specimen_file import load_specimen
+from rockdem.kernels.jit import set_threads
+from timing import machine_load
+MAT = dict(fj_emod=20e9, fj_kratio=2.0, fj_ten=4e6, fj_coh=10e6, fj_fa=30.0, fj_fric=0.5, fj_nr=4)
+spec = load_specimen({path!r}).with_params(**MAT)
+sim = spec.to_system()
+xmin, ymin, xmax, ymax = spec.bounds(); w = xmax - xmin
+sim.add_wall((xmin - w, ymin), (xmax + w, ymin), velocity=(0.0, 5e-3))
+sim.add_wall((xmax + w, ymax), (xmin - w, ymax), velocity=(0.0, -5e-3))
+set_threads({threads})
+sim.run(50)
+best = np.inf
+t0 = machine_load()
+for _ in range(3):
+    t = time.perf_counter(); sim.run({steps}); best = min(best, time.perf_counter() - t)
+print(json.dumps({{"ball_steps_per_s": sim.n * {steps} / best, "balls": sim.n, **machine_load(t0, {threads})}}))
+"""
+
+
+def run_side(src, path, threads, steps):
+    env = {**os.environ, "PYTHONPATH": str(src)} if src else dict(os.environ)
+    code = CHILD.format(bench=str(HERE), path=str(path), threads=threads, steps=steps)
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--base", required=True, help="src folder of the other tree (A)")
+    ap.add_argument("--rounds", type=int, default=5)
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--steps", type=int, default=2000)
+    ap.add_argument("--specimen", default=None, help="a thesis-parametric specimen file (default: made once)")
+    args = ap.parse_args(argv)
+    with tempfile.TemporaryDirectory() as tmp:
+        path = args.specimen
+        if path is None:
+            from rockdem.genesis import make_preset_specimen
+            from rockdem.io.specimen_file import save_specimen
+
+            path = Path(tmp) / "thesis.h5"
+            save_specimen(make_preset_specimen("thesis-parametric", seed=1), path)
+        best = {"A": 0.0, "B": 0.0}
+        for r in range(args.rounds):
+            for side, src in (("A", args.base), ("B", None)):
+                row = run_side(src, path, args.threads, args.steps)
+                best[side] = max(best[side], row["ball_steps_per_s"])
+                print(json.dumps({"round": r, "side": side, **row}), flush=True)
+        print(json.dumps({"best_A": round(best["A"]), "best_B": round(best["B"]),
+                          "B_over_A": round(best["B"] / best["A"], 4)}))  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()

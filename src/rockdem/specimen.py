@@ -2,7 +2,7 @@
 
 Made by :mod:`rockdem.genesis`, saved and loaded by :mod:`rockdem.io.specimen_file`,
 turned into a :class:`~rockdem.engine.System` by :meth:`Specimen.to_system`,
-optionally with other flat-joint parameters (one packing, many materials).
+optionally with other flat-joint (or smooth-joint) parameters (one packing, many materials).
 """
 
 import hashlib
@@ -11,7 +11,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .engine import System
-from .model.params import FLAT_JOINT, compact, flat_joint_arrays
+from .model.params import FLAT_JOINT, SMOOTH_JOINT, compact, flat_joint_arrays, smooth_joint_arrays
+
+SJ_STATE = ("pairs", "normal", "un", "ud", "fs", "bonded", "fracture")  # the smooth-joint arrays, besides params
+FRACTURE_ARRAYS = ("segments", "dip", "set")
 
 
 @dataclass
@@ -34,6 +37,12 @@ class Specimen:
         width, height: outer size [m].
         phases: list of dicts, one per phase (name and its parameters).
         meta: generator parameters, seed, statistics, code version.
+        smooth_joints: {} or the smooth joints (docs/model.md 2.3): "pairs" (S, 2) int64 (a < b,
+            sorted), "normal" (S, 2) unit joint normals (a's side to b's), "un", "ud" (S,) normal
+            opening and dilation [m], "fs" (S,) shear force [N], "bonded" (S,) uint8,
+            "fracture" (S,) int64 (the fracture each lies on, -1 none), "params" {sj_*: (S,)}.
+        fractures: {} or the fracture network (rockdem.genesis.fractures): "segments" (M, 4)
+            clipped ends [m], "dip" (M,) [deg], "set" (M,) int64 (-1 explicit), "params" {sj_*: (M,)}.
     """
 
     positions: np.ndarray
@@ -55,6 +64,8 @@ class Specimen:
     height: float = 0.0
     phases: list = field(default_factory=list)
     meta: dict = field(default_factory=dict)
+    smooth_joints: dict = field(default_factory=dict)
+    fractures: dict = field(default_factory=dict)
 
     @property
     def n_balls(self):
@@ -64,6 +75,11 @@ class Specimen:
     def n_bonds(self):
         return int(self.pairs.shape[0])
 
+    @property
+    def n_smooth(self):
+        """Number of smooth joints."""
+        return int(self.smooth_joints["pairs"].shape[0]) if self.smooth_joints else 0
+
     def bounds(self):
         """(xmin, ymin, xmax, ymax) of the ball outlines [m]."""
         p, r = self.positions, self.radius
@@ -72,9 +88,15 @@ class Specimen:
 
     @classmethod
     def from_system(cls, sim, **kw):
-        """Capture the balls and flat joints of a System (velocities are not kept)."""
-        b, fj = sim.balls, sim.fj
+        """Capture the balls, flat joints and smooth joints of a System (velocities are not kept)."""
+        b, fj, sj = sim.balls, sim.fj, sim.sj
         keep = np.flatnonzero(fj.active)
+        if sj.a.size and "smooth_joints" not in kw:
+            kw["smooth_joints"] = {
+                "pairs": np.column_stack([sj.a, sj.b]), "normal": sj.normal.copy(), "un": sj.un.copy(),
+                "ud": sj.ud.copy(), "fs": sj.fs.copy(), "bonded": sj.bonded.copy(), "fracture": sim.sj_tag.copy(),
+                "params": {k: compact(np.array(v)) for k, v in sim.sj_params.items()},
+            }  # fmt: skip
         return cls(
             positions=b.pos.copy(), radius=b.radius.copy(), density=sim.density.copy(), theta=b.theta.copy(),
             phase=kw.pop("phase", np.zeros(sim.n, np.int64)), pairs=np.column_stack([fj.a[keep], fj.b[keep]]),
@@ -90,16 +112,26 @@ class Specimen:
         Unknown names raise ValueError. Changing fj_emod or fj_kratio also sets the
         linear-contact modulus or ratio of every ball (docs/model.md 2.1 defaults);
         fj_fric sets the linear friction. Changing fj_nr resets the element
-        state to all bonded with zero shear.
+        state to all bonded with zero shear. sj_* names set the smooth joints' parameters
+        (sj_bonded also their state: 1 bonds every smooth joint, 0 unbonds it).
         """
         if material is not None and overrides:
             overrides = {**material, **overrides}
         elif material is not None:
             overrides = material
+        sj_over = {k: v for k, v in overrides.items() if k in SMOOTH_JOINT}
+        if sj_over:
+            overrides = {k: v for k, v in overrides.items() if k not in SMOOTH_JOINT}
         p = flat_joint_arrays(overrides, self.n_bonds, require_all=False)
         new = dict(self.fj_params)  # arrays are replaced, never written in place
         new.update(p)
         out = Specimen(**{**self.__dict__, "fj_params": new, "meta": dict(self.meta)})
+        if sj_over:
+            ps = smooth_joint_arrays(sj_over, self.n_smooth, require_all=False)
+            sjd = {**self.smooth_joints, "params": {**self.smooth_joints.get("params", {}), **ps}}
+            if "sj_bonded" in ps and self.n_smooth:
+                sjd["bonded"] = ps["sj_bonded"].astype(np.uint8)
+            out.smooth_joints = sjd
         n = self.n_balls
         if "fj_emod" in overrides and np.ndim(overrides["fj_emod"]) == 0:
             out.lin_emod = np.full(n, p["fj_emod"][0]) if p["fj_emod"].size else out.lin_emod
@@ -127,6 +159,13 @@ class Specimen:
         fj.bonded[:, :r] = self.bonded[:, :r]
         fj.fse[:] = 0.0
         fj.fse[:, :r] = self.fse[:, :r]
+        if self.n_smooth:
+            d = self.smooth_joints
+            sim.add_smooth_joints(d["pairs"], normal=d["normal"], tag=d["fracture"],
+                                  **{k: v for k, v in d["params"].items() if k in SMOOTH_JOINT})  # fmt: skip
+            sj = sim.sj  # pairs are sorted (a < b), as stored; the normals keep their saved orientation
+            for name in ("un", "ud", "fs", "bonded"):
+                getattr(sj, name)[:] = d[name]
         return sim
 
     def content_hash(self):
@@ -141,4 +180,15 @@ class Specimen:
             h.update(k.encode())
             h.update(np.ascontiguousarray(self.fj_params[k]).tobytes())
         h.update(f"{self.shape}:{float(self.width)!r}:{float(self.height)!r}".encode())
+        for tag, group, names in (("smooth_joints", self.smooth_joints, SJ_STATE),
+                                  ("fractures", self.fractures, FRACTURE_ARRAYS)):  # fmt: skip
+            if group:  # (absent from the hash of a specimen without them: older hashes stay valid)
+                h.update(tag.encode())
+                for k in names:
+                    a = np.ascontiguousarray(group[k])
+                    h.update(k.encode() + str(a.dtype).encode() + str(a.shape).encode())
+                    h.update(a.tobytes())
+                for k in sorted(group["params"]):
+                    h.update(k.encode())
+                    h.update(np.ascontiguousarray(group["params"][k]).tobytes())
         return h.hexdigest()

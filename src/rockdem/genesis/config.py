@@ -10,18 +10,25 @@ in the error message. Raw layout::
      "specimen": {"shape": "rectangle" | "disk", "width": ..., "height": ...},
      "genesis": {"porosity": ..., "pressure": ..., "gap": ..., ...},
      "phases": [{"name": ..., "rmin": ..., "rmax": ..., "density": ..., "fj_emod": ..., ...}, ...],
-     "assignment": {"kind": "single" | "random" | "rods" | "function", ...}}
+     "assignment": {"kind": "single" | "random" | "rods" | "function", ...},
+     "smooth_joint": {"sj_kn": ..., ...},                      # defaults of every fracture (optional)
+     "fractures": [{"x": ..., "y": ..., "dip": ..., "length": ..., "sj_...": ...} | {"csv": ...}, ...],
+     "fracture_sets": [{"dip": ..., "kappa": ..., "p21": ..., "length": ... | "length_min": ..., ...}, ...]}
+
+(:mod:`rockdem.genesis.fractures`). ``apply_set`` reaches every key: ``fractures.0.dip``,
+``fracture_sets.1.p21``, ``smooth_joint.sj_coh`` (docs/genesis.md, "Fractures").
 """
 
 import copy
 import importlib
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from ..model.params import FLAT_JOINT, INT64_MAX, REQUIRED, SEED, Material, Param, schema
+from ..model.params import FLAT_JOINT, INT64_MAX, REQUIRED, SEED, SMOOTH_JOINT, Material, Param, schema
 from ..model.units import parse_quantity
+from .fractures import FRACTURE_TABLE_KEYS, SET_KEYS, check_set_size, validate_fractures, validate_sets
 
 METHODS = ("pack", "hex-lattice")
 SHAPES = ("rectangle", "disk")
@@ -76,6 +83,7 @@ ASSIGNMENT_KEYS = schema(
     Param("function", None, None, "function: 'module:name' (or a Python callable) f(x, y) -> phase index array"),
 )
 TOP_KEYS = ("method", "seed")
+FRACTURE_LISTS = ("fractures", "fracture_sets")  # lists of tables: a config's list replaces its preset's
 
 
 @dataclass
@@ -142,6 +150,9 @@ class GenesisConfig:
     fire_dtmax: float = 0.5
     seed: int = 0
     preset: str = None
+    fractures: list = field(default_factory=list)  # explicit fractures, SI (rockdem.genesis.fractures)
+    fracture_sets: list = field(default_factory=list)  # stochastic sets, SI
+    smooth_joint: dict = field(default_factory=dict)  # the raw [smooth_joint] defaults (as given)
 
     @property
     def area(self):
@@ -195,6 +206,8 @@ class GenesisConfig:
             },
             "phases": [p.as_dict() for p in self.phases],
             "assignment": self.assignment.as_dict(),
+            **({"fractures": self.fractures, "fracture_sets": self.fracture_sets}
+               if self.fractures or self.fracture_sets else {}),
         }
 
 
@@ -204,13 +217,18 @@ def empty_raw():
 
 
 def merge_raw(base, top):
-    """``base`` updated by ``top`` (tables key by key; a ``phases`` list replaces the base's)."""
+    """``base`` updated by ``top`` (tables key by key; a ``phases``, ``fractures`` or ``fracture_sets``
+    list replaces the base's)."""
     out = copy.deepcopy(base) if base else empty_raw()
-    for k in ("specimen", "genesis", "assignment"):
-        out.setdefault(k, {})
-        out[k].update(copy.deepcopy(top.get(k, {}) or {}))
+    for k in ("specimen", "genesis", "assignment", "smooth_joint"):
+        if k in top or k != "smooth_joint":
+            out.setdefault(k, {})
+            out[k].update(copy.deepcopy(top.get(k, {}) or {}))
     if top.get("phases"):
         out["phases"] = copy.deepcopy(top["phases"])
+    for k in FRACTURE_LISTS:
+        if k in top:
+            out[k] = copy.deepcopy(top[k])
     for k in TOP_KEYS:
         if k in top:
             out[k] = top[k]
@@ -228,7 +246,9 @@ def apply_set(raw, name, value):
     ``name`` is a specimen or genesis key (``width``, ``porosity``, ``gap``, ...),
     ``seed`` or ``method``; a phase key (``rmin``, ``density``, ``fj_emod``, ...)
     sets it in every phase, ``PHASE.key`` (phase name or index) in one phase;
-    ``assignment.key`` an assignment key. Unknown names raise ValueError.
+    ``assignment.key`` an assignment key; ``smooth_joint.key`` a fracture default;
+    ``fractures.I.key`` / ``fracture_sets.I.key`` a key of the I-th explicit fracture or set
+    (which must exist). Unknown names raise ValueError.
     """
     raw.setdefault("specimen", {})
     raw.setdefault("genesis", {})
@@ -251,6 +271,13 @@ def apply_set(raw, name, value):
             ph[key] = value
     elif "." in key:
         head, sub = key.split(".", 1)
+        if head in FRACTURE_LISTS:
+            return _set_fracture(raw, head, sub, name, value)
+        if head == "smooth_joint":
+            if sub not in SMOOTH_JOINT:
+                raise ValueError(f"unknown parameter {name!r}: smooth_joint keys are {sorted(SMOOTH_JOINT)}")
+            raw.setdefault("smooth_joint", {})[sub] = value
+            return raw
         if head == "assignment":
             if sub not in ASSIGNMENT_KEYS:
                 raise ValueError(f"unknown parameter {name!r}: assignment keys are {sorted(ASSIGNMENT_KEYS)}")
@@ -268,6 +295,21 @@ def apply_set(raw, name, value):
     else:
         raise ValueError(f"unknown parameter {name!r}; known: {', '.join(known_names())}, "
                          f"PHASE.key, assignment.key")  # fmt: skip
+    return raw
+
+
+def _set_fracture(raw, head, sub, name, value):
+    """``fractures.I.key`` or ``fracture_sets.I.key`` = value (the I-th table must exist)."""
+    index, _, k = sub.partition(".")
+    items = raw.get(head) or []
+    known = sorted(FRACTURE_TABLE_KEYS) if head == "fractures" else sorted({*SET_KEYS, *SMOOTH_JOINT})
+    if not index.isdigit() or not k:
+        raise ValueError(f"unknown parameter {name!r}: use {head}.INDEX.key (e.g. {head}.0.dip)")
+    if int(index) >= len(items):
+        raise ValueError(f"unknown parameter {name!r}: the configuration has {len(items)} {head} (indices from 0)")
+    if k not in known:
+        raise ValueError(f"unknown parameter {name!r}: {head} keys are {known}")
+    items[int(index)][k] = value
     return raw
 
 
@@ -326,15 +368,18 @@ def check_top(raw):
     """ValueError for a raw configuration that is not a table or has unknown top-level keys."""
     if not isinstance(raw, dict):
         raise ValueError(f"configuration: expected a table, got {type(raw).__name__}")
-    unknown = sorted(set(raw) - {"specimen", "genesis", "phases", "assignment", "preset", "set", *TOP_KEYS})
+    unknown = sorted(set(raw) - {"specimen", "genesis", "phases", "assignment", "preset", "set", "smooth_joint",
+                                 *FRACTURE_LISTS, *TOP_KEYS})  # fmt: skip
     if unknown:
         raise ValueError(f"unknown parameter(s) {unknown} at the top level; known tables: specimen, genesis, "
-                         f"phases, assignment, set; keys: preset, method, seed")  # fmt: skip
-    for table in ("specimen", "genesis", "assignment", "set"):
+                         f"phases, assignment, set, smooth_joint, fractures, fracture_sets; keys: preset, method, "
+                         f"seed")  # fmt: skip
+    for table in ("specimen", "genesis", "assignment", "set", "smooth_joint"):
         if table in raw and not isinstance(raw[table], dict):
             raise ValueError(f"{table}: expected a table, got {raw[table]!r}")
-    if "phases" in raw and not isinstance(raw["phases"], list):
-        raise ValueError(f"phases: expected a list of tables ([[phases]]), got {raw['phases']!r}")
+    for lst in ("phases", *FRACTURE_LISTS):
+        if lst in raw and not isinstance(raw[lst], list):
+            raise ValueError(f"{lst}: expected a list of tables ([[{lst}]]), got {raw[lst]!r}")
 
 
 def parse_seed(seed):
@@ -404,7 +449,21 @@ def validate(raw, seed=None, preset=None):
     cfg = GenesisConfig(method=method, shape=shape, width=width, height=height, phases=phases,
                         assignment=Assignment(), seed=seed, preset=preset or raw.get("preset"), **gen)  # fmt: skip
     cfg.assignment = _assignment(raw.get("assignment", {}) or {}, cfg)
+    _fractures(raw, cfg)
     return cfg
+
+
+def _fractures(raw, cfg):
+    """Validate the fracture tables into ``cfg`` (rockdem.genesis.fractures; errors name the field)."""
+    defaults = dict(raw.get("smooth_joint") or {})
+    bad = sorted(set(defaults) - set(SMOOTH_JOINT))
+    if bad:
+        raise ValueError(f"unknown parameter(s) {bad} in [smooth_joint]; known: {sorted(SMOOTH_JOINT)}")
+    cfg.smooth_joint = defaults
+    cfg.fractures = validate_fractures(raw.get("fractures") or [], defaults, cfg.shape, cfg.width, cfg.height)
+    cfg.fracture_sets = validate_sets(raw.get("fracture_sets") or [], defaults)
+    for k, s in enumerate(cfg.fracture_sets):
+        check_set_size(s, cfg.area, f"fracture_sets.{k}.")
 
 
 def _assignment(a, cfg):

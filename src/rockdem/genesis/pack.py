@@ -22,7 +22,10 @@ Procedure of method ``pack`` (the modelling choices are listed in docs/genesis.m
    pair with gap <= g_i; other contacts linear with the balls' phase parameters;
 6. vessel removed (the bonded System has no walls), cycled with the engine until
    the ratio is <= ``ratio_limit`` (at most ``relax_steps``), velocities dropped;
-7. balls sorted in Morton order; a :class:`~rockdem.specimen.Specimen` with the
+7. fractures (explicit and stochastic sets, :mod:`rockdem.genesis.fractures`), if any: the
+   flat joints and touching pairs whose centre-to-centre segment crosses one become smooth
+   joints with its plane and parameters (installed at zero force, so the state stays relaxed);
+8. balls sorted in Morton order; a :class:`~rockdem.specimen.Specimen` with the
    generator parameters, seed, statistics and code version in ``meta``.
 
 Method ``hex-lattice``: a regular triangular lattice of equal disks (radius
@@ -43,6 +46,7 @@ from ..specimen import Specimen
 from . import cloud as C
 from .config import GenesisConfig, apply_set, check_top, merge_raw, validate
 from .fire import relax_packing
+from .fractures import fracture_network, install_fractures, network_length
 from .lattice import hex_lattice, lattice_pairs
 from .phases import joint_params, position_rule
 from .presets import preset_config, preset_raw
@@ -124,6 +128,8 @@ def make_specimen(config, seed=None, overrides=None, progress=None, force=False)
     rods = extra.pop("rods", None)
     stats = specimen_stats(spec, cfg.area, C.measurement_circles(cfg))
     stats.update(extra)
+    if spec.fractures:
+        stats.update(fracture_stats(spec, cfg.area))
     stats["seconds"] = round(time.perf_counter() - t0, 3)
     spec.meta = {
         "kind": "genesis",
@@ -136,6 +142,26 @@ def make_specimen(config, seed=None, overrides=None, progress=None, force=False)
     if rods is not None:
         spec.meta["rods"] = rods  # (x, y, ux, uy) of each rod: centre [m] and unit axis
     return spec
+
+
+def fracture_stats(spec, area):
+    """{fractures, fracture_length [m], fracture_p21 [m/m^2], smooth_joints, smooth_joints_bonded} of ``spec``."""
+    length = network_length(spec.fractures)
+    sj = spec.smooth_joints
+    return {"fractures": int(spec.fractures["segments"].shape[0]), "fracture_length": length,
+            "fracture_p21": length / area, "smooth_joints": spec.n_smooth,
+            "smooth_joints_bonded": int(np.sum(sj["bonded"])) if sj else 0}  # fmt: skip
+
+
+def add_fractures(sim, cfg, say=None):
+    """Install the fracture network of ``cfg`` on a bonded, relaxed System; returns the network (or {} if none)."""
+    if not (cfg.fractures or cfg.fracture_sets):
+        return {}
+    network = fracture_network(cfg)
+    n = install_fractures(sim, network)
+    if say is not None:
+        say(f"fractures: {network['segments'].shape[0]} traces, {n} smooth joints")
+    return network
 
 
 def make_preset_specimen(name, seed=None, overrides=None, progress=None):
@@ -275,8 +301,9 @@ def _pack(cfg, say):
     sim = _bonded_system(cfg, pos, r, phase)
     relax_steps, relax_ratio = _relax(sim, cfg)
     say(f"bonded: {sim.fj.a.size} flat joints; relaxed in {relax_steps} steps")
+    network = add_fractures(sim, cfg, say)
     spec = Specimen.from_system(sim, phase=phase, shape=cfg.shape, width=cfg.width, height=cfg.height,
-                                phases=[p.as_dict() for p in cfg.phases])  # fmt: skip
+                                phases=[p.as_dict() for p in cfg.phases], fractures=network)  # fmt: skip
     extra = {
         "cloud_balls": n_cloud,
         "pressure_pa": p_eng,
@@ -348,8 +375,9 @@ def _hex_lattice(cfg):
         phase = np.zeros(n, np.int64)
     radius = np.full(n, rad)
     sim = _bonded_system(cfg, pos, radius, phase)
+    network = add_fractures(sim, cfg)
     spec = Specimen.from_system(sim, phase=phase, shape=cfg.shape, width=w, height=h,
-                                phases=[p.as_dict() for p in cfg.phases])  # fmt: skip
+                                phases=[p.as_dict() for p in cfg.phases], fractures=network)  # fmt: skip
     extra = {"pressure_pa": 0.0, "pressure_error": None, "packing_ratio": 0.0, "packing_steps": 0,
              "scaling_iterations": 0, "radius_scale": 1.0, "relax_steps": 0, "relax_ratio": 0.0}  # fmt: skip
     if "rods" in info:

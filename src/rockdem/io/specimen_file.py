@@ -7,8 +7,10 @@
 
 Arrays are stored with their in-memory dtypes, so a loaded specimen is bit-for-bit
 the saved one; the file's content hash is checked on loading. The file is
-readable with h5py alone (arrays under /balls and /joints, statistics under
-/stats, parameters as JSON attributes).
+readable with h5py alone (arrays under /balls and /joints, smooth joints under
+/smooth_joints, fractures under /fractures, statistics under /stats, parameters as
+JSON attributes). A file with smooth joints or fractures is format version 2 (an older
+rockdem refuses it instead of dropping them); any other file is version 1, as before.
 """
 
 import json
@@ -19,12 +21,15 @@ import numpy as np
 
 from .._version import __version__
 from ..model.params import compact
-from ..specimen import Specimen
+from ..specimen import FRACTURE_ARRAYS, SJ_STATE, Specimen
 from .atomic import atomic_path
 from .jsontext import to_json
 
 FORMAT = "rockdem-specimen"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2  # the newest this code reads and writes; files without smooth joints or fractures are 1
+SJ_DTYPES = {"pairs": np.int64, "normal": np.float64, "un": np.float64, "ud": np.float64, "fs": np.float64,
+             "bonded": np.uint8, "fracture": np.int64}  # fmt: skip
+FRACTURE_DTYPES = {"segments": np.float64, "dip": np.float64, "set": np.int64}
 
 BALL_FIELDS = {  # Specimen attribute -> dtype
     "positions": np.float64,
@@ -58,6 +63,17 @@ def _check(spec):
     for k, v in spec.fj_params.items():
         if np.shape(v) != (f,):
             raise ValueError(f"save_specimen: fj_params[{k!r}] has shape {np.shape(v)}, expected ({f},)")
+    for label, group, names in (("smooth_joints", spec.smooth_joints, SJ_STATE),
+                                ("fractures", spec.fractures, FRACTURE_ARRAYS)):  # fmt: skip
+        if not group:
+            continue
+        m = np.shape(group[names[0]])[0]
+        for k in names:
+            if np.shape(group[k])[:1] != (m,):
+                raise ValueError(f"save_specimen: {label}[{k!r}] has shape {np.shape(group[k])}, expected ({m}, ...)")
+        for k, v in group["params"].items():
+            if np.shape(v) != (m,):
+                raise ValueError(f"save_specimen: {label} params[{k!r}] has shape {np.shape(v)}, expected ({m},)")
 
 
 def save_specimen(spec, path):
@@ -74,7 +90,7 @@ def save_specimen(spec, path):
     with atomic_path(path) as tmp:
         with h5py.File(tmp, "w") as f:
             f.attrs["format"] = FORMAT
-            f.attrs["format_version"] = FORMAT_VERSION
+            f.attrs["format_version"] = 2 if (spec.smooth_joints or spec.fractures) else 1
             f.attrs["code_version"] = __version__
             f.attrs["content_hash"] = digest
             f.attrs["shape"] = spec.shape
@@ -96,6 +112,15 @@ def save_specimen(spec, path):
             params = joints.create_group("params")
             for k in sorted(spec.fj_params):
                 params.create_dataset(k, data=np.ascontiguousarray(spec.fj_params[k]))
+            for label, group, dtypes in (("smooth_joints", spec.smooth_joints, SJ_DTYPES),
+                                         ("fractures", spec.fractures, FRACTURE_DTYPES)):  # fmt: skip
+                if group:
+                    g = f.create_group(label)
+                    for name, dt in dtypes.items():
+                        g.create_dataset(name, data=np.ascontiguousarray(group[name], dtype=dt))
+                    gp = g.create_group("params")
+                    for k in sorted(group["params"]):
+                        gp.create_dataset(k, data=np.ascontiguousarray(group["params"][k]))
             _write_stats(f, spec.meta.get("stats") if isinstance(spec.meta, dict) else None)
             gen = spec.meta.get("generator") if isinstance(spec.meta, dict) else None
             if gen is not None:
@@ -170,9 +195,16 @@ def load_specimen(path):
         except (TypeError, ValueError) as exc:
             raise ValueError(f"specimen file {str(p)!r} is damaged: bad JSON attribute ({exc})") from None
         stored = f.attrs.get("content_hash")
+        groups = {}
+        for label, dtypes in (("smooth_joints", SJ_DTYPES), ("fractures", FRACTURE_DTYPES)):
+            if label in f:
+                g = f[label]
+                groups[label] = {k: _read(g, k, p, f"/{label}") for k in dtypes}
+                gp = g.get("params")
+                groups[label]["params"] = {k: compact(np.array(gp[k])) for k in gp} if gp is not None else {}
         spec = Specimen(**arrays, fj_params=fj_params, shape=str(f.attrs.get("shape", "rectangle")),
                         width=float(f.attrs.get("width", 0.0)), height=float(f.attrs.get("height", 0.0)),
-                        phases=phases, meta=meta)  # fmt: skip
+                        phases=phases, meta=meta, **groups)  # fmt: skip
     if stored is not None:
         stored = stored.decode() if isinstance(stored, bytes) else str(stored)
         if spec.content_hash() != stored:

@@ -21,7 +21,8 @@ UNITS = {
         **{f"{p}Pa/m": f for p, f in _PREFIX.items() if p in ("", "k", "M", "G", "T")},
         **{f"{p}Pa/mm": f * 1e3 for p, f in _PREFIX.items() if p in ("", "k", "M", "G", "T")},
     },
-    "per_length": {"1/m": 1.0, "m/m^2": 1.0, "m/m2": 1.0, "1/cm": 1e2, "1/mm": 1e3},  # e.g. P21 [m/m^2]
+    "per_length": {"1/m": 1.0, "/m": 1.0, "m/m^2": 1.0, "m/m2": 1.0, "1/cm": 1e2, "/cm": 1e2, "1/mm": 1e3,
+                   "/mm": 1e3},  # e.g. P21 [m/m^2]
     "dimensionless": {"": 1.0, "%": 0.01},
     "count": {"": 1.0},
 }

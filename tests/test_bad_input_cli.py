@@ -44,6 +44,15 @@ def files(tmp_path_factory, small_runs):
         del f.attrs["summary"]
     (d / "afile").write_text("x")
     (d / "study_like").mkdir()
+    sj = '[smooth_joint]\nsj_kn = "20GPa/mm"\nsj_ks = "10GPa/mm"\n'
+    frac = '[[fractures]]\nx = "{x}"\ny = "1cm"\ndip = 30\nlength = "{length}"\n'
+    fset = '[[fracture_sets]]\ndip = 30\nkappa = {kappa}\nlength = "2mm"\np21 = "{p21}"\n'
+    for name, text in (("frac_outside", sj + frac.format(x="3cm", length="1cm")),
+                       ("frac_zero", sj + frac.format(x="5mm", length="0mm")),
+                       ("frac_nosj", frac.format(x="5mm", length="1cm")),
+                       ("frac_kappa", sj + fset.format(kappa=0, p21="10/m")),
+                       ("frac_p21", sj + fset.format(kappa=5, p21="-5/m"))):  # fmt: skip
+        (d / f"{name}.toml").write_text('preset = "small"\n' + text)
     return d
 
 
@@ -101,6 +110,13 @@ CASES = [
     (["specimen", "small", "--set", "assignment.kind=bogus", "-o", OUT + "/s.h5"], "kind"),
     (["specimen", "small", "--set", "fj_nr=0", "-o", OUT + "/s.h5"], "fj_nr"),
     (["specimen", "small", "--set", "fj_fa=95deg", "-o", OUT + "/s.h5"], "fj_fa"),
+    (["specimen", "{inputs}/frac_outside.toml", "-o", OUT + "/s.h5"], "outside the specimen"),
+    (["specimen", "{inputs}/frac_zero.toml", "-o", OUT + "/s.h5"], "length"),
+    (["specimen", "{inputs}/frac_nosj.toml", "-o", OUT + "/s.h5"], "sj_kn"),
+    (["specimen", "{inputs}/frac_kappa.toml", "-o", OUT + "/s.h5"], "kappa"),
+    (["specimen", "{inputs}/frac_p21.toml", "-o", OUT + "/s.h5"], "p21"),
+    (["specimen", "{inputs}/frac_p21.toml", "--set", "fracture_sets.0.p21=5/m", "--set", "smooth_joint.sj_ks=-1",
+      "-o", OUT + "/s.h5"], "sj_ks"),
     # lab tests (ucs and tension share their options)
     *[c for test in ("ucs", "tension") for c in [
         ([test, "{inputs}/missing.h5", "-o", OUT + "/r.h5"], "does not exist"),

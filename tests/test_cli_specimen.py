@@ -29,6 +29,24 @@ def test_json_output_and_reproducible_file(tmp_path):
     assert json.loads(r2.stdout)["hash"] == row["hash"]
 
 
+def test_fractures_from_a_config_with_a_csv_next_to_it(tmp_path):
+    """docs/genesis.md "Fractures": a relative csv path is read next to the config file; the JSON line and
+    the summary count the fractures and smooth joints."""
+    d = tmp_path / "cfg"
+    d.mkdir()
+    (d / "joints.csv").write_text("x,y,dip,length\n5mm,10mm,45,3cm\n")
+    (d / "rock.toml").write_text('preset = "small"\nseed = 4\n[smooth_joint]\nsj_kn = "20GPa/mm"\n'
+                                 'sj_ks = "10GPa/mm"\n[[fractures]]\ncsv = "joints.csv"\n')
+    r = invoke("specimen", d / "rock.toml", "-o", tmp_path / "j.h5", "--json", "--set", "smooth_joint.sj_fric=0.3")
+    assert r.exit_code == 0, r.output
+    row = json.loads(r.stdout)
+    assert set(row) == KEYS | {"fractures", "smooth_joints"} and row["fractures"] == 1 and row["smooth_joints"] > 10
+    spec = load_specimen(tmp_path / "j.h5")
+    assert spec.n_smooth == row["smooth_joints"] and set(spec.smooth_joints["params"]["sj_fric"]) == {0.3}
+    r = invoke("specimen", d / "rock.toml", "-o", tmp_path / "k.h5")
+    assert r.exit_code == 0 and "smooth joints" in r.stdout and "1 fractures" in r.stdout
+
+
 def test_human_summary(tmp_path):
     out = tmp_path / "s.h5"
     r = invoke("specimen", "small", "-o", out, "--set", "fj_emod=30GPa", "--set", "gap=0.1mm")

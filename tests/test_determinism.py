@@ -26,6 +26,8 @@ def assert_identical(s1, s2):
         np.testing.assert_array_equal(getattr(b1, name), getattr(b2, name), err_msg=name)
     for name in ("bonded", "fse", "active", "out"):
         np.testing.assert_array_equal(getattr(s1.fj, name), getattr(s2.fj, name), err_msg=name)
+    for name in ("un", "ud", "fs", "bonded", "out"):
+        np.testing.assert_array_equal(getattr(s1.sj, name), getattr(s2.sj, name), err_msg=f"sj.{name}")
     np.testing.assert_array_equal(s1.wall_forces, s2.wall_forces)
     assert s1.n_cracks == s2.n_cracks
     c1, c2 = s1.cracks, s2.cracks
@@ -41,6 +43,33 @@ def test_one_and_two_threads_bit_identical(restore_threads):
     two = run_specimen(2)
     assert one.n_cracks > 20, "the run must include breakage"
     assert np.any(one.fj.active == 0) or np.any(one.lin.out), "and contacts that are not intact bonds"
+    assert_identical(one, two)
+
+
+def jointed_specimen():
+    """The platen specimen cut by a weak bonded smooth joint at 35 degrees (docs/model.md 2.3)."""
+    from rockdem.genesis.fractures import explicit_network, install_fractures
+
+    sim = bonded_specimen(width=0.01, height=0.02, speed=0.5)
+    xmin, ymin = sim.balls.pos.min(axis=0)
+    xmax, ymax = sim.balls.pos.max(axis=0)
+    frac = {"x": 0.5 * (xmin + xmax), "y": 0.5 * (ymin + ymax), "dip": 35.0, "length": 0.05, "sj_kn": 2e13,
+            "sj_ks": 1e13, "sj_bonded": 1, "sj_ten": 1e6, "sj_coh": 2e6, "sj_fa": 20.0, "sj_fric": 0.4, "sj_da": 5.0}
+    net = explicit_network([frac], "rectangle", xmax + 1e-3, ymax + 1e-3)
+    assert install_fractures(sim, net) > 10
+    return sim
+
+
+@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs 2 Numba threads")
+def test_smooth_joints_one_and_two_threads_bit_identical(restore_threads):
+    runs = []
+    for threads in (1, 2):
+        numba.set_num_threads(threads)
+        sim = jointed_specimen()
+        sim.run(STEPS)
+        runs.append(sim)
+    one, two = runs
+    assert np.any(one.cracks["mode"] >= 3) and np.any(one.sj.ud > 0), "smooth joints broke and slid"
     assert_identical(one, two)
 
 
@@ -99,3 +128,18 @@ def test_extra_neighbour_rebuilds_change_nothing():
         b.rebuild()
     assert a.n_cracks > 10 and used_lin and used_wall
     assert_identical(a, b)
+
+
+def test_checkpoint_with_smooth_joints_continues_bit_identically(restore_threads):
+    from rockdem import System
+
+    a = jointed_specimen()
+    a.run(700)
+    state = {k: v.copy() for k, v in a.state_dict().items()}
+    assert "sj/un" in state and "sj_params/sj_kn" in state
+    a.run(800)
+    b = System.from_state_dict(state)
+    b.run(800)
+    assert np.any(a.cracks["mode"] >= 3)
+    assert_identical(a, b)
+    np.testing.assert_array_equal(a.sj_tag, b.sj_tag)

@@ -36,11 +36,15 @@ def read_source(source):
 
     try:
         with open(path, "rb") as f:
-            return tomllib.load(f)
+            raw = tomllib.load(f)
     except tomllib.TOMLDecodeError as exc:
         raise ValueError(f"config file {source!r} is not valid TOML ({exc})") from None
     except (OSError, UnicodeDecodeError) as exc:
         raise ValueError(f"config file {source!r} cannot be read ({exc})") from None
+    for table in raw.get("fractures") or []:  # a fracture CSV is found next to its config file
+        if isinstance(table, dict) and isinstance(table.get("csv"), str) and not Path(table["csv"]).is_absolute():
+            table["csv"] = str(path.parent / table["csv"])
+    return raw
 
 
 def summary_lines(spec, out):
@@ -63,6 +67,10 @@ def summary_lines(spec, out):
     lines.append(f"  fabric anisotropy {st['fabric_anisotropy']:.4f} (interior; {st['fabric_anisotropy_all']:.4f} "
                  f"all contacts), {st['few_contacts']} balls with < 2 contacts, "
                  f"{st['few_bonds']} with < 2 bonds")  # fmt: skip
+    if "fractures" in st:
+        lines.append(f"  {st['fractures']} fractures ({st['fracture_length'] * 1e3:.4g} mm of traces, P21 "
+                     f"{st['fracture_p21']:.4g} m/m^2), {st['smooth_joints']} smooth joints "
+                     f"({st['smooth_joints_bonded']} bonded)")  # fmt: skip
     if len(st.get("phase_counts", [])) > 1:
         rows = zip(spec.phases, st["phase_counts"], st["phase_area_fractions"])
         fr = ", ".join(f"{p.get('name', i)} {c} balls ({100 * a:.1f}% of area)" for i, (p, c, a) in enumerate(rows))
@@ -117,6 +125,7 @@ def register(app):
         st = spec.meta["stats"]
         if json_out:
             row = {k: st[k] for k in JSON_KEYS}
+            row.update({k: st[k] for k in ("fractures", "smooth_joints") if k in st})
             row["seconds"] = st["seconds"]
             row["hash"] = spec.content_hash()
             emit_json(row)

@@ -382,3 +382,34 @@ def install_fractures(sim, network):
     params = {k: v[f] for k, v in network["params"].items()}
     sim.add_smooth_joints(pairs[hit], dip=network["dip"][f], tag=f, **params)
     return int(hit.sum())
+
+
+def with_fractures(spec, network):
+    """A copy of Specimen ``spec`` (no fractures yet) with ``network`` installed (one packing, many networks).
+
+    The same marking as genesis (:func:`install_fractures`) on the saved, relaxed state; the
+    result keeps the phases, shape and meta and gets ``fractures`` = ``network``.
+    """
+    from ..specimen import Specimen
+
+    if spec.n_smooth or spec.fractures:
+        raise ValueError("with_fractures: the specimen already has fractures")
+    sim = spec.to_system()
+    install_fractures(sim, network)
+    return Specimen.from_system(sim, phase=spec.phase.copy(), shape=spec.shape, width=spec.width, height=spec.height,
+                                phases=list(spec.phases), meta=dict(spec.meta), fractures=network)  # fmt: skip
+
+
+def joint_area_per_length(spec, fracture=0):
+    """Summed smooth-joint cross-sections on fracture ``fracture`` per unit of its trace length, sum A / (L t) [-].
+
+    A joint's macroscopic strength and stiffness per unit area are its contacts' (sj_coh, sj_kn, ...)
+    times this factor: tau L t = sum_c F_s,c and sum A = sum_c 2 Rbar_c t (docs/model.md 2.3).
+    """
+    sj, fr = spec.smooth_joints, spec.fractures
+    on = sj["fracture"] == fracture
+    a, b = sj["pairs"][on, 0], sj["pairs"][on, 1]
+    rmul = np.broadcast_to(sj["params"]["sj_rmul"], sj["fracture"].shape)[on]
+    area = np.sum(2.0 * rmul * np.minimum(spec.radius[a], spec.radius[b]))
+    s = fr["segments"][fracture]
+    return float(area / math.hypot(s[2] - s[0], s[3] - s[1]))

@@ -13,7 +13,7 @@ import numpy as np
 from ..analysis.damage import STAGE_NAMES, TENSION_STAGE_NAMES, crack_counts, crack_stages, rosette
 from ..analysis.fragments import fragments
 from ..analysis.macro import macro_properties
-from ..state import MODE_SHEAR, MODE_TENSION
+from ..state import MODE_SHEAR, MODE_SJ_SHEAR, MODE_SJ_TENSION, MODE_TENSION
 
 
 def crack_strain(series, times, column="strain_axial"):
@@ -62,7 +62,8 @@ def analyze(rec, bond_a, bond_b, summary):
         "max_force_mismatch_pre_peak": _nanmax(s["force_mismatch"][loaded]),
         "stop_reason": rec.state["stop_reason"],
     }
-    counts = crack_counts(cracks["step"], cracks["mode"], s["step"])
+    modes = (MODE_TENSION, MODE_SHEAR, MODE_SJ_TENSION, MODE_SJ_SHEAR)  # every kind counts in cracks_total
+    counts = crack_counts(cracks["step"], cracks["mode"], s["step"], modes=modes)
     out = {
         "macro": props,
         "macro_circle": circle,
@@ -70,7 +71,7 @@ def analyze(rec, bond_a, bond_b, summary):
         "fragments": frag,
         "rosette": ros,
         "checks": checks,
-        "crack_counts_check": bool(np.array_equal(counts[MODE_TENSION] + counts[MODE_SHEAR], s["cracks_total"])),
+        "crack_counts_check": bool(np.array_equal(sum(counts[m] for m in modes), s["cracks_total"])),
     }
     out["summary"] = summary(out, rec)
     return out

@@ -96,6 +96,7 @@ def _snapshot_raw(sim, label, sample, seq):
         "wc_out": wc.out.copy() if wc is not None else np.zeros((0, 3)),
         "walls_p0": w.p0.copy(),
         "walls_p1": w.p1.copy(),
+        **({"sj_out": sim.sj.out.copy()} if sim.sj.a.size else {}),  # only a jointed specimen has them
     }
 
 
@@ -343,8 +344,11 @@ class LabTest:
         fj = self.sim.fj
         nb = raw["bonded"].sum(axis=1)
         frag = fragments(self.sim.n, fj.a, fj.b, nb, self.geom["eligible"])
+        sj = self.sim.sj
+        sj_out = raw.get("sj_out")
         bs = ball_stress_from_slots(raw["positions"], self.radius, fj.a, fj.b, raw["fj_out"], raw["lin_a"],
-                                    raw["lin_b"], raw["lin_out"], raw["wc_ball"], raw["wc_out"])  # fmt: skip
+                                    raw["lin_b"], raw["lin_out"], raw["wc_ball"], raw["wc_out"],
+                                    *((sj.a, sj.b, sj_out) if sj_out is not None else ()))  # fmt: skip
         smax, smin, ang = principal_stresses(bs)
         live = np.any(raw["lin_out"][:, :2] != 0, axis=1) if raw["lin_out"].size else np.zeros(0, bool)
         return {
@@ -367,6 +371,7 @@ class LabTest:
             "principal_angle_deg": ang,
             "walls_p0": raw["walls_p0"],
             "walls_p1": raw["walls_p1"],
+            **({"smooth_joint_force": sj_out[:, :2]} if sj_out is not None else {}),
         }
 
     def record(self, snapshots=True, checkpoint=False):

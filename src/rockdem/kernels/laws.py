@@ -9,8 +9,10 @@ function here plus its family in :mod:`.forces` (and its stiffness in the time s
 Conventions (docs/model.md 2): the normal n points from ball a to ball b, the tangent
 t = (-n_y, n_x); the surface gap g_c = d - R_a - R_b (negative: overlap); r_a = R_a +
 g_c/2 and r_b = R_b + g_c/2 are the centre-to-contact distances; shear forces are
-scalars along t, the force on b; flat-joint normal forces are tension positive. SI
-units, unit thickness t = 1 m (an area is a length).
+scalars along t, the force on b; flat-joint normal forces are tension positive. A smooth
+joint (docs/model.md 2.3) works in its own fixed frame n_j, t_j = (-n_jy, n_jx) instead,
+its normal force tension positive, its shear force along t_j. SI units, unit thickness
+t = 1 m (an area is a length).
 
 The stiffness helpers are plain arithmetic, so they work on scalars inside kernels
 and on NumPy arrays when the engine sets a system up (the same expression, the same

@@ -5,6 +5,8 @@
 Sections (``--only`` picks some; default all):
 
 - engine: ball-steps per second on the thesis-parametric genesis specimen (~11,600 disks), 1 and 2 threads;
+- smooth_joints: the same with 10% of its contacts as smooth joints against none, 2 threads
+  (benchmarks/smooth_joints.py);
 - genesis: time to make the thesis-parametric specimen;
 - labtests: compression to 90% post-peak and direct tension on that specimen with
   fj_emod 20 GPa, fj_kratio 2, fj_ten 4 MPa, fj_coh 10 MPa (steps, seconds);
@@ -24,7 +26,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-SECTIONS = ("engine", "genesis", "labtests", "study")
+SECTIONS = ("engine", "smooth_joints", "genesis", "labtests", "study")
 
 
 def main(argv=None):
@@ -49,6 +51,15 @@ def main(argv=None):
             show({"benchmark": "engine", **row},
                  f"engine: threads={row['threads']} balls={row['balls']} bonds={row['bonds']} steps={row['steps']} "
                  f"seconds={row['seconds']} ball_steps_per_s={row['ball_steps_per_s']:.3g}")  # fmt: skip
+    if "smooth_joints" in chosen:
+        from smooth_joints import smooth_joint_benchmark
+
+        for row in smooth_joint_benchmark(threads=2, rounds=3, steps=a.steps):
+            if "smooth_over_none" in row:
+                show({"benchmark": "smooth_joints", **row},
+                     f"smooth joints: {row['smooth_fraction']:.1%} of contacts, 2 threads: "
+                     f"{row['best_smooth']:.3g} against {row['best_none']:.3g} ball-steps/s without "
+                     f"(x {row['smooth_over_none']})")  # fmt: skip
     spec = None
     if {"genesis", "labtests", "study"} & set(chosen):
         from genesis import genesis_benchmark

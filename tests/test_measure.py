@@ -12,12 +12,20 @@ from rockdem.measure.strain import CircleStrain, SideStrain, balls_in_circle, be
 from rockdem.measure.stress import ball_stress, circle_stress_slots, principal_stresses
 
 
-@pytest.fixture(scope="module")
-def loaded():
-    """A small bonded specimen squeezed between platens for a few hundred steps (forces everywhere)."""
+@pytest.fixture(scope="module", params=["plain", "jointed"])
+def loaded(request):
+    """A small bonded specimen squeezed between platens for a few hundred steps (forces everywhere);
+    "jointed": cut by a weak bonded smooth joint (docs/model.md 2.3) that breaks and slides meanwhile."""
     n0 = numba.get_num_threads()
     numba.set_num_threads(1)
     sp = flat_specimen(0.006, 0.012)
+    if request.param == "jointed":
+        from rockdem.genesis.fractures import explicit_network, with_fractures
+
+        w, h = sp.bounds()[2], sp.bounds()[3]
+        frac = dict(x=w / 2, y=h / 2, dip=50.0, length=1.0, sj_kn=3e12, sj_ks=1e12, sj_bonded=1, sj_ten=2e5,
+                    sj_coh=3e5, sj_fric=0.3, sj_da=5.0)  # fmt: skip
+        sp = with_fractures(sp, explicit_network([frac], "rectangle", w, h))
     sim = sp.to_system()
     p, r = sim.balls.pos, sim.balls.radius
     lo, hi = (p[:, 1] - r).min(), (p[:, 1] + r).max()
@@ -27,6 +35,8 @@ def loaded():
     if sim._stale:  # read the forces of a step, not of a fresh neighbour build
         sim.run(1)
     assert not sim._stale
+    if request.param == "jointed":
+        assert sim.sj.a.size > 5 and np.any(sim.sj.bonded == 0) and np.any(sim.sj.out != 0)
     yield sim
     numba.set_num_threads(n0)
 

@@ -53,6 +53,10 @@ def _energy_twin(sim):
     fn, fs = normal_shear(lin.a[ll], lin.b[ll], lin.out[ll])
     e += np.sum(fn**2 / (2 * lin.kn[ll]) + np.where(lin.ks[ll] > 0, fs**2 / (2 * np.where(lin.ks[ll] > 0, lin.ks[ll], 1)), 0))
     e += np.sum(np.sum(wc.out[:, :2] ** 2, axis=1) / (2 * wc.kn))
+    sj = sim.sj  # smooth joints: the force split on the joint's own normal and tangent
+    fn_sj = np.sum(sj.out[:, :2] * sj.normal, axis=1)
+    fs_sj = -sj.out[:, 0] * sj.normal[:, 1] + sj.out[:, 1] * sj.normal[:, 0]
+    e += np.sum(fn_sj**2 / (2 * sj.kn * sj.area) + fs_sj**2 / (2 * sj.ks * sj.area))
     return e
 
 

@@ -164,3 +164,37 @@ def test_no_checkpoint_means_no_resume(specimen, tmp_path):
         run_labtest("ucs", specimen, {"speed": "50mm/s", "max_steps": 300}, out=path,
                     progress=lambda info: kill(None))  # fmt: skip
     assert not path.exists()
+
+
+def test_jointed_specimen_run_file_and_bit_identical_resume(specimen, tmp_path):
+    """A specimen cut by a bonded smooth joint (docs/model.md 2.3): its snapshots carry the smooth-joint
+    forces, its crack records kinds 3 and 4, and a killed run resumes bit-identically."""
+    from rockdem.genesis.fractures import explicit_network, with_fractures
+
+    w, h = specimen.bounds()[2], specimen.bounds()[3]
+    frac = dict(x=w / 2, y=h / 2, dip=55.0, length=1.0, sj_kn=1e11, sj_ks=5e10, sj_bonded=1, sj_ten=2e6, sj_coh=2e6,
+                sj_fa=20.0, sj_fric=0.36, sj_da=3.0)  # fmt: skip
+    jointed = with_fractures(specimen, explicit_network([frac], "rectangle", w, h))
+    params = {**PARAMS, "checkpoint_every": 2000}
+    a = run_labtest("ucs", jointed, params, out=tmp_path / "a.h5")
+    ra = read_run(tmp_path / "a.h5")
+    assert np.any(ra.main.cracks["mode"] >= 3)
+    with h5py.File(tmp_path / "a.h5", "r") as f:
+        g = f["snapshots/end"]
+        assert g["smooth_joint_force"].shape == (jointed.n_smooth, 2)
+    seen = []
+
+    def kill(job):
+        seen.append(job.main.sim.step)
+        if len(seen) == 2:
+            raise Interrupt
+
+    with pytest.raises(Interrupt):
+        run_labtest("ucs", jointed, params, out=tmp_path / "b.h5", on_checkpoint=kill)
+    resume(tmp_path / "b.h5")
+    rb = read_run(tmp_path / "b.h5")
+    for k in ra.main.series:
+        assert np.array_equal(ra.main.series[k], rb.main.series[k], equal_nan=True), k
+    for k in ra.main.cracks:
+        assert np.array_equal(ra.main.cracks[k], rb.main.cracks[k]), k
+    assert a.summary()["valid"]["ucs_pa"]

@@ -182,6 +182,8 @@ def test_jointed_specimen_run_file_and_bit_identical_resume(specimen, tmp_path):
     with h5py.File(tmp_path / "a.h5", "r") as f:
         g = f["snapshots/end"]
         assert g["smooth_joint_force"].shape == (jointed.n_smooth, 2)
+        np.testing.assert_array_equal(f["specimen/smooth_a"][()], jointed.smooth_joints["pairs"][:, 0])
+        assert f["specimen"].attrs["n_smooth"] == jointed.n_smooth
     seen = []
 
     def kill(job):

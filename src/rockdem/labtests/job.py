@@ -71,6 +71,9 @@ class Job:
         sim = m.sim
         specimen = {"radius": sim.balls.radius, "density": sim.density, "bond_a": sim.fj.a, "bond_b": sim.fj.b,
                     "bond_rbar": sim.fj.rbar, "bond_nr": sim.fj.nr, "n_balls": sim.n, "n_bonds": int(sim.fj.a.size)}
+        if sim.sj.a.size:  # a jointed specimen: the smooth joints' pairs and planes (snapshots' smooth_joint_force)
+            specimen.update(smooth_a=sim.sj.a, smooth_b=sim.sj.b, smooth_normal=sim.sj.normal,
+                            n_smooth=int(sim.sj.a.size))  # fmt: skip
         for k in ("width", "height", "h0"):
             specimen[k] = float(m.geom.get(k, math.nan))
         done = self.complete and not checkpoint

@@ -294,3 +294,21 @@ def test_energy_constant_with_elastic_smooth_joints():
         energies.append(ke + strain_energy(sim))  # elastic joints: exact energies of the step's forces
     e = np.array(energies)
     assert np.ptp(e) < 1e-3 * e.mean()
+
+
+@pytest.mark.parametrize("kw,msg", [
+    ({"dip": 0.0, "sj_ks": 1e13}, "sj_kn"),
+    ({"dip": 0.0, "sj_kn": 1e13, "sj_ks": 0.0}, "sj_ks"),
+    ({"dip": 0.0, "sj_kn": 1e13, "sj_ks": 1e13, "sj_fa": 90.0}, "sj_fa"),
+    ({"dip": 0.0, "sj_kn": 1e13, "sj_ks": 1e13, "sj_da": -1.0}, "sj_da"),
+    ({"dip": 0.0, "sj_kn": 1e13, "sj_ks": 1e13, "sj_bonded": True, "sj_coh": 1e6}, "sj_ten"),
+    ({"sj_kn": 1e13, "sj_ks": 1e13}, "normal=... or dip="),
+    ({"normal": (0.0, 0.0), "sj_kn": 1e13, "sj_ks": 1e13}, "no direction"),
+    ({"dip": 0.0, "sj_kn": "3GPa", "sj_ks": 1e13}, "unit"),
+    ({"dip": 0.0, "sj_kn": 1e13, "sj_ks": 1e13, "sj_bogus": 1}, "sj_bogus"),
+])  # fmt: skip
+def test_bad_smooth_joint_parameters_are_refused(kw, msg):
+    sim = System([[0.0, 0.0], [0.0, 2e-3]], 1e-3, 2600.0)
+    with pytest.raises(ValueError, match=msg):
+        sim.add_smooth_joints([[0, 1]], **kw)
+    assert sim.sj.a.size == 0

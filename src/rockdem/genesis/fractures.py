@@ -384,11 +384,21 @@ def install_fractures(sim, network):
     return int(hit.sum())
 
 
+def fracture_stats(spec, area):
+    """{fractures, fracture_length [m], fracture_p21 [m/m^2], smooth_joints, smooth_joints_bonded} of ``spec``."""
+    length = network_length(spec.fractures)
+    sj = spec.smooth_joints
+    return {"fractures": int(spec.fractures["segments"].shape[0]), "fracture_length": length,
+            "fracture_p21": length / area, "smooth_joints": spec.n_smooth,
+            "smooth_joints_bonded": int(np.sum(sj["bonded"])) if sj else 0}  # fmt: skip
+
+
 def with_fractures(spec, network):
     """A copy of Specimen ``spec`` (no fractures yet) with ``network`` installed (one packing, many networks).
 
     The same marking as genesis (:func:`install_fractures`) on the saved, relaxed state; the
-    result keeps the phases, shape and meta and gets ``fractures`` = ``network``.
+    result keeps the phases, shape and meta (its statistics updated: bonds and the fracture
+    keys) and gets ``fractures`` = ``network``.
     """
     from ..specimen import Specimen
 
@@ -396,8 +406,14 @@ def with_fractures(spec, network):
         raise ValueError("with_fractures: the specimen already has fractures")
     sim = spec.to_system()
     install_fractures(sim, network)
-    return Specimen.from_system(sim, phase=spec.phase.copy(), shape=spec.shape, width=spec.width, height=spec.height,
-                                phases=list(spec.phases), meta=dict(spec.meta), fractures=network)  # fmt: skip
+    meta = dict(spec.meta)
+    out = Specimen.from_system(sim, phase=spec.phase.copy(), shape=spec.shape, width=spec.width, height=spec.height,
+                               phases=list(spec.phases), meta=meta, fractures=network)  # fmt: skip
+    if isinstance(meta.get("stats"), dict):
+        area = math.pi * 0.25 * spec.width**2 if spec.shape == "disk" else spec.width * spec.height
+        meta["stats"] = {**meta["stats"], "bonds": out.n_bonds, "bonds_per_ball": 2.0 * out.n_bonds / out.n_balls,
+                         **fracture_stats(out, area)}  # fmt: skip
+    return out
 
 
 def joint_area_per_length(spec, fracture=0):

@@ -46,7 +46,7 @@ from ..specimen import Specimen
 from . import cloud as C
 from .config import GenesisConfig, apply_set, check_top, merge_raw, validate
 from .fire import relax_packing
-from .fractures import fracture_network, install_fractures, network_length
+from .fractures import fracture_network, fracture_stats, install_fractures
 from .lattice import hex_lattice, lattice_pairs
 from .phases import joint_params, position_rule
 from .presets import preset_config, preset_raw
@@ -142,15 +142,6 @@ def make_specimen(config, seed=None, overrides=None, progress=None, force=False)
     if rods is not None:
         spec.meta["rods"] = rods  # (x, y, ux, uy) of each rod: centre [m] and unit axis
     return spec
-
-
-def fracture_stats(spec, area):
-    """{fractures, fracture_length [m], fracture_p21 [m/m^2], smooth_joints, smooth_joints_bonded} of ``spec``."""
-    length = network_length(spec.fractures)
-    sj = spec.smooth_joints
-    return {"fractures": int(spec.fractures["segments"].shape[0]), "fracture_length": length,
-            "fracture_p21": length / area, "smooth_joints": spec.n_smooth,
-            "smooth_joints_bonded": int(np.sum(sj["bonded"])) if sj else 0}  # fmt: skip
 
 
 def add_fractures(sim, cfg, say=None):

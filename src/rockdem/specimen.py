@@ -113,7 +113,8 @@ class Specimen:
         linear-contact modulus or ratio of every ball (docs/model.md 2.1 defaults);
         fj_fric sets the linear friction. Changing fj_nr resets the element
         state to all bonded with zero shear. sj_* names set the smooth joints' parameters
-        (sj_bonded also their state: 1 bonds every smooth joint, 0 unbonds it).
+        (sj_bonded also their state: 1 bonds every smooth joint, 0 unbonds it); on a specimen
+        without smooth joints they are checked and change nothing.
         """
         if material is not None and overrides:
             overrides = {**material, **overrides}
@@ -127,11 +128,12 @@ class Specimen:
         new.update(p)
         out = Specimen(**{**self.__dict__, "fj_params": new, "meta": dict(self.meta)})
         if sj_over:
-            ps = smooth_joint_arrays(sj_over, self.n_smooth, require_all=False)
-            sjd = {**self.smooth_joints, "params": {**self.smooth_joints.get("params", {}), **ps}}
-            if "sj_bonded" in ps and self.n_smooth:
-                sjd["bonded"] = ps["sj_bonded"].astype(np.uint8)
-            out.smooth_joints = sjd
+            ps = smooth_joint_arrays(sj_over, self.n_smooth, require_all=False)  # (checked even without joints)
+            if self.n_smooth:
+                sjd = {**self.smooth_joints, "params": {**self.smooth_joints["params"], **ps}}
+                if "sj_bonded" in ps:
+                    sjd["bonded"] = ps["sj_bonded"].astype(np.uint8)
+                out.smooth_joints = sjd
         n = self.n_balls
         if "fj_emod" in overrides and np.ndim(overrides["fj_emod"]) == 0:
             out.lin_emod = np.full(n, p["fj_emod"][0]) if p["fj_emod"].size else out.lin_emod

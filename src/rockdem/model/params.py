@@ -106,6 +106,8 @@ class Param:
             value = parse_quantity(value, self.dimension, f"{where}{self.name}")
         arr = np.asarray(value, dtype=np.float64)
         if arr.ndim == 0:
+            if n == 0:  # nothing to broadcast to: the value is still checked
+                self.check(float(arr), where=where)
             arr = np.full(n, float(arr))
         if arr.shape != (n,):
             raise ValueError(f"{where}{self.name}: expected a scalar or {n} values, got shape {arr.shape}")

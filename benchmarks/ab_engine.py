@@ -5,7 +5,9 @@
 Both sides run the same timed block (benchmarks/engine.py: the thesis-parametric specimen, seed 1,
 between closing platens; the fastest of 3 blocks of ``steps`` steps) in their own process, A then B,
 ``rounds`` times; the best ball-steps/s of each side is compared (the machine's noise only ever
-slows a run down). The specimen is made once with this checkout and saved to a temporary file that
+slows a run down). Each row also has ball-steps per CPU second of the process: on a machine
+shared with other jobs that is the steadier figure (with 1 thread it is the work alone; with 2
+it includes the threads' short spins at the barriers). The specimen is made once with this checkout and saved to a temporary file that
 both read (a specimen file without smooth joints is format 1, which any rockdem reads). Each row
 carries the machine load (benchmarks/timing.py). The other tree is typically ``git archive`` of a
 commit: ``git archive HEAD~1 | tar -x -C /tmp/base``.
@@ -37,10 +39,13 @@ sim.add_wall((xmax + w, ymax), (xmin - w, ymax), velocity=(0.0, -5e-3))
 set_threads({threads})
 sim.run(50)
 best = np.inf
+best_cpu = np.inf
 t0 = machine_load()
 for _ in range(3):
-    t = time.perf_counter(); sim.run({steps}); best = min(best, time.perf_counter() - t)
-print(json.dumps({{"ball_steps_per_s": sim.n * {steps} / best, "balls": sim.n, **machine_load(t0, {threads})}}))
+    t = time.perf_counter(); c = time.process_time(); sim.run({steps})
+    best = min(best, time.perf_counter() - t); best_cpu = min(best_cpu, time.process_time() - c)
+print(json.dumps({{"ball_steps_per_s": sim.n * {steps} / best, "ball_steps_per_cpu_s": sim.n * {steps} / best_cpu,
+                  "balls": sim.n, **machine_load(t0, {threads})}}))
 """
 
 
@@ -68,13 +73,16 @@ def main(argv=None):
             path = Path(tmp) / "thesis.h5"
             save_specimen(make_preset_specimen("thesis-parametric", seed=1), path)
         best = {"A": 0.0, "B": 0.0}
+        cpu = {"A": 0.0, "B": 0.0}
         for r in range(args.rounds):
             for side, src in (("A", args.base), ("B", None)):
                 row = run_side(src, path, args.threads, args.steps)
                 best[side] = max(best[side], row["ball_steps_per_s"])
+                cpu[side] = max(cpu[side], row["ball_steps_per_cpu_s"])
                 print(json.dumps({"round": r, "side": side, **row}), flush=True)
-        print(json.dumps({"best_A": round(best["A"]), "best_B": round(best["B"]),
-                          "B_over_A": round(best["B"] / best["A"], 4)}))  # fmt: skip
+        print(json.dumps({"threads": args.threads, "best_A": round(best["A"]), "best_B": round(best["B"]),
+                          "B_over_A": round(best["B"] / best["A"], 4), "best_cpu_A": round(cpu["A"]),
+                          "best_cpu_B": round(cpu["B"]), "cpu_B_over_A": round(cpu["B"] / cpu["A"], 4)}))  # fmt: skip
 
 
 if __name__ == "__main__":

@@ -8,7 +8,8 @@ DFN (two sets, dips 30 and 120 deg, kappa 20, lengths 5-20 mm, power law a = 2) 
 (one correction of a first guess) so that the given fraction of the contacts (flat joints and
 touching pairs) become bonded smooth joints (strong: nothing breaks while timed). Both systems run
 the same timed block in turn, ``rounds`` times; the best ball-steps/s of each is compared (noise only
-slows a run). Each row carries the machine load (benchmarks/timing.py).
+slows a run), and the best ball-steps per CPU second of the process (steadier on a shared machine).
+Each row carries the machine load (benchmarks/timing.py).
 """
 
 import argparse
@@ -63,13 +64,15 @@ def platens(spec, speed=5e-3):
 def timed(sim, steps, threads):
     set_threads(threads)
     sim.run(50)  # compile or load the cache, settle
-    best = np.inf
+    best = best_cpu = np.inf
     t0 = machine_load()
     for _ in range(3):
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         sim.run(steps)
         best = min(best, time.perf_counter() - t)
-    return {"ball_steps_per_s": round(sim.n * steps / best), **machine_load(t0, threads)}
+        best_cpu = min(best_cpu, time.process_time() - c)
+    return {"ball_steps_per_s": round(sim.n * steps / best), "ball_steps_per_cpu_s": round(sim.n * steps / best_cpu),
+            **machine_load(t0, threads)}  # fmt: skip
 
 
 def smooth_joint_benchmark(threads=2, rounds=5, steps=2000, fraction=0.1, seed=1):
@@ -80,15 +83,18 @@ def smooth_joint_benchmark(threads=2, rounds=5, steps=2000, fraction=0.1, seed=1
     from rockdem import System
 
     best = {"none": 0.0, "smooth": 0.0}
+    cpu = {"none": 0.0, "smooth": 0.0}
     for r in range(rounds):
         for name, state in states.items():
             row = timed(System.from_state_dict(state), steps, threads)
             best[name] = max(best[name], row["ball_steps_per_s"])
+            cpu[name] = max(cpu[name], row["ball_steps_per_cpu_s"])
             yield {"round": r, "system": name, "threads": threads, **row}
     yield {"balls": spec.n_balls, "smooth_joints": jointed.n_smooth, "flat_joints": jointed.n_bonds,
            "smooth_fraction": round(got, 4), "p21": round(p21, 1), "threads": threads,
            "best_none": best["none"], "best_smooth": best["smooth"],
-           "smooth_over_none": round(best["smooth"] / best["none"], 4)}  # fmt: skip
+           "smooth_over_none": round(best["smooth"] / best["none"], 4), "best_cpu_none": cpu["none"],
+           "best_cpu_smooth": cpu["smooth"], "cpu_smooth_over_none": round(cpu["smooth"] / cpu["none"], 4)}  # fmt: skip
 
 
 def main(argv=None):

@@ -77,7 +77,7 @@ ASSIGNMENT_KEYS = schema(
     Param("phase", None, 1, "rods: the inclusion phase (name or index); the others' balls are phase 0"),
     Param("length", "length", None, "rods: length [m] (default 0.4 x width)", lo=0, lo_open=True),
     Param("width", "length", None, "rods: width [m] (default 3 mean ball diameters of phase 0)", lo=0, lo_open=True),
-    Param("angle", "angle", 0.0, "rods: angle to the loading (y) axis [deg]; 0 = parallel to loading"),
+    Param("angle", "angle", 0.0, "rods: angle to the loading (y) axis [deg]; 0 = parallel to loading", lo=0, hi=90),
     Param("fraction", "dimensionless", 0.15, "rods: area fraction of the specimen covered by rods [-]", lo=0, hi=1,
           hi_open=True),
     Param("function", None, None, "function: 'module:name' (or a Python callable) f(x, y) -> phase index array"),
@@ -148,7 +148,7 @@ class GenesisConfig:
     rearrange_ratio: float = 1e-2
     unload: float = 0.8
     fire_dtmax: float = 0.5
-    seed: int = 0
+    seed: int = 1
     preset: str = None
     fractures: list = field(default_factory=list)  # explicit fractures, SI (rockdem.genesis.fractures)
     fracture_sets: list = field(default_factory=list)  # stochastic sets, SI
@@ -176,10 +176,24 @@ class GenesisConfig:
 
     @property
     def packing_modulus(self):
-        """E* of the frictionless packing contacts [Pa]."""
+        """E* of the frictionless packing contacts [Pa]: ``pack_emod``, else the phases' fj_emod weighted
+        by their area shares (random: the fractions; rods: the rods' area fraction; otherwise equal weights).
+
+        *Decision*: the weights make a mixture with 0% of a phase pack exactly as the specimen of the other
+        phase alone (the packing modulus only steers the packing; P_m is reached either way).
+        """
         if self.pack_emod is not None:
             return self.pack_emod
-        return float(np.mean([p.fj["fj_emod"] for p in self.phases]))
+        emod = np.array([p.fj["fj_emod"] for p in self.phases])
+        a, n = self.assignment, len(self.phases)
+        if a.kind == "random" and a.fractions is not None:
+            w = np.asarray(a.fractions, float)
+        elif a.kind == "rods":
+            w = np.zeros(n)
+            w[0], w[a.phase] = 1.0 - a.fraction, a.fraction
+        else:
+            w = np.ones(n)
+        return float(np.sum(w * emod) / np.sum(w))
 
     def phase_index(self, ref, field_name="assignment.phase"):
         if isinstance(ref, str) and not ref.lstrip("-").isdigit():
@@ -408,7 +422,7 @@ def validate(raw, seed=None, preset=None):
     method = str(raw.get("method", "pack"))
     if method not in METHODS:
         raise ValueError(f"method: {method!r} is not one of {list(METHODS)}")
-    seed = parse_seed(raw.get("seed", 0) if seed is None else seed)
+    seed = parse_seed(raw.get("seed", SEED.default) if seed is None else seed)
 
     sp = raw.get("specimen", {}) or {}
     shape = SPECIMEN_KEYS["shape"].parse(str(sp.get("shape", "rectangle")))

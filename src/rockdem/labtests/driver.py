@@ -145,6 +145,8 @@ class LabTest:
         spec = specimen.with_params(material) if self.material else specimen
         self.sim = spec.to_system()
         self.geom = test_geometry(self.sim, specimen.width, self.params["circle_fraction"])
+        if specimen.phase.size and specimen.phase.max() > 0:  # several phases: the run file keeps each ball's
+            self.geom["ball_phase"] = np.asarray(specimen.phase, np.int64)
         self.setup()
         self.geom["quasi_static_limit"] = quasi_static_limit(self.params, self.geom["h0"])
         add_measurement_sets(self.geom, self.sim)

@@ -103,6 +103,62 @@ def test_set_reaches_p21_within_one_fracture_and_is_reproducible():
     assert inside and (net["segments"][:, [1, 3]] >= -1e-15).all()
 
 
+def _regular_cfg(**s):
+    raw = preset_raw("small")
+    raw["smooth_joint"] = dict(SJ)
+    raw["fracture_sets"] = [{"dip": 30.0, "spacing": "3mm", **s}]
+    return validate(raw, seed=3)
+
+
+def _line_offsets(net, dip):
+    """Each trace's signed distance from the origin along the set's normal, and its position along the line."""
+    u = np.array([math.cos(math.radians(dip)), math.sin(math.radians(dip))])
+    n = np.array([-u[1], u[0]])
+    seg = net["segments"]
+    return seg[:, :2] @ n, seg[:, 2:] @ n, seg[:, :2] @ u, seg[:, 2:] @ u
+
+
+@pytest.mark.parametrize("dip", [0.0, 30.0, 90.0, 135.0])
+def test_regular_set_lines_are_parallel_and_spaced(dip):
+    """Through-going lines (persistence 1): every trace at the set's dip, both ends on the specimen's edge,
+    consecutive lines exactly ``spacing`` apart along their normal, P21 = 1 / spacing up to the end lines."""
+    cfg = _regular_cfg(dip=dip)
+    net = fracture_network(cfg)
+    o0, o1, _, _ = _line_offsets(net, dip)
+    np.testing.assert_allclose(o0, o1, atol=1e-12)  # each trace lies along the dip
+    np.testing.assert_allclose(net["dip"], dip % 180.0)
+    np.testing.assert_allclose(np.diff(np.sort(o0)), 3e-3, rtol=1e-9)
+    seg = net["segments"]
+    on_edge = lambda x, y: np.isclose(x, 0) | np.isclose(x, cfg.width) | np.isclose(y, 0) | np.isclose(y, cfg.height)  # noqa: E731
+    assert on_edge(seg[:, 0], seg[:, 1]).all() and on_edge(seg[:, 2], seg[:, 3]).all()
+    if dip in (0.0, 90.0):  # a line across the whole specimen: P21 = (lines x its length) / area exactly
+        across = cfg.width if dip == 0.0 else cfg.height
+        assert network_length(net) == pytest.approx(len(seg) * across, rel=1e-12)
+        assert len(seg) == pytest.approx((cfg.height if dip == 0.0 else cfg.width) / 3e-3, abs=1)
+
+
+@pytest.mark.parametrize("persistence", [0.25, 0.6])
+def test_regular_set_persistence_is_the_jointed_fraction_of_each_line(persistence):
+    """On each line the traces are ``length`` long with rock bridges of length (1 - p) / p between them
+    (the end traces clipped by the edges), so the jointed fraction of the line is p."""
+    L = 2e-3
+    cfg = _regular_cfg(dip=0.0, persistence=persistence, length="2mm")
+    net = fracture_network(cfg)
+    o0, _, a, b = _line_offsets(net, 0.0)
+    lines = np.unique(np.round(o0, 12))
+    assert len(lines) >= 5
+    for o in lines:
+        on = np.isclose(o0, o)
+        lo, hi = np.sort(np.minimum(a[on], b[on])), np.sort(np.maximum(a[on], b[on]))
+        inner = (lo > 1e-12) & (hi < cfg.width - 1e-12)
+        np.testing.assert_allclose((hi - lo)[inner], L, rtol=1e-9)
+        np.testing.assert_allclose(lo[1:] - hi[:-1], L * (1 - persistence) / persistence, rtol=1e-9)
+    # P21 = p / spacing, up to the clipped ends (one trace per line at most)
+    assert network_length(net) / cfg.area == pytest.approx(persistence / 3e-3, abs=len(lines) * L / cfg.area)
+    again = fracture_network(_regular_cfg(dip=0.0, persistence=persistence, length="2mm"))
+    np.testing.assert_array_equal(net["segments"], again["segments"])  # same seed, same network
+
+
 @pytest.mark.parametrize("kappa", [2.0, 30.0])
 def test_set_dips_follow_the_von_mises_law(kappa):
     from scipy.special import i0e, i1e
@@ -249,6 +305,17 @@ BAD = [
     ({"fracture_sets": [{"dip": 0, "kappa": 5, "length": "1um", "p21": "1e9/m", **SJ}]}, "fractures of mean"),
     ({"fracture_sets": [{"dip": 0, "kappa": 5, "length": "1mm", "p21": "10/m"}]}, "sj_kn: missing"),
     ({"smooth_joint": {"sj_kk": 1}, "fractures": []}, "sj_kk"),
+    ({"fracture_sets": [{"dip": 0, "spacing": "2mm", "p21": "10/m", **SJ}]}, "not both"),
+    ({"fracture_sets": [{"dip": 0, "spacing": "-2mm", **SJ}]}, "spacing"),
+    ({"fracture_sets": [{"dip": 0, "spacing": "2mm", "persistence": 0, "length": "1mm", **SJ}]}, "persistence"),
+    ({"fracture_sets": [{"dip": 0, "spacing": "2mm", "persistence": 1.5, "length": "1mm", **SJ}]}, "persistence"),
+    ({"fracture_sets": [{"dip": 0, "spacing": "2mm", "persistence": 0.5, **SJ}]}, "length: missing"),
+    ({"fracture_sets": [{"dip": 0, "spacing": "2mm", "kappa": 5, **SJ}]}, "kappa"),
+    ({"fracture_sets": [{"dip": 0, "kappa": 5, "length": "1mm", "persistence": 0.5, "p21": "10/m", **SJ}]},
+     "only for a regular set"),
+    ({"fracture_sets": [{"dip": 0, "kappa": 5, "length": "1mm", **SJ}]}, "p21: missing"),
+    ({"fracture_sets": [{"dip": 0, "length": "1mm", "p21": "10/m", **SJ}]}, "kappa: missing"),
+    ({"fracture_sets": [{"dip": 0, "spacing": "1um", "persistence": 0.5, "length": "1um", **SJ}]}, "traces"),
 ]
 
 

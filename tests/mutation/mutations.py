@@ -34,6 +34,7 @@ T_COMP = "tests/test_labtests_compression.py"
 T_TENS = "tests/test_labtests_tension.py"
 T_CAL = "tests/test_calibrate.py"
 T_REF = "tests/test_kernels_reference.py"
+T_SJ = "tests/test_smooth_joint.py"
 
 
 @dataclass(frozen=True)
@@ -166,4 +167,14 @@ MUTATIONS = [
              ((CRACKS, "ang = math.degrees(math.atan2(ty, tx)) % 180.0",
                "ang = math.degrees(math.atan2(ny, nx)) % 180.0"),),
              (f"{T_REF}::test_collect_cracks",)),
+    # ------------------------------------------------------------------ the smooth-joint law (issue 12)
+    Mutation("sj-dilation-sign", "smooth-joint dilation that closes the joint as it slides",
+             ((LAWS, "ud += tanda * slip", "ud -= tanda * slip"),),
+             (f"{T_SJ}::test_dilation_raises_the_stress_free_opening_by_tan_da_per_unit_slip",), "issue 12"),
+    Mutation("sj-residual-friction-is-fa", "an unbonded smooth joint sliding at tan(sj_fa) instead of sj_fric",
+             ((LAWS, "cap = -fric * fn", "cap = -tanfa * fn"),),
+             (f"{T_SJ}::test_unbonded_block_slides_at_friction_times_normal_force",), "issue 12"),
+    Mutation("sj-shear-stiffness-kn", "smooth-joint shear force from sj_kn instead of sj_ks",
+             ((LAWS, "f_try = fs - ks * area * ds", "f_try = fs - kn * area * ds"),),
+             (f"{T_SJ}::test_joint_stiffness_is_kn_ks_times_the_summed_areas",), "issue 12"),
 ]

@@ -477,7 +477,7 @@ def _fractures(raw, cfg):
     cfg.fractures = validate_fractures(raw.get("fractures") or [], defaults, cfg.shape, cfg.width, cfg.height)
     cfg.fracture_sets = validate_sets(raw.get("fracture_sets") or [], defaults)
     for k, s in enumerate(cfg.fracture_sets):
-        check_set_size(s, cfg.area, f"fracture_sets.{k}.")
+        check_set_size(s, cfg.area, f"fracture_sets.{k}.", span=math.hypot(cfg.width, cfg.height))
 
 
 def _assignment(a, cfg):

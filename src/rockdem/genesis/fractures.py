@@ -8,7 +8,12 @@ axis y) and length [m]. Fractures come from
 - stochastic ``[[fracture_sets]]``: centres uniform in the specimen, dips from a von Mises
   (2D Fisher) distribution about the set's mean dip with concentration kappa > 0, lengths
   fixed or from a power law p(l) ~ l^-a between bounds, added until the clipped trace length
-  per specimen area (P21 [m/m^2]) is closest to the set's P21.
+  per specimen area (P21 [m/m^2]) is closest to the set's P21;
+- regular ``[[fracture_sets]]`` (``spacing`` instead of ``p21``): parallel lines at the set's dip,
+  ``spacing`` [m] apart (measured along their normal), each a row of traces of ``length`` with
+  rock bridges between them so that the jointed fraction of the line is the ``persistence``
+  p in (0, 1] (bridge = length (1 - p) / p; p = 1: through-going lines). The lines' offset
+  and each row's start are uniform random (seeded); P21 = p / spacing away from the edges.
 
 Every fracture is clipped to the specimen (rectangle [0, W] x [0, H] or the disk of diameter D
 centred at (D/2, D/2)). After bonding, every flat joint and every touching pair whose segment
@@ -41,13 +46,16 @@ FRACTURE_TABLE_KEYS = {"csv", *FRACTURE_KEYS, *SMOOTH_JOINT}
 SET_KEYS = schema(
     Param("name", None, None, "set name"),
     Param("dip", "angle", REQUIRED, "mean dip of the set [deg]"),
-    Param("kappa", "dimensionless", REQUIRED, "von Mises-Fisher concentration of the dip [-] (> 0)", lo=0,
-          lo_open=True),
+    Param("kappa", "dimensionless", None, "von Mises-Fisher concentration of the dip [-] (> 0; required for a "
+          "stochastic set)", lo=0, lo_open=True),
     Param("length", "length", None, "fixed fracture length [m]", lo=0, lo_open=True),
     Param("length_min", "length", None, "power law: smallest length [m]", lo=0, lo_open=True),
     Param("length_max", "length", None, "power law: largest length [m]", lo=0, lo_open=True),
     Param("exponent", "dimensionless", None, "power law: a in p(l) ~ l^-a [-]", lo=0),
-    Param("p21", "per_length", REQUIRED, "fracture trace length per specimen area P21 [m/m^2]", lo=0),
+    Param("p21", "per_length", None, "fracture trace length per specimen area P21 [m/m^2] (a stochastic set)", lo=0),
+    Param("spacing", "length", None, "a regular set: distance between its parallel lines [m]", lo=0, lo_open=True),
+    Param("persistence", "dimensionless", None, "a regular set: jointed fraction of each line (0, 1] [-] "
+          "(default 1: through-going)", lo=0, hi=1, lo_open=True),
     Param("seed", "count", None, "the set's seed (default: from the specimen seed and the set index)", lo=0,
           hi=2**63 - 1, integer=True),
 )
@@ -153,6 +161,16 @@ def validate_sets(raw, defaults):
                 s[key] = p.default
         s["name"] = str(s["name"] if s["name"] is not None else f"set{k}")
         power = [key for key in ("length_min", "length_max", "exponent") if s[key] is not None]
+        if s["spacing"] is not None:  # a regular set of parallel lines
+            _check_regular(s, power, where)
+            s["params"] = _sj(table, defaults, where)
+            out.append(s)
+            continue
+        for key in ("p21", "kappa"):
+            if s[key] is None:
+                raise ValueError(f"{where}{key}: missing ({SET_KEYS[key].doc}; or give spacing for a regular set)")
+        if s["persistence"] is not None:
+            raise ValueError(f"{where}persistence: only for a regular set (give spacing instead of p21)")
         if s["length"] is not None and power:
             raise ValueError(f"{where}length: give a fixed length or length_min, length_max, exponent, not both")
         if s["length"] is None:
@@ -168,8 +186,33 @@ def validate_sets(raw, defaults):
     return out
 
 
-def check_set_size(s, area, where):
-    """ValueError if set ``s`` would need more than MAX_FRACTURES fractures for its P21 over ``area`` [m^2]."""
+def _check_regular(s, power, where):
+    """A regular set: spacing, not p21; no power law; a length when the persistence is below 1."""
+    if s["p21"] is not None:
+        raise ValueError(f"{where}p21: give p21 (a stochastic set) or spacing (a regular one), not both")
+    if power:
+        raise ValueError(f"{where}{power[0]}: a regular set has one fixed length (or none: through-going lines)")
+    if s["kappa"] is not None:
+        raise ValueError(f"{where}kappa: a regular set's lines are parallel (no dip scatter); leave kappa out")
+    if s["persistence"] is None:
+        s["persistence"] = 1.0
+    if s["persistence"] < 1.0 and s["length"] is None:
+        raise ValueError(f"{where}length: missing (a regular set with persistence {s['persistence']:g} < 1 needs "
+                         "the length of its traces)")  # fmt: skip
+    s["length_dist"] = "regular"
+
+
+def check_set_size(s, area, where, span=None):
+    """ValueError if set ``s`` would need more than MAX_FRACTURES fractures for its P21 over ``area`` [m^2]
+    (a regular set: its lines across the specimen's diagonal ``span`` [m] times the traces per line)."""
+    if s["length_dist"] == "regular":
+        span = span if span is not None else 2.0 * math.sqrt(area)
+        per_line = 1.0 if s["persistence"] >= 1.0 else span * s["persistence"] / s["length"] + 2.0
+        n = (span / s["spacing"] + 1.0) * per_line
+        if n > MAX_FRACTURES:
+            raise ValueError(f"{where}spacing: {s['spacing']:g} m needs about {n:.3g} traces (at most "
+                             f"{MAX_FRACTURES}); raise the spacing or the length")  # fmt: skip
+        return
     mean = s["length"] if s["length_dist"] == "fixed" else mean_power_length(s["length_min"], s["length_max"],
                                                                               s["exponent"])  # fmt: skip
     if s["p21"] * area / mean > MAX_FRACTURES:
@@ -257,9 +300,46 @@ def set_seed_sequence(s, k, seed):
     return np.random.SeedSequence(seed, spawn_key=(100 + k,))
 
 
+def regular_set(s, rng, shape, width, height):
+    """Traces of a regular set (module docstring): list of (x, y, dip, length, q0, q1), clipped.
+
+    Lines at dip d (direction u = (cos d, sin d), normal n = (-sin d, cos d)) through the specimen's
+    centre c plus o n, o = o0 + j spacing (o0 uniform in [0, spacing)), over the half-diagonal R; on
+    each line traces [t, t + length] at t = t0 + i (length / p) (t0 uniform in [0, length / p)).
+    """
+    dip = s["dip"] % 180.0
+    u = np.array([math.cos(math.radians(dip)), math.sin(math.radians(dip))])
+    n = np.array([-u[1], u[0]])
+    c = np.array([0.5 * width, 0.5 * (width if shape == "disk" else height)])
+    half = 0.5 * math.hypot(width, width if shape == "disk" else height)
+    sp, p = s["spacing"], s["persistence"]
+    o0 = rng.uniform(0.0, sp)
+    out = []
+    for j in range(math.ceil((-half - o0) / sp), math.floor((half - o0) / sp) + 1):
+        base = c + (o0 + j * sp) * n
+        if p >= 1.0:
+            spans = [(-half - 1.0, half + 1.0)]  # the whole line (clipped below)
+        else:
+            period = s["length"] / p
+            t0 = rng.uniform(0.0, period)
+            first = math.floor((-half - s["length"] - t0) / period)
+            spans = [(t0 + i * period, t0 + i * period + s["length"])
+                     for i in range(first, math.ceil((half - t0) / period) + 1)]  # fmt: skip
+        for ta, tb in spans:
+            clipped = clip_segment(base + ta * u, base + tb * u, shape, width, height)
+            if clipped is None:
+                continue
+            mid = 0.5 * (clipped[0] + clipped[1])
+            out.append((float(mid[0]), float(mid[1]), dip, float(tb - ta), clipped[0], clipped[1]))
+    return out
+
+
 def generate_set(s, k, seed, shape, width, height, area):
-    """Fractures of set ``s`` (index ``k``): list of (x, y, dip, length, q0, q1), clipped, P21 closest to the set's."""
+    """Fractures of set ``s`` (index ``k``): list of (x, y, dip, length, q0, q1), clipped, P21 closest to the set's
+    (a regular set: :func:`regular_set`)."""
     rng = np.random.default_rng(set_seed_sequence(s, k, seed))
+    if s["length_dist"] == "regular":
+        return regular_set(s, rng, shape, width, height)
     target = s["p21"] * area
     out = []
     total = 0.0

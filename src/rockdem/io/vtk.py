@@ -17,15 +17,20 @@ Each snapshot ``k`` writes separate datasets, so that they can be shown and filt
   ``radius``, scale factor 2) draws the balls;
 - ``NAME_bonds_KKKK.vtp``: one line cell per contact (centre to centre; the points are
   the ball centres) with cell data ``state`` (0 linear contact, 1 intact flat joint,
-  2 partly broken, 3 every element broken, still in contact), ``bonded`` (bonded
-  elements), ``joint`` (row in /specimen/bond_a, -1 for linear contacts), ``force``
-  (3-vector on ball b [N]) and ``normal_force`` (compression positive [N]);
+  2 partly broken, 3 every element broken, still in contact, 4 smooth joint, 5 smooth
+  joint whose bond broke in this run), ``bonded`` (bonded elements), ``joint`` (row in
+  /specimen/bond_a, -1 for linear contacts and smooth joints), ``smooth`` (row in
+  /specimen/smooth_a, -1 otherwise), ``force`` (3-vector on ball b [N]) and
+  ``normal_force`` (compression positive [N]);
 - ``NAME_cracks_KKKK.vtp``: one line cell per crack formed up to that snapshot (an
   element-long segment along the broken interface) with cell data ``mode`` (1 tension,
-  2 shear), ``step`` and ``time``;
-- ``NAME_walls_KKKK.vtp`` (tests with walls, i.e. the platens of ucs): one line per wall.
+  2 shear; 3, 4 the same of a smooth joint), ``step`` and ``time``;
+- ``NAME_walls_KKKK.vtp`` (tests with walls, i.e. the platens of ucs): one line per wall;
+- ``NAME_fractures.vtp`` (a jointed specimen): one line per fracture trace (clipped to the
+  specimen, /specimen/fracture_segments) with cell data ``fracture`` (its row) and ``set``
+  (-1 explicit, k the k-th set); written once, the traces do not move.
 
-``NAME.pvd`` lists all of them per time step (``part`` 0, 1, 2, 3, with ``name``),
+``NAME.pvd`` lists all of them per time step (``part`` 0, 1, 2, 3, 4, with ``name``),
 and ``NAME_balls.pvd``, ``NAME_bonds.pvd``, ... each kind alone (the one to Glyph).
 :func:`export_run` writes all of this from a run file.
 """
@@ -43,7 +48,7 @@ from .atomic import atomic_write_bytes, atomic_write_text
 from .runfile import RunFileError, read_run
 from .specimen_file import load_specimen
 
-KINDS = ("balls", "bonds", "cracks", "walls")
+KINDS = ("balls", "bonds", "cracks", "walls", "fractures")
 BLOCK = 1 << 15  # uncompressed bytes per zlib block (VTK's default)
 ZLIB_LEVEL = 6
 _TYPES = {"Int64": "<i8", "Float64": "<f8"}
@@ -276,7 +281,9 @@ def write_snapshot(out_dir, name, k, balls, bonds, cracks, walls=None, ascii=Fal
     out_dir = Path(out_dir)
     pos = np.asarray(balls["positions"], float)
     n = len(pos)
-    names = {kind: f"{name}_{kind}_{k:04d}.vtp" for kind in KINDS if kind != "walls" or walls is not None}
+    names = {kind: f"{name}_{kind}_{k:04d}.vtp" for kind in KINDS[:3]}
+    if walls is not None:
+        names["walls"] = f"{name}_walls_{k:04d}.vtp"
     pd = {key: v for key, v in balls.items() if key != "positions" and np.ndim(v) >= 1 and len(v) == n}
     _write_vtp(out_dir / names["balls"], polydata(pos, pd, verts=True, ascii=ascii))
     a = np.asarray(bonds["a"], np.int64)
@@ -294,7 +301,7 @@ def write_snapshot(out_dir, name, k, balls, bonds, cracks, walls=None, ascii=Fal
 
 
 # ---------------------------------------------------------------------- run files
-def _bond_lines(snap, bond_a, bond_b, bond_nr, pos):
+def _bond_lines(snap, bond_a, bond_b, bond_nr, pos, smooth=None):
     """Active joints and loaded linear contacts of a snapshot as line-cell arrays."""
     el = np.asarray(snap["bonded"])
     el = el.reshape(len(el), -1)
@@ -307,6 +314,16 @@ def _bond_lines(snap, bond_a, bond_b, bond_nr, pos):
     b = [np.asarray(bond_b, np.int64)[j]]
     force = [np.asarray(snap["bond_force"], float).reshape(-1, 2)[j]]
     states, nb, joint = [state], [bonded[j]], [j.astype(np.int64)]
+    sm = [np.full(len(j), -1, np.int64)]
+    if smooth is not None and "smooth_joint_force" in snap:  # (a, b, broken (S,) bool up to this snapshot)
+        sa, sb, broken = smooth
+        a.append(np.asarray(sa, np.int64))
+        b.append(np.asarray(sb, np.int64))
+        force.append(np.asarray(snap["smooth_joint_force"], float).reshape(-1, 2))
+        states.append(np.where(broken, 5, 4).astype(np.int64))
+        nb.append(np.zeros(len(sa), np.int64))
+        joint.append(np.full(len(sa), -1, np.int64))
+        sm.append(np.arange(len(sa), dtype=np.int64))
     ca = np.asarray(snap.get("contact_a", []), np.int64)
     if len(ca):
         a.append(ca)
@@ -315,13 +332,15 @@ def _bond_lines(snap, bond_a, bond_b, bond_nr, pos):
         states.append(np.zeros(len(ca), np.int64))
         nb.append(np.zeros(len(ca), np.int64))
         joint.append(np.full(len(ca), -1, np.int64))
+        sm.append(np.full(len(ca), -1, np.int64))
     a, b, force = np.concatenate(a), np.concatenate(b), np.concatenate(force)
     L = pos[b] - pos[a]
     d = np.hypot(L[:, 0], L[:, 1])
     nvec = L / np.where(d > 0, d, 1.0)[:, None]
     normal = np.einsum("ij,ij->i", force, nvec)  # force on b along a->b pushes b away: compression positive
     return {"a": a, "b": b, "state": np.concatenate(states), "bonded": np.concatenate(nb),
-            "joint": np.concatenate(joint), "force": force, "normal_force": normal}  # fmt: skip
+            "joint": np.concatenate(joint), "smooth": np.concatenate(sm), "force": force,
+            "normal_force": normal}  # fmt: skip
 
 
 def _sigma(snap):
@@ -388,6 +407,21 @@ def export_record(rec, out_dir, name, ascii=False):
     pos0 = main.geometry.get("pos0")
     out_dir.mkdir(parents=True, exist_ok=True)
     entries, per_kind, files, rows = [], {k: [] for k in KINDS}, [], []
+    sa = sp.get("smooth_a")
+    smooth_broken = None
+    if sa is not None and len(sa):
+        sj_modes = np.isin(np.asarray(cracks["mode"]), (3, 4))
+        sj_index = np.asarray(cracks.get("contact", np.full(len(sj_modes), -1)), np.int64)
+        sj_step = np.asarray(cracks["step"])
+    frac_file = None
+    segs = sp.get("fracture_segments")
+    if segs is not None and len(segs):
+        segs = np.asarray(segs, float).reshape(-1, 4)
+        frac_file = f"{name}_fractures.vtp"
+        fset = np.asarray(sp.get("fracture_set", np.full(len(segs), -1)), np.int64)
+        _write_vtp(out_dir / frac_file, segments_polydata(segs[:, :2], segs[:, 2:], {
+            "fracture": np.arange(len(segs), dtype=np.int64), "set": fset}, ascii=ascii))  # fmt: skip
+        files.append(out_dir / frac_file)
     seen_steps = set()
     for k, snap in enumerate(main.snapshots):
         attrs = snap["attrs"]
@@ -406,7 +440,13 @@ def export_record(rec, out_dir, name, ascii=False):
         sig = _sigma(snap)
         if sig is not None:
             balls["sigma_1"], balls["sigma_3"], balls["sigma_1_direction"] = sig
-        bonds = _bond_lines(snap, bond_a, bond_b, bond_nr, pos)
+        smooth = None
+        if sa is not None and len(sa):
+            smooth_broken = np.zeros(len(sa), bool)
+            hit = sj_index[sj_modes & (sj_step < step)]
+            smooth_broken[hit[(hit >= 0) & (hit < len(sa))]] = True
+            smooth = (sa, sp["smooth_b"], smooth_broken)
+        bonds = _bond_lines(snap, bond_a, bond_b, bond_nr, pos, smooth)
         keep = np.asarray(cracks["step"]) < step  # a crack at step s happened in step s + 1
         cr = {key: np.asarray(v)[keep] for key, v in cracks.items() if np.ndim(v) == 1 and len(v) == len(keep)}
         walls = None
@@ -414,6 +454,8 @@ def export_record(rec, out_dir, name, ascii=False):
             walls = {"p0": snap["walls_p0"], "p1": snap["walls_p1"]}
         names = write_snapshot(out_dir, name, k, balls, bonds, cr, walls, ascii=ascii)
         files += [out_dir / v for v in names.values()]
+        if frac_file is not None:
+            names["fractures"] = frac_file
         sample = int(attrs.get("sample", -1))
         row = {"index": k, "label": label, "step": step, "time": time, "balls": len(radius),
                "lines": len(bonds["a"]), "cracks": len(cr["x"])}  # fmt: skip

@@ -147,6 +147,9 @@ class LabTest:
         self.geom = test_geometry(self.sim, specimen.width, self.params["circle_fraction"])
         if specimen.phase.size and specimen.phase.max() > 0:  # several phases: the run file keeps each ball's
             self.geom["ball_phase"] = np.asarray(specimen.phase, np.int64)
+        if specimen.fractures:  # a jointed specimen: the run file keeps its fracture traces (VTK, report, viewer)
+            self.geom["fracture_segments"] = np.asarray(specimen.fractures["segments"], float).reshape(-1, 4)
+            self.geom["fracture_set"] = np.asarray(specimen.fractures["set"], np.int64)
         self.setup()
         self.geom["quasi_static_limit"] = quasi_static_limit(self.params, self.geom["h0"])
         add_measurement_sets(self.geom, self.sim)

@@ -78,6 +78,9 @@ class Job:
             specimen[k] = float(m.geom.get(k, math.nan))
         if "ball_phase" in m.geom:
             specimen["phase"] = m.geom["ball_phase"]
+        if "fracture_segments" in m.geom:
+            specimen["fracture_segments"] = m.geom["fracture_segments"]
+            specimen["fracture_set"] = m.geom["fracture_set"]
         done = self.complete and not checkpoint
         return RunRecord(
             test=self.test, status=status or ("complete" if done else "running"), info=json_safe(self.info),

@@ -32,8 +32,11 @@ from ..io.atomic import atomic_path
 
 STAGE_NAMES = ["undamaged", "micro-cracking (linear elastic)", "strain hardening", "fragmentation", "collapse"]
 STAGE_COLORS = ["#e8e8e8", "#cfe3f7", "#fde5b8", "#f7c6c6", "#d9cdea"]
-MODE_COLORS = {1: "#d62728", 2: "#111111"}  # tension red, shear black
-MODE_NAMES = {1: "tension", 2: "shear"}
+# crack modes (docs/model.md): flat-joint tension red, shear black; smooth-joint tension orange, shear blue
+MODE_COLORS = {1: "#d62728", 2: "#111111", 3: "#ff7f0e", 4: "#1f77b4"}
+MODE_NAMES = {1: "tension", 2: "shear", 3: "smooth-joint tension", 4: "smooth-joint shear"}
+FRACTURE_COLOR = "#2c7bb6"  # fracture traces
+SMOOTH_COLOR = "#1a9641"  # smooth-joint contacts
 
 
 def _save(fig, path, dpi, tight=True):
@@ -197,7 +200,7 @@ def _draw_cracks(ax, cracks, crack_color, lw=1.0):
     modes = np.asarray(cracks["mode"])
     if crack_color == "mode":
         handles = []
-        for m in (1, 2):
+        for m in MODE_COLORS:
             sel = modes == m
             if sel.any():
                 ax.add_collection(LineCollection(segs[sel], colors=MODE_COLORS[m], linewidths=lw, zorder=3))
@@ -206,6 +209,24 @@ def _draw_cracks(ax, cracks, crack_color, lw=1.0):
         return handles
     ax.add_collection(LineCollection(segs, colors=crack_color, linewidths=lw, zorder=3))
     return [Line2D([], [], color=crack_color, lw=1.5, label=f"cracks ({len(segs)})")]
+
+
+def _any(a):
+    return a is not None and len(a) > 0
+
+
+def draw_joints(ax, fractures=None, smooth_lines=None, lw=1.0):
+    """Fracture traces (M, 4) x0, y0, x1, y1 and smooth-joint contacts (S, 2, 2) centre to centre; legend handles."""
+    handles = []
+    if smooth_lines is not None and len(smooth_lines):
+        ax.add_collection(LineCollection(np.asarray(smooth_lines, float), colors=SMOOTH_COLOR, linewidths=lw * 1.4,
+                                         zorder=2.5))  # fmt: skip
+        handles.append(Line2D([], [], color=SMOOTH_COLOR, lw=1.5, label=f"smooth-joint contacts ({len(smooth_lines)})"))
+    if fractures is not None and len(fractures):
+        f = np.asarray(fractures, float).reshape(-1, 2, 2)
+        ax.add_collection(LineCollection(f, colors=FRACTURE_COLOR, linewidths=lw, linestyles="--", zorder=2.6))
+        handles.append(Line2D([], [], color=FRACTURE_COLOR, lw=1.0, ls="--", label=f"fractures ({len(f)})"))
+    return handles
 
 
 def _draw_walls(ax, walls):
@@ -253,17 +274,19 @@ def specimen_figure(path, *args, **kwargs):
 
 def specimen_plot(positions, radius, values=None, cracks=None, title="", cmap="viridis", label="", categorical=False,
                   crack_color="mode", walls=None, norm=None, ball_alpha=1.0, highlight=None, highlight_label="grips",
-                  legend_name="fragment"):  # fmt: skip
+                  legend_name="fragment", fractures=None, smooth_lines=None):  # fmt: skip
     """Balls as disks coloured by ``values`` (N,), cracks (dict x, y, angle_deg, length, mode) as segments (a Figure).
 
     values None: plain light-grey balls (so that the cracks stand out); categorical:
     ``values`` are fragment labels (0 the largest, -1 never bonded), each fragment
     gets its own colour and the legend lists the largest. walls: (p0, p1) end points;
-    highlight: indices of balls drawn darker (with values None), e.g. the tension grips.
+    highlight: indices of balls drawn darker (with values None), e.g. the tension grips;
+    fractures (M, 4) traces and smooth_lines (S, 2, 2) contacts: see :func:`draw_joints`.
     """
     pos = np.asarray(positions, float)
     r = np.asarray(radius, float)
-    fig, ax = _subplots(_figure_for(pos, r, extra_width=2.4 if (categorical or cracks) else 1.6))
+    fig, ax = _subplots(_figure_for(pos, r, extra_width=2.4 if (categorical or cracks or _any(fractures) or _any(smooth_lines))
+                                         else 1.6))  # fmt: skip
     handles = []
     if values is None:
         face = np.tile(np.array([0.85, 0.85, 0.85, ball_alpha]), (len(r), 1))
@@ -287,6 +310,7 @@ def specimen_plot(positions, radius, values=None, cracks=None, title="", cmap="v
         coll = _disks(ax, pos, r, cmap=cmap, norm=norm, linewidths=0)
         coll.set_array(np.asarray(values, float))
         fig.colorbar(coll, ax=ax, shrink=0.7, label=label)
+    handles += draw_joints(ax, fractures, smooth_lines)
     handles += _draw_cracks(ax, cracks, crack_color)
     _draw_walls(ax, walls)
     _frame(ax, pos, r, title, walls)
@@ -371,7 +395,7 @@ def rosette_plot(angle_deg, modes=None, bins=18, title="crack orientations"):
         groups = [(a, "all cracks", "0.45")]
     else:
         m = np.asarray(modes)
-        groups = [(a[m == k], f"{MODE_NAMES[k]} ({int((m == k).sum())})", MODE_COLORS[k]) for k in (1, 2)]
+        groups = [(a[m == k], f"{MODE_NAMES[k]} ({int((m == k).sum())})", MODE_COLORS[k]) for k in MODE_NAMES]
     bottom = np.zeros(bins)
     for sub, lab, col in groups:
         hist = np.histogram(sub, edges)[0]

@@ -236,22 +236,52 @@ def _end(d):
     return end, lab, cracks if lab == "end" else _cracks_until(cracks, end["attrs"].get("step"))
 
 
+def _joint_lines(d, positions):
+    """(fracture traces (M, 4) or None, smooth-joint contacts centre to centre (S, 2, 2) or None) of a run."""
+    sp = d["specimen"]
+    frac = sp.get("fracture_segments")
+    frac = np.asarray(frac, float).reshape(-1, 4) if frac is not None and len(frac) else None
+    sa, sb = sp.get("smooth_a"), sp.get("smooth_b")
+    if sa is None or not len(sa):
+        return frac, None
+    pos = np.asarray(positions, float)
+    return frac, np.stack([pos[np.asarray(sa, np.int64)], pos[np.asarray(sb, np.int64)]], axis=1)
+
+
+def _specimen_joints(d):
+    start, radius = d["snapshots"].get("start"), d["specimen"].get("radius")
+    if start is None or radius is None:
+        return None
+    frac, smooth = _joint_lines(d, start["positions"])
+    if frac is None and smooth is None:
+        return None
+    nf, ns = 0 if frac is None else len(frac), 0 if smooth is None else len(smooth)
+    fig = F.specimen_plot(start["positions"], np.asarray(radius), None, walls=_walls(start), fractures=frac,
+                          smooth_lines=smooth, title=f"joints: {nf} fractures, {ns} smooth-joint contacts")  # fmt: skip
+    return fig, ("The jointed specimen at the start of the test: dashed blue lines, the fracture traces "
+                 "(clipped to the specimen); green, the contacts they cross, which are smooth joints (their "
+                 "forces act in the joint's frame, docs/model.md 2.3), drawn from centre to centre.")  # fmt: skip
+
+
 def _specimen_cracks(d):
     got = _end(d)
     if got is None:
         return None
     end, lab, cr_end = got
+    frac, _ = _joint_lines(d, end["positions"])
     when = "end of the test" if lab == "end" else f"latest snapshot ({lab})"
     ncr = 0 if cr_end is None else len(cr_end["x"])
     g = d["geometry"]
     grips = np.concatenate([g["grip_top"], g["grip_bottom"]]) if "grip_top" in g and "grip_bottom" in g else None
     fig = F.specimen_plot(end["positions"], d["specimen"]["radius"], None, cracks=cr_end, walls=_walls(end),
                           title=f"{when} (step {end['attrs'].get('step', '?')}): {ncr} cracks",
-                          highlight=grips)  # fmt: skip
+                          highlight=grips, fractures=frac)  # fmt: skip
     return fig, ("The specimen at the end of the test; each crack (a broken flat-joint "
                  "element) is drawn as an element-long segment along its interface, at the "
                  "position where it broke: red tension, black shear. Dark grey bars: platens "
-                 "(ucs); darker balls: the grips (tension).")
+                 "(ucs); darker balls: the grips (tension)."
+                 + (" Dashed blue: the fracture traces (as placed); orange and blue segments: broken smooth "
+                    "joints (tension, shear)." if frac is not None else ""))  # fmt: skip
 
 
 def _fragments(d):
@@ -322,7 +352,8 @@ def _specimen_phase(d):
 BUILDERS = {"stress_strain": (_stress_strain, 120), "crack_stresses": (_crack_stresses, 120),
             "specimen_cracks": (_specimen_cracks, 130),
             "fragments": (_fragments, 130), "principal_stress": (_principal_stress, 120), "rosette": (_rosette, 120),
-            "specimen_radius": (_specimen_radius, 130), "specimen_phase": (_specimen_phase, 130)}  # fmt: skip
+            "specimen_radius": (_specimen_radius, 130), "specimen_phase": (_specimen_phase, 130),
+            "specimen_joints": (_specimen_joints, 130)}  # fmt: skip
 
 
 def report_figure(d, name):
@@ -506,7 +537,7 @@ def run_html(d, figs, out_dir):
                  + "</div>")  # fmt: skip
     parts.append("<h2>Principal stresses</h2>" + fig("principal_stress"))
     parts.append("<h2>Crack orientations and the packing</h2><div class='grid'>" + fig("rosette")
-                 + fig("specimen_radius") + fig("specimen_phase") + "</div>")  # fmt: skip
+                 + fig("specimen_radius") + fig("specimen_phase") + fig("specimen_joints") + "</div>")  # fmt: skip
     fr = d["fragments"]
     if fr and "sizes" in fr:
         sizes = np.asarray(fr["sizes"])
@@ -526,6 +557,10 @@ def run_html(d, figs, out_dir):
     rows = [["balls", _num(spa.get("n_balls"))], ["flat joints", _num(spa.get("n_bonds"))],
             ["width W [mm]", _num(spa.get("width"), 1e3)], ["height [mm]", _num(spa.get("height"), 1e3)],
             ["H0 [mm]", _num(spa.get("h0"), 1e3)]]  # fmt: skip
+    if spa.get("n_smooth"):
+        rows.append(["smooth joints", _num(spa.get("n_smooth"))])
+    if "fracture_segments" in sp and len(sp["fracture_segments"]):
+        rows.append(["fractures", _num(len(sp["fracture_segments"]))])
     if "radius" in sp and len(sp["radius"]):
         rows.append(["radius [mm]", f"{_num(sp['radius'].min(), 1e3)} - {_num(sp['radius'].max(), 1e3)}"])
     for k in ("seed", "specimen_path", "specimen_hash", "code_version", "created_utc"):

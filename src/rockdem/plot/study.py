@@ -224,7 +224,7 @@ def rosettes_figure(panels, path, bins=18):
         a = np.mod(np.asarray(ang, float), 180.0)
         m = np.asarray(mode)
         bottom = np.zeros(bins)
-        for md in (1, 2):
+        for md in MODE_COLORS:
             h = np.histogram(a[m == md], edges)[0]
             for off in (0.0, np.pi):
                 ax.bar(np.radians(edges[:-1]) + off + width / 2, h, width=width, bottom=bottom, color=MODE_COLORS[md],

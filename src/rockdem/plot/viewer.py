@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from ..io.atomic import atomic_write_text
-from .labtest import MODE_COLORS, fragment_colors
+from .labtest import FRACTURE_COLOR, MODE_COLORS, MODE_NAMES, SMOOTH_COLOR, fragment_colors
 
 ASSETS = resources.files(__package__) / "assets"
 UPLOT_VERSION = "1.6.32"
@@ -98,7 +98,9 @@ def viewer_data(d):
     Arrays are base64 typed arrays (see :func:`_b64`): ``radius`` [mm] (N,), ``positions``
     [mm] (S, N, 2), ``fragment`` (S, N) (-1 never bonded), ``sigma_1`` / ``sigma_3`` [MPa]
     (S, N) compression positive where the run file has ball stresses; cracks in step order
-    (x, y [mm], angle [deg], length [mm], mode 1 tension / 2 shear, step); the series
+    (x, y [mm], angle [deg], length [mm], mode 1 tension / 2 shear / 3, 4 the same of a smooth joint,
+    step); a jointed specimen's ``fractures`` ([x0, y0, x1, y1] mm each) and ``smooth_a``,
+    ``smooth_b`` (the smooth-joint pairs, drawn centre to centre); the series
     (strain [%], stress [MPa], crack counts), one row per sample.
     """
     snaps = _ordered_snapshots(d.get("snapshot_list") or list(d["snapshots"].values()))
@@ -135,6 +137,8 @@ def viewer_data(d):
         "fragment": _b64(frag, "i2" if frag.size == 0 or (frag.min() >= -1 and frag.max() < 32767) else "i4"),
         "fragment_colors": [_hex(c) for c in fragment_colors(np.arange(40))], "fragment_never": "#ededed",
         "mode_colors": {str(k): v for k, v in MODE_COLORS.items()},
+        "mode_names": {str(k): v for k, v in MODE_NAMES.items()},
+        "fracture_color": FRACTURE_COLOR, "smooth_color": SMOOTH_COLOR,
         "stress_label": STRESS_LABELS.get(test, "stress [MPa]"),
     }  # fmt: skip
     sig = [_principals(sn) for sn in snaps]
@@ -143,6 +147,11 @@ def viewer_data(d):
             arr = np.stack([x[j] for x in sig]) * 1e-6
             out[name] = _b64(arr, "f4")
             out[name + "_scale"] = stress_scale(arr)
+    sp = d["specimen"]
+    if sp.get("fracture_segments") is not None and len(sp["fracture_segments"]):
+        out["fractures"] = (np.asarray(sp["fracture_segments"], float).reshape(-1, 4) * 1e3).round(6).tolist()
+    if sp.get("smooth_a") is not None and len(sp["smooth_a"]):
+        out["smooth_a"], out["smooth_b"] = _b64(sp["smooth_a"], "i4"), _b64(sp["smooth_b"], "i4")
     g = d.get("geometry", {})
     if "grip_top" in g and "grip_bottom" in g:
         grip = np.zeros(n, np.uint8)

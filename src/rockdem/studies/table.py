@@ -22,9 +22,10 @@ import math
 import numpy as np
 
 from ..genesis.config import ASSIGNMENT_KEYS, GENESIS_KEYS, PHASE_KEYS, SPECIMEN_KEYS
+from ..genesis.fractures import FRACTURE_KEYS, SET_KEYS
 from ..io.atomic import atomic_write_bytes, atomic_write_text
 from ..labtests.params import TEST
-from ..model.params import FLAT_JOINT
+from ..model.params import FLAT_JOINT, SMOOTH_JOINT
 from .grid import kind_of
 
 # summary key of each test -> table column
@@ -45,7 +46,7 @@ AGGREGATED = ("ucs_pa", "tensile_pa", "ucs_over_tensile", "young_pa", "young_sec
               "poisson_elastic", "young_circle_pa", "poisson_circle", "ucs_strain_at_peak", "tension_strain_at_peak",
               "sigma_ci_pa", "sigma_cd_pa")  # fmt: skip
 SUFFIX = {"pressure": "_pa", "speed": "_m_per_s", "angle": "_deg", "length": "_m", "density": "_kg_per_m3",
-          "time": "_s"}  # fmt: skip
+          "time": "_s", "stress_per_length": "_pa_per_m", "per_length": "_per_m"}  # fmt: skip
 
 
 def _param(name):
@@ -56,6 +57,9 @@ def _param(name):
     if kind == "test":
         return TEST[name]
     last = name.split(".")[-1]
+    head = name.split(".")[0]
+    if head in ("fractures", "fracture_sets", "smooth_joint"):  # fractures.0.dip, fracture_sets.0.spacing, ...
+        return {**SMOOTH_JOINT, **(FRACTURE_KEYS if head == "fractures" else SET_KEYS)}.get(last)
     table = ASSIGNMENT_KEYS if name.startswith("assignment.") else {**SPECIMEN_KEYS, **GENESIS_KEYS, **PHASE_KEYS}
     return table.get(last)
 

@@ -21,6 +21,9 @@
   const C = D.cracks, NC = C.count;
   const CX = decode(C.x), CY = decode(C.y), CA = decode(C.angle), CL = decode(C.length);
   const CM = decode(C.mode), CS = decode(C.step);
+  // a jointed specimen: fracture traces [x0, y0, x1, y1] (mm, fixed) and the smooth-joint pairs (drawn between centres)
+  const FRACS = D.fractures || [], SJA = decode(D.smooth_a), SJB = decode(D.smooth_b);
+  const NSJ = SJA ? SJA.length : 0;
   const ser = {};
   for (const k in D.series) ser[k] = decode(D.series[k]);
 
@@ -137,16 +140,28 @@
       ctx.fillStyle = bc.colours[c]; ctx.fill();
       if (outline) { ctx.strokeStyle = "#b5b5b5"; ctx.lineWidth = 0.5; ctx.stroke(); }
     }
+    // joints: smooth-joint contacts (green, centre to centre) and the fracture traces (dashed blue)
+    if (showCracks.checked && (NSJ || FRACS.length)) {
+      ctx.beginPath();
+      for (let j = 0; j < NSJ; j++) {
+        const a = SJA[j], b = SJB[j];
+        ctx.moveTo(sx(POS[off + 2 * a]), sy(POS[off + 2 * a + 1])); ctx.lineTo(sx(POS[off + 2 * b]), sy(POS[off + 2 * b + 1]));
+      }
+      ctx.strokeStyle = D.smooth_color; ctx.lineWidth = 1.2; ctx.stroke();
+      ctx.beginPath();
+      for (const f of FRACS) { ctx.moveTo(sx(f[0]), sy(f[1])); ctx.lineTo(sx(f[2]), sy(f[3])); }
+      ctx.setLineDash([6, 4]); ctx.strokeStyle = D.fracture_color; ctx.lineWidth = 1.2; ctx.stroke(); ctx.setLineDash([]);
+    }
     // walls (platens)
     ctx.strokeStyle = "#555555"; ctx.lineWidth = 4; ctx.beginPath();
     for (const w of D.walls[k]) { ctx.moveTo(sx(w[0]), sy(w[1])); ctx.lineTo(sx(w[2]), sy(w[3])); }
     ctx.stroke();
     const nshow = cracksBefore(snaps[k].step);
-    let nt = 0, ns = 0;
-    for (let i = 0; i < nshow; i++) { if (CM[i] === 1) nt++; else ns++; }
+    let nt = 0, ns = 0, nj = 0;
+    for (let i = 0; i < nshow; i++) { if (CM[i] === 1) nt++; else if (CM[i] === 2) ns++; else nj++; }
     if (showCracks.checked && nshow) {
       const lw = Math.max(1.2, Math.min(3, view.s * 0.06));
-      for (const m of [1, 2]) {
+      for (const m of [1, 2, 3, 4]) {
         ctx.beginPath();
         for (let i = 0; i < nshow; i++) {
           if (CM[i] !== m) continue;
@@ -164,14 +179,19 @@
     ctx.font = "12px system-ui, sans-serif"; ctx.fillText(fmt(bar, 3) + " mm", 12, cssH - 20);
     canvas.dataset.index = String(k); canvas.dataset.step = String(snaps[k].step);
     canvas.dataset.cracks = String(nshow);
-    updateLegend(k, mode, nt, ns);
+    updateLegend(k, mode, nt, ns, nj);
   }
 
   function swatch(colour, text) {
     return '<span class="sw" style="background:' + colour + '"></span>' + text;
   }
-  function updateLegend(k, mode, nt, ns) {
+  function updateLegend(k, mode, nt, ns, nj) {
     const parts = [swatch(D.mode_colors["1"], "tension cracks " + nt), swatch(D.mode_colors["2"], "shear cracks " + ns)];
+    if (NSJ || FRACS.length) {
+      parts.push(swatch(D.mode_colors["3"], "") + swatch(D.mode_colors["4"], "broken smooth joints " + nj +
+        " (tension, shear)"), swatch(D.smooth_color, "smooth-joint contacts " + NSJ),
+        swatch(D.fracture_color, "fractures " + FRACS.length));
+    }
     if (mode === "fragment") {
       const seen = new Set();
       for (let i = 0; i < N; i++) { const f = FRAG[N * k + i]; if (f >= 0) seen.add(f); }
@@ -232,7 +252,7 @@
       }
       if (best >= 0) {
         const i = best;
-        showTip(px, py, "<b>crack</b> (" + (CM[i] === 1 ? "tension" : "shear") + ")<br>formed in step " + (CS[i] + 1) +
+        showTip(px, py, "<b>crack</b> (" + (D.mode_names[String(CM[i])] || "?") + ")<br>formed in step " + (CS[i] + 1) +
           "<br>at x = " + fmt(CX[i]) + " mm, y = " + fmt(CY[i]) + " mm<br>angle " + fmt(CA[i], 3) +
           "\u00b0, length " + fmt(CL[i], 3) + " mm");
         return;

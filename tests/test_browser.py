@@ -252,3 +252,41 @@ def test_dashboard_links_resolve_and_sorting_reorders_rows(study_dir, open_page,
     v.page.wait_for_selector("body[data-ready='1']", timeout=15000)
     assert s.errors == [] and v.errors == []
     assert re.search(r"\d+ / \d+", v.page.inner_text("#snap-label"))
+
+
+@pytest.fixture(scope="module")
+def jointed_report(tmp_path_factory):
+    """The report of a ucs run on a small specimen cut by two weak bonded smooth joints (they break)."""
+    from labtest_specimens import flat_specimen
+
+    from rockdem.genesis.fractures import explicit_network, with_fractures
+    from rockdem.labtests import run_labtest
+    from rockdem.plot.report import write_run_report
+
+    base = flat_specimen(0.006, 0.012)
+    w, h = base.width, base.height
+    joint = dict(sj_kn=1e11, sj_ks=5e10, sj_bonded=1, sj_ten=0.5e6, sj_coh=0.5e6, sj_fa=20.0, sj_fric=0.36)
+    spec = with_fractures(base, explicit_network([dict(x=w / 2, y=h / 2, dip=60.0, length=1.0, **joint),
+                                                  dict(x=w / 2, y=0.8 * h, dip=10.0, length=0.4 * w, **joint)],
+                                                 "rectangle", w, h))  # fmt: skip
+    d = tmp_path_factory.mktemp("jointed")
+    run = d / "j.h5"
+    run_labtest("ucs", spec, {"speed": "50mm/s", "sample_every": 100, "snapshot_every": 1000}, out=run)
+    return spec, run, write_run_report(run, d / "j_report")
+
+
+def test_viewer_draws_fractures_and_smooth_joints(jointed_report, open_page):
+    spec, run, rep = jointed_report
+    steps, crack_steps, crack_modes = _snapshot_steps(run)
+    v = open_page(rep["viewer"])
+    pg = v.page
+    pg.wait_for_selector("body[data-ready='1']", timeout=15000)
+    legend = pg.inner_text("#legend")
+    assert f"smooth-joint contacts {spec.n_smooth}" in legend and "fractures 2" in legend
+    pg.fill("#scrub", str(len(steps) - 1))
+    broken = int(((crack_steps < steps[-1]) & (crack_modes >= 3)).sum())
+    assert broken > 0 and f"broken smooth joints {broken}" in pg.inner_text("#legend")
+    shown = _canvas(pg)
+    pg.click("#show-cracks")  # hides the cracks and the joints
+    assert _canvas(pg) != shown
+    assert v.errors == []

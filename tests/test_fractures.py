@@ -129,7 +129,10 @@ def test_regular_set_lines_are_parallel_and_spaced(dip):
     np.testing.assert_allclose(net["dip"], dip % 180.0)
     np.testing.assert_allclose(np.diff(np.sort(o0)), 3e-3, rtol=1e-9)
     seg = net["segments"]
-    on_edge = lambda x, y: np.isclose(x, 0) | np.isclose(x, cfg.width) | np.isclose(y, 0) | np.isclose(y, cfg.height)  # noqa: E731
+
+    def on_edge(x, y):
+        return np.isclose(x, 0) | np.isclose(x, cfg.width) | np.isclose(y, 0) | np.isclose(y, cfg.height)
+
     assert on_edge(seg[:, 0], seg[:, 1]).all() and on_edge(seg[:, 2], seg[:, 3]).all()
     if dip in (0.0, 90.0):  # a line across the whole specimen: P21 = (lines x its length) / area exactly
         across = cfg.width if dip == 0.0 else cfg.height

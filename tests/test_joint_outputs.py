@@ -21,8 +21,9 @@ JOINT = dict(sj_kn=1e11, sj_ks=5e10, sj_bonded=1, sj_ten=0.5e6, sj_coh=0.5e6, sj
 def jointed_run(tmp_path_factory):
     base = flat_specimen(0.006, 0.012)  # ~160 balls
     w, h = base.width, base.height
-    net = explicit_network([dict(x=w / 2, y=h / 2, dip=60.0, length=1.0, **JOINT),
-                            dict(x=w / 2, y=0.8 * h, dip=10.0, length=0.4 * w, **JOINT)], "rectangle", w, h)  # fmt: skip
+    traces = [dict(x=w / 2, y=h / 2, dip=60.0, length=1.0, **JOINT), dict(x=w / 2, y=0.8 * h, dip=10.0,
+                                                                           length=0.4 * w, **JOINT)]  # fmt: skip
+    net = explicit_network(traces, "rectangle", w, h)
     spec = with_fractures(base, net)
     path = tmp_path_factory.mktemp("joints") / "j.h5"
     run_labtest("ucs", spec, {"speed": "50mm/s", "sample_every": 100, "snapshot_every": 1000}, out=path)

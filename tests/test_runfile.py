@@ -200,6 +200,8 @@ def test_jointed_specimen_run_file_and_bit_identical_resume(specimen, tmp_path):
     for k in ra.main.cracks:
         assert np.array_equal(ra.main.cracks[k], rb.main.cracks[k]), k
     assert a.summary()["valid"]["ucs_pa"]
+    # the resumed file keeps the fracture traces (checkpointed with the test's geometry)
+    np.testing.assert_array_equal(rb.specimen["fracture_segments"], jointed.fractures["segments"])
 
 
 def test_resume_takes_the_lock_and_cleans_what_a_killed_write_left(specimen, tmp_path):

@@ -71,7 +71,8 @@ def test_a_grid_over_spacing_and_persistence_makes_one_specimen_each(tmp_path):
     smooth = {}
     for p in points:
         spec = make_specimen(design.genesis_config(p.genesis, p.seed))
-        sp, per = float(p.genesis["fracture_sets.0.spacing"][:-2]) * 1e-3, float(p.genesis["fracture_sets.0.persistence"])
+        sp = float(p.genesis["fracture_sets.0.spacing"][:-2]) * 1e-3  # "3mm" -> 0.003
+        per = float(p.genesis["fracture_sets.0.persistence"])
         lines = math.hypot(spec.width, spec.height) / sp + 1
         assert network_length(spec.fractures) / (spec.width * spec.height) == pytest.approx(
             per / sp, abs=lines * 3e-3 / (spec.width * spec.height))  # fmt: skip

@@ -285,8 +285,8 @@ def specimen_plot(positions, radius, values=None, cracks=None, title="", cmap="v
     """
     pos = np.asarray(positions, float)
     r = np.asarray(radius, float)
-    fig, ax = _subplots(_figure_for(pos, r, extra_width=2.4 if (categorical or cracks or _any(fractures) or _any(smooth_lines))
-                                         else 1.6))  # fmt: skip
+    legend = categorical or cracks or _any(fractures) or _any(smooth_lines)
+    fig, ax = _subplots(_figure_for(pos, r, extra_width=2.4 if legend else 1.6))
     handles = []
     if values is None:
         face = np.tile(np.array([0.85, 0.85, 0.85, ball_alpha]), (len(r), 1))

@@ -6,7 +6,8 @@ through a lab test's snapshots (docs/report-and-vtk.md, "The run viewer").
     write_viewer(read_report_data("ucs.h5"), "ucs_report")     # -> ucs_report/viewer.html
 
 The page draws the specimen (balls as disks, plain or coloured by fragment or principal
-stress) with the cracks formed up to the snapshot (red tension, black shear), and two
+stress) with the cracks formed up to the snapshot (red tension, black shear; a jointed
+specimen also its fracture traces, its smooth-joint contacts and their breaks), and two
 curves (stress-strain, crack counts) with a cursor at the snapshot. Hovering a ball or a
 crack shows its data. Everything is inside the page: the data as base64 typed arrays
 (float32 positions in mm and stresses in MPa, int16/int32 fragment ids), the viewer's

@@ -1,12 +1,14 @@
 """The benchmark figures the issues name: ``make bench`` (or ``rockdem bench``) runs this.
 
-    python benchmarks/run.py [--json] [--only engine,genesis,labtests,scaling,study,split]
+    python benchmarks/run.py [--json] [--only engine,smooth_joints,genesis,labtests,scaling,study,split]
                              [--steps N] [--threads 1,2] [--sizes 1e3,1e4,1e5,1e6] [--materials 12]
 
 Sections (``--only`` picks some; default all; the whole takes about an hour on 2 cores):
 
 - engine: ball-steps per second on the thesis-parametric genesis specimen (~11,600 disks), 1 and 2 threads
   (fastest of 3 blocks);
+- smooth_joints: the same with 10% of its contacts as smooth joints against none, 2 threads
+  (benchmarks/smooth_joints.py);
 - genesis: time to make the thesis-parametric specimen;
 - labtests: compression to 90% post-peak and direct tension on that specimen with
   fj_emod 20 GPa, fj_kratio 2, fj_ten 4 MPa, fj_coh 10 MPa (steps, seconds, and the effective
@@ -30,7 +32,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-SECTIONS = ("engine", "genesis", "labtests", "scaling", "study", "split")
+SECTIONS = ("engine", "smooth_joints", "genesis", "labtests", "scaling", "study", "split")
 
 
 def main(argv=None):
@@ -63,6 +65,15 @@ def main(argv=None):
             show({"benchmark": "engine", **row},
                  f"engine: threads={row['threads']} balls={row['balls']} bonds={row['bonds']} steps={row['steps']} "
                  f"seconds={row['seconds']} ball_steps_per_s={row['ball_steps_per_s']:.3g}")  # fmt: skip
+    if "smooth_joints" in chosen:
+        from smooth_joints import smooth_joint_benchmark
+
+        for row in smooth_joint_benchmark(threads=2, rounds=3, steps=a.steps):
+            if "smooth_over_none" in row:
+                show({"benchmark": "smooth_joints", **row},
+                     f"smooth joints: {row['smooth_fraction']:.1%} of contacts, 2 threads: "
+                     f"{row['best_smooth']:.3g} against {row['best_none']:.3g} ball-steps/s without "
+                     f"(x {row['smooth_over_none']})")  # fmt: skip
     spec = None
     if {"genesis", "labtests"} & set(chosen):
         from genesis import genesis_benchmark

@@ -209,6 +209,30 @@ def move_walls(walls, dt):
 
 
 # -------------------------------------------------------------- integration
+def servo_walls(walls, wc, sv, dt):
+    """Servo walls (docs/model.md 7.3): sigma = -sign F_w[axis] / L; K = sum of k_n of the wall's loaded
+    contacts; v = alpha L (sigma - target) / (K dt) outward, |v| <= vmax (vmax toward the target if K = 0)."""
+    for s in np.flatnonzero(sv.active):
+        w, ax, sign = int(sv.wall[s]), int(sv.axis[s]), float(sv.sign[s])
+        if sv.len_a[s] >= 0:
+            length = abs(walls.p0[sv.len_b[s], 1 - ax] - walls.p0[sv.len_a[s], 1 - ax])
+        else:
+            length = sv.length[s]
+        sigma = -sign * walls.force[w, ax] / length
+        loaded = (wc.wall == w) & np.any(wc.out[:, :2] != 0, axis=1)
+        k = float(wc.kn[loaded].sum())
+        err = sigma - sv.target[s]
+        if k > 0:
+            gain = sv.alpha[s] * length / (k * dt)
+            v = gain * err
+        else:
+            gain = math.inf
+            v = math.copysign(sv.vmax[s], err) if err != 0 else 0.0
+        walls.vel[w, ax] = -sign * float(np.clip(v, -sv.vmax[s], sv.vmax[s]))
+        sv.stress[s] = sigma
+        sv.gain[s] = gain
+
+
 def ball_sums(n, fj, lin, wc):
     """(force (n, 2), moment (n,)) on every ball from all contact slots."""
     force = np.zeros((n, 2))
@@ -349,7 +373,7 @@ def collect_cracks(balls, fj, step, time, stress, strain, ci, cf, n):
 
 
 # ---------------------------------------------------------------- the loop
-def run_steps(nsteps, balls, walls, fj, lin, wc, sim, istate, ci, cf, auto_dt, blow_frac):
+def run_steps(nsteps, balls, walls, fj, lin, wc, sv, sim, istate, ci, cf, auto_dt, blow_frac):
     """Reference of kernels.loop.run_steps, composed of the functions above (same order of operations)."""
     from rockdem import state as S
     from rockdem.kernels.loop import BLOWUP, DONE, REBUILD
@@ -361,6 +385,7 @@ def run_steps(nsteps, balls, walls, fj, lin, wc, sim, istate, ci, cf, auto_dt, b
         linear_forces(balls, lin, dt)
         wall_forces(balls, walls, wc, dt)
         wall_reactions(walls, wc)
+        servo_walls(walls, wc, sv, dt)
         if nbreak:
             istate[1] = collect_cracks(
                 balls, fj, istate[0], sim[S.SIM_TIME], sim[S.SIM_STRESS], sim[S.SIM_STRAIN], ci, cf, istate[1]

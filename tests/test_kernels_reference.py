@@ -16,7 +16,7 @@ import reference as ref
 from rockdem import System
 from rockdem import state as S
 from rockdem.genesis.lattice import hex_lattice, lattice_pairs
-from rockdem.kernels import cracks, forces, integrate, laws, loop, neighbors, timestep
+from rockdem.kernels import cracks, forces, integrate, laws, loop, neighbors, servo, timestep
 
 RTOL = 1e-12
 
@@ -331,11 +331,43 @@ def test_collect_cracks(seed):
     assert not fj_k.flag.any() and not fj_k.event.any()
 
 
+# ---------------------------------------------------------------- servo walls
+def add_servos(sim):
+    """Servos on the random system's walls: the bottom one (y, length between walls 1 and 2), the right one (x,
+    fixed length, a speed limit that binds); returns the system."""
+    sim.set_servo(0, 1, 2e4, between=(1, 2), alpha=0.5, max_speed=1e4)
+    sim.set_servo(1, 0, 5e5, length=8e-3, alpha=0.8, max_speed=1e-3)
+    return sim
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_servo_walls(seed):
+    sim = add_servos(random_system(seed))
+    sim.walls.vel[0, 0] = 0.003
+    forces.wall_forces(sim.balls, sim.walls, sim.wc, sim.dt)
+    integrate.wall_reactions(sim.walls, sim.wc)
+    assert np.any(sim.wc.out[sim.wc.wall == 0] != 0) and np.any(sim.wc.out[sim.wc.wall == 1] != 0)
+    w_k, w_r = ref.copy_state(sim.walls), ref.copy_state(sim.walls)
+    s_k, s_r = ref.copy_state(sim.servos), ref.copy_state(sim.servos)
+    servo.servo_walls(w_k, sim.wc, s_k, sim.dt)
+    ref.servo_walls(w_r, sim.wc, s_r, sim.dt)
+    same_state(w_k, w_r)
+    same_state(s_k, s_r)
+    assert abs(w_k.vel[1, 0]) == 1e-3  # the speed limit binds
+    assert 0 < abs(w_k.vel[0, 1]) < 1e4 and w_k.vel[0, 0] == 0.003  # the other component is kept
+    s_k.active[:] = 0
+    vel = w_k.vel.copy()
+    servo.servo_walls(w_k, sim.wc, s_k, sim.dt)
+    np.testing.assert_array_equal(w_k.vel, vel)  # inactive servos leave the walls alone
+
+
 # ---------------------------------------------------------------- the loop
 @pytest.mark.parametrize("seed", [0, 2])
 def test_run_steps_against_reference_loop(seed):
     """A few steps of the compiled loop equal the reference kernels composed in the documented order."""
     sim = random_system(seed, bonded_every=2)
+    if seed == 0:
+        add_servos(sim)
     sim.balls.fix[:] = 0
     sim.balls.vel[:] *= 0.01
     sim.balls.omega[:] *= 0.01
@@ -345,18 +377,18 @@ def test_run_steps_against_reference_loop(seed):
     cap = int(sim.fj.nr.sum())  # every element could break: the reference's buffers never fill
     args = lambda rows: (  # noqa: E731
         ref.copy_state(sim.balls), ref.copy_state(sim.walls), ref.copy_state(sim.fj), ref.copy_state(sim.lin),
-        ref.copy_state(sim.wc), sim.sim.copy(), sim.istate.copy(), np.zeros((rows, len(S.CRACK_INT_FIELDS)), np.int64),
-        np.zeros((rows, len(S.CRACK_FLOAT_FIELDS))),
+        ref.copy_state(sim.wc), ref.copy_state(sim.servos), sim.sim.copy(), sim.istate.copy(),
+        np.zeros((rows, len(S.CRACK_INT_FIELDS)), np.int64), np.zeros((rows, len(S.CRACK_FLOAT_FIELDS))),
     )  # fmt: skip
     k_args, r_args = args(1), args(cap)  # the kernel starts with one row and grows its buffers
     *got, ci, cf = loop.run_steps(5, *k_args, True, 0.25, True)
     want = ref.run_steps(5, *r_args, True, 0.25)
     assert tuple(got) == want
-    for k, r in zip(k_args[:5], r_args[:5], strict=True):
+    for k, r in zip(k_args[:6], r_args[:6], strict=True):
         same_state(k, r, rtol=1e-9)
-    close(k_args[5], r_args[5], rtol=1e-12)
-    np.testing.assert_array_equal(k_args[6], r_args[6])
-    n = k_args[6][1]
+    close(k_args[6], r_args[6], rtol=1e-12)
+    np.testing.assert_array_equal(k_args[7], r_args[7])
+    n = k_args[7][1]
     assert n > 1  # cracks formed, more than the first buffer held
-    np.testing.assert_array_equal(ci[:n], r_args[7][:n])
-    close(cf[:n], r_args[8][:n], rtol=1e-9)
+    np.testing.assert_array_equal(ci[:n], r_args[8][:n])
+    close(cf[:n], r_args[9][:n], rtol=1e-9)

@@ -43,6 +43,11 @@ def _check_points(name, value, n=None):
     return arr
 
 
+def _empty_servos():
+    i, f = lambda: np.zeros(0, np.int64), lambda: np.zeros(0)  # noqa: E731
+    return S.Servos(i(), i(), f(), f(), f(), i(), i(), f(), f(), np.zeros(0, np.uint8), f(), f())
+
+
 def _empty_fj(n):
     return _make_fj(np.zeros(0, np.int64), np.zeros(0, np.int64), n, 1)
 
@@ -168,6 +173,7 @@ class System:
             np.zeros(0),
             np.zeros(0),
         )
+        self.servos = _empty_servos()
         self.fj = _empty_fj(n)
         self.fj_params = {}
         self.sim = np.zeros(S.SIM_SIZE)
@@ -223,16 +229,81 @@ class System:
         return self.walls.p0.shape[0] - 1
 
     def remove_walls(self, indices=None):
-        """Remove the given walls (default: all)."""
+        """Remove the given walls (default: all) and their servos; the other walls are renumbered in order."""
         keep = np.ones(self.walls.p0.shape[0], bool)
         keep[slice(None) if indices is None else list(indices)] = False
         self.walls = S.Walls(*(np.ascontiguousarray(a[keep]) for a in self.walls))
+        new = np.cumsum(keep) - 1
+        sv = self.servos
+        ref = lambda i: np.where(i >= 0, new[np.maximum(i, 0)], -1)  # noqa: E731
+        ok = keep[sv.wall] & ((sv.len_a < 0) | (keep[np.maximum(sv.len_a, 0)] & keep[np.maximum(sv.len_b, 0)]))
+        sv = S.Servos(*(np.ascontiguousarray(a[ok]) for a in sv))
+        self.servos = sv._replace(wall=new[sv.wall].astype(np.int64), len_a=ref(sv.len_a).astype(np.int64),
+                                  len_b=ref(sv.len_b).astype(np.int64))  # fmt: skip
         self.wc = None
         self._stale = True
 
     def set_wall_velocity(self, index, velocity):
         """Prescribed wall velocity [m/s]."""
         self.walls.vel[index] = _check_points("wall velocity", [velocity])[0]
+
+    def set_servo(self, wall, axis, target, *, between=None, length=None, alpha=0.5, max_speed):
+        """Let the wall's velocity along ``axis`` (0: x, 1: y) follow a target stress, every step (docs/model.md 7.3).
+
+        target: wall stress sigma_3 [Pa] (compression positive, >= 0); the stress is the wall
+        force over L t, L the loaded length: the separation across ``axis`` of the two walls
+        ``between`` = (i, j) (e.g. the platens of a biaxial test, so L follows their motion),
+        or a fixed ``length`` [m]. alpha: the fraction of the stress error one step may correct,
+        in (0, 1]; the gain G = alpha L t / (K dt) follows the wall's contact stiffness K each
+        step (:mod:`rockdem.kernels.servo`). max_speed: the largest wall speed [m/s] (> 0).
+        The wall moves toward the balls' centroid when its stress is below the target.
+        Replaces an earlier servo of the same wall. Returns the servo's index.
+        """
+        nw = self.walls.p0.shape[0]
+        wall = int(wall)
+        if not 0 <= wall < nw:
+            raise ValueError(f"wall: {wall} is not a wall index (0..{nw - 1})")
+        if axis not in (0, 1):
+            raise ValueError(f"axis: {axis!r} must be 0 (x) or 1 (y)")
+        target = parse_quantity(target, "pressure", "target")
+        if not (target >= 0 and math.isfinite(target)):
+            raise ValueError(f"target: {target!r} must be a stress >= 0 (compression positive)")
+        if not (0 < float(alpha) <= 1):
+            raise ValueError(f"alpha: {alpha!r} is outside (0, 1]")
+        vmax = parse_quantity(max_speed, "speed", "max_speed")
+        if not (vmax > 0 and math.isfinite(vmax)):
+            raise ValueError(f"max_speed: {max_speed!r} must be > 0")
+        if (between is None) == (length is None):
+            raise ValueError("give the loaded length either as between=(wall_i, wall_j) or as length=<metres>")
+        la = lb = -1
+        fixed = 0.0
+        if between is not None:
+            la, lb = (int(i) for i in between)
+            if not (0 <= la < nw and 0 <= lb < nw) or la == lb:
+                raise ValueError(f"between: {between!r} must be two different wall indices (0..{nw - 1})")
+        else:
+            fixed = parse_quantity(length, "length", "length")
+            if not (fixed > 0 and math.isfinite(fixed)):
+                raise ValueError(f"length: {length!r} must be > 0")
+        wall_at = 0.5 * (self.walls.p0[wall, axis] + self.walls.p1[wall, axis])
+        sign = 1.0 if float(self.balls.pos[:, axis].mean()) >= wall_at else -1.0
+        row = (wall, axis, sign, target, float(alpha), la, lb, fixed, vmax, 1, 0.0, 0.0)
+        sv = self.servos
+        keep = sv.wall != wall
+        self.servos = S.Servos(*(np.ascontiguousarray(np.append(a[keep], np.asarray([v], a.dtype)))
+                                 for a, v in zip(sv, row, strict=True)))  # fmt: skip
+        return self.servos.wall.size - 1
+
+    def servo_off(self, wall, velocity=(0.0, 0.0)):
+        """Stop the servo of ``wall`` (kept, inactive); the wall then moves at ``velocity`` [m/s]."""
+        self.servos.active[self.servos.wall == int(wall)] = 0
+        self.set_wall_velocity(wall, velocity)
+
+    @property
+    def servo_stress(self):
+        """{wall: stress [Pa] measured by its servo in the last step} (compression positive)."""
+        sv = self.servos
+        return {int(w): float(v) for w, v in zip(sv.wall, sv.stress, strict=True)}
 
     def fix_balls(self, ids, velocity=None, omega=0.0, fix_rotation=True):
         """Prescribe the velocity [m/s] (and rotation rate [rad/s]) of balls ``ids``."""
@@ -426,6 +497,7 @@ class System:
                 self.fj,
                 self.lin,
                 self.wc,
+                self.servos,
                 self.sim,
                 self.istate,
                 self._crack_int,
@@ -533,7 +605,7 @@ class System:
             self.rebuild()
         out = {}
         for group, tup in (("balls", self.balls), ("walls", self.walls), ("fj", self.fj), ("lin", self.lin),
-                           ("wc", self.wc)):  # fmt: skip
+                           ("wc", self.wc), ("servo", self.servos)):  # fmt: skip
             for name, arr in tup._asdict().items():
                 out[f"{group}/{name}"] = arr.copy()
         for name, arr in self.fj_params.items():
@@ -561,6 +633,7 @@ class System:
         self.fj = S.FlatJoints(**fields)
         self.lin = get("lin", S.Linear)
         self.wc = get("wc", S.WallContacts)
+        self.servos = get("servo", S.Servos) if "servo/wall" in state else _empty_servos()
         self.fj_params = {k.split("/", 1)[1]: compact(np.array(v)) for k, v in state.items()
                           if k.startswith("fj_params/")}  # fmt: skip
         self.sim = np.array(state["sim"], np.float64)

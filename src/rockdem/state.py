@@ -108,6 +108,24 @@ WallContacts = namedtuple(
     ],
 )
 
+Servos = namedtuple(
+    "Servos",
+    [
+        "wall",  # (S,) int64 the servo-controlled wall
+        "axis",  # (S,) int64 0: the wall moves along x, 1: along y
+        "sign",  # (S,) +1 or -1: the direction along ``axis`` from the wall into the specimen
+        "target",  # (S,) target wall stress [Pa], compression positive
+        "alpha",  # (S,) fraction of the stress error one step may correct [-] (docs/model.md 7.3)
+        "len_a",  # (S,) int64 walls whose separation across ``axis`` is the loaded length ...
+        "len_b",  # (S,) int64 ... (-1: the fixed ``length``)
+        "length",  # (S,) fixed loaded length [m] (used when len_a < 0)
+        "vmax",  # (S,) largest wall speed [m/s]
+        "active",  # (S,) uint8, 1 while the servo sets the wall's velocity
+        "stress",  # (S,) the wall stress measured in the last step [Pa], compression positive
+        "gain",  # (S,) the gain G used in the last step [m/s/Pa] (inf: no contact on the wall)
+    ],
+)
+
 # Indices into the float array ``sim`` shared by the step loop.
 SIM_DT, SIM_TIME, SIM_ALPHA, SIM_SKIN, SIM_GX, SIM_GY, SIM_STRESS, SIM_STRAIN, SIM_WALLDISP, SIM_SAFETY = range(10)
 SIM_SIZE = 10

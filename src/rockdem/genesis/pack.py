@@ -39,6 +39,7 @@ from .._version import __version__
 from ..engine import System
 from ..kernels.laws import linear_normal_stiffness
 from ..measure.circle import circle_stress, mean_stress
+from ..measure.stress import unbalanced_ratio
 from ..specimen import Specimen
 from . import cloud as C
 from .config import GenesisConfig, apply_set, check_top, merge_raw, validate
@@ -168,17 +169,6 @@ def circle_pressure(pos, radius, emod, circles):
         ps.append(float(np.sum(f[inside] * d[inside])) / (2.0 * vol))
         ks.append(float(np.sum(k[inside] * d[inside] ** 2)) / (2.0 * vol))
     return float(np.mean(ps)), float(np.mean(ks))
-
-
-def unbalanced_ratio(sim):
-    """Mean |unbalanced force| over balls / mean |force| of the ball-ball contacts that carry one (last step)."""
-    c = sim.contacts()
-    fm = np.hypot(c["fx"], c["fy"])
-    fm = fm[fm > 0]
-    un = float(np.mean(np.hypot(sim.balls.force[:, 0], sim.balls.force[:, 1])))
-    if fm.size == 0:
-        return 0.0 if un == 0.0 else math.inf
-    return un / float(np.mean(fm))
 
 
 def engine_check(cfg, pos, radius, density, emod, circles, p0, p1):

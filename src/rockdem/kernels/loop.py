@@ -4,7 +4,8 @@ Order of operations in one step (positions at t, velocities at t - dt/2):
 
 1. contact forces, one parallel region: flat joints (element breakage, joint
    deletion), linear ball-ball pairs (without a flat-joint slot), ball-wall pairs;
-2. the wall reaction forces (serial: fixed order);
+2. the wall reaction forces (serial: fixed order), then the servo-controlled walls' velocities
+   from their stresses (:mod:`.servo`; nothing without servos);
 3. crack records for the elements that broke in 1 (only in a step with breaks);
 4. gather per ball, damping, centred-difference update of v, x, omega, theta (the
    second parallel region);
@@ -31,16 +32,18 @@ from .cracks import collect_cracks, grow_crack_buffers
 from .forces import contact_forces
 from .integrate import gather_and_integrate, move_walls, wall_reactions
 from .jit import njit
+from .servo import servo_walls
 from .timestep import critical_step
 
 DONE, REBUILD, BLOWUP = 0, 1, 2
 
 
 @njit
-def run_steps(nsteps, balls, walls, fj, lin, wc, sim, istate, ci, cf, auto_dt, blow_frac, has_ext):
+def run_steps(nsteps, balls, walls, fj, lin, wc, sv, sim, istate, ci, cf, auto_dt, blow_frac, has_ext):
     """Advance up to ``nsteps`` steps.
 
-    ``sim``: float parameters/state (see rockdem.state.SIM_*); ``istate``:
+    ``sv``: the servo-controlled walls (rockdem.state.Servos; may be empty); ``sim``: float
+    parameters/state (see rockdem.state.SIM_*); ``istate``:
     [step, crack count]; ``has_ext``: any external force, moment or gravity; ``ci``, ``cf``:
     the crack-record buffers (grown here when full). Returns (steps done, status, bad ball
     or -1, ci, cf), status DONE, REBUILD (neighbour lists are stale) or BLOWUP.
@@ -50,6 +53,8 @@ def run_steps(nsteps, balls, walls, fj, lin, wc, sim, istate, ci, cf, auto_dt, b
     for s in range(nsteps):
         nbreak, ndel = contact_forces(balls, walls, fj, lin, wc, dt)
         wall_reactions(walls, wc)
+        if sv.wall.shape[0] > 0:
+            servo_walls(walls, wc, sv, dt)
         if nbreak > 0:
             if istate[1] + nbreak > ci.shape[0]:
                 ci, cf = grow_crack_buffers(ci, cf, istate[1] + nbreak)

@@ -13,8 +13,11 @@ lab-test outputs report compression positive where a user expects it and say so.
   pi R^2 t; symmetrised. Ball-wall contacts count (frictionless walls).
 - :func:`ball_stress_from_slots`: the same from a snapshot's saved slots;
 - :func:`force_sum`: the total force on a set of balls (a grip);
-- :func:`principal_stresses`: eigenvalues and the direction of the larger one.
+- :func:`principal_stresses`: eigenvalues and the direction of the larger one;
+- :func:`unbalanced_ratio`: the static-equilibrium measure (PFC's mean ratio).
 """
+
+import math
 
 import numpy as np
 
@@ -71,3 +74,18 @@ def principal_stresses(tensor):
     r = np.hypot(0.5 * (sxx - syy), sxy)
     ang = np.degrees(0.5 * np.arctan2(2.0 * sxy, sxx - syy)) % 180.0
     return c + r, c - r, ang
+
+
+def unbalanced_ratio(sim):
+    """Mean |unbalanced force| over balls / mean |force| of the ball-ball contacts that carry one (last step).
+
+    The unbalanced force of a ball is the sum of its contact forces (``balls.force``, walls
+    included); 0 in static equilibrium. Genesis and the biaxial consolidation use it.
+    """
+    c = sim.contacts()
+    fm = np.hypot(c["fx"], c["fy"])
+    fm = fm[fm > 0]
+    un = float(np.mean(np.hypot(sim.balls.force[:, 0], sim.balls.force[:, 1])))
+    if fm.size == 0:
+        return 0.0 if un == 0.0 else math.inf
+    return un / float(np.mean(fm))

@@ -1,0 +1,55 @@
+"""Servo-controlled walls: a wall's velocity set every step from its stress (docs/model.md 7.3).
+
+For each active servo s (wall w moving along ``axis``, ``sign`` pointing from the wall
+into the specimen), after the wall reactions of the step are known:
+
+- wall stress (compression positive): sigma = -sign F_w[axis] / (L t), F_w the force the
+  balls exert on the wall, L the loaded length (the separation of walls ``len_a`` and
+  ``len_b`` across ``axis``, or the fixed ``length``), t = 1 m;
+- wall-contact stiffness K = sum of k_n over the ball-wall contacts of w that carry a
+  force in this step [N/m];
+- gain G = alpha L t / (K dt): one step of wall motion v dt changes the wall force by
+  K v dt (balls held), i.e. the stress by K v dt / (L t) = alpha (sigma_3 - sigma): at most
+  the fraction alpha of the error;
+- velocity v = G (sigma - sigma_3) outward (toward -sign), capped at |v| <= vmax; a wall
+  with no contact (K = 0) moves at vmax toward its target.
+
+The velocity is used by the wall motion of the same step (:func:`.integrate.move_walls`).
+"""
+
+import math
+
+from .jit import njit
+
+
+@njit
+def servo_walls(walls, wc, sv, dt):
+    """Set the velocity of every active servo wall (see the module docstring); stores its stress and gain."""
+    for s in range(sv.wall.shape[0]):
+        if sv.active[s] == 0:
+            continue
+        w = sv.wall[s]
+        ax = sv.axis[s]
+        sign = sv.sign[s]
+        la = sv.len_a[s]
+        if la >= 0:
+            length = abs(walls.p0[sv.len_b[s], 1 - ax] - walls.p0[la, 1 - ax])
+        else:
+            length = sv.length[s]
+        sigma = -sign * walls.force[w, ax] / length
+        k = 0.0
+        for c in range(wc.ball.shape[0]):
+            if wc.wall[c] == w and (wc.out[c, 0] != 0.0 or wc.out[c, 1] != 0.0):
+                k += wc.kn[c]
+        err = sigma - sv.target[s]
+        vmax = sv.vmax[s]
+        if k > 0.0:
+            g = sv.alpha[s] * length / (k * dt)
+            v = g * err
+        else:
+            g = math.inf
+            v = 0.0 if err == 0.0 else (vmax if err > 0.0 else -vmax)
+        v = min(vmax, max(-vmax, v))
+        walls.vel[w, ax] = -sign * v
+        sv.stress[s] = sigma
+        sv.gain[s] = g

@@ -30,7 +30,7 @@ MODE_COLORS = {1: "#d62728", 2: "#111111"}  # tension red, shear black
 MODE_NAMES = {1: "tension", 2: "shear"}
 
 
-def _save(fig, path, dpi):
+def save_figure(fig, path, dpi):
     """Save ``fig`` to ``path`` atomically (a reader never sees half a PNG) and close it."""
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=dpi, format="png", bbox_inches="tight", pad_inches=0.08)
@@ -94,7 +94,7 @@ def stress_strain_figure(path, strain, stress, cracks_tension=None, cracks_shear
                     ncol=3, fontsize=7.5, frameon=False, borderaxespad=0.0)  # fmt: skip
     leg.set_zorder(10)
     fig.tight_layout()
-    return _save(fig, path, 120)
+    return save_figure(fig, path, 120)
 
 
 def _figure_for(pos, r, extra_width=1.6, height=6.5):
@@ -218,7 +218,7 @@ def specimen_figure(path, positions, radius, values=None, cracks=None, title="",
         ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=7.5, frameon=False,
                   borderaxespad=0.0)  # fmt: skip
     fig.tight_layout()
-    return _save(fig, path, 130)
+    return save_figure(fig, path, 130)
 
 
 def _stress_norm(v):
@@ -267,7 +267,7 @@ def principal_stress_figure(path, positions, radius, sigma_1, sigma_3, cracks=No
     if title:
         fig.suptitle(title, fontsize=10)
     fig.tight_layout()
-    return _save(fig, path, 120)
+    return save_figure(fig, path, 120)
 
 
 def rosette_figure(path, angle_deg, modes=None, bins=18, title="crack orientations"):
@@ -302,5 +302,5 @@ def rosette_figure(path, angle_deg, modes=None, bins=18, title="crack orientatio
         ax.text(0.5, 0.5, "no cracks", transform=ax.transAxes, ha="center", va="center", color="0.4")
         ax.set_yticks([])
     fig.tight_layout()
-    return _save(fig, path, 120)
+    return save_figure(fig, path, 120)
 

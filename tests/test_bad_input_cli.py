@@ -24,6 +24,9 @@ def files(tmp_path_factory, small_runs):
 
     d = tmp_path_factory.mktemp("inputs")
     save_specimen(flat_specimen(0.006, 0.012), d / "spec.h5")
+    from rockdem.genesis import make_preset_specimen
+
+    save_specimen(make_preset_specimen("hex-lattice", overrides={"diameter": "5mm"}), d / "disk.h5")
     (d / "notes.txt").write_text("not hdf5\n")
     with h5py.File(d / "foreign.h5", "w") as f:
         f.attrs["something"] = 1
@@ -129,6 +132,22 @@ CASES = [
         ([test, S, "--set", "quasi_static_limit=-1", "-o", OUT + "/r.h5"], "quasi_static_limit"),
     ]],
     (["tension", S, "--grip-thickness", "5MPa", "-o", OUT + "/r.h5"], "grip_thickness"),
+    # Brazilian and biaxial (the shared options as above)
+    (["brazilian", S, "-o", OUT + "/r.h5"], "disk"),
+    (["brazilian", "{inputs}/disk.h5", "--confining", "1MPa", "-o", OUT + "/r.h5"], "biaxial"),
+    (["brazilian", "{inputs}/disk.h5", "--set", "stop_rule=split", "-o", OUT + "/r.h5"], "split"),
+    (["brazilian", "{inputs}/disk.h5", "--speed", "0", "-o", OUT + "/r.h5"], "speed"),
+    (["biaxial", S, "-o", OUT + "/r.h5"], "confining"),
+    (["biaxial", S, "--confining", "-1MPa", "-o", OUT + "/r.h5"], "confining"),
+    (["biaxial", S, "--confining", "2GPa", "-o", OUT + "/r.h5"], "confining"),
+    (["biaxial", S, "--confining", "3mm", "-o", OUT + "/r.h5"], "confining"),
+    (["biaxial", "{inputs}/disk.h5", "--confining", "1MPa", "-o", OUT + "/r.h5"], "rectangular"),
+    (["biaxial", S, "--confining", "1MPa", "--set", "servo_alpha=0", "-o", OUT + "/r.h5"], "servo_alpha"),
+    (["biaxial", S, "--confining", "1MPa", "--set", "consolidation_tolerance=0.7", "-o", OUT + "/r.h5"],
+     "consolidation_tolerance"),
+    (["biaxial", S, "--confining", "1MPa", "--set", "servo_max_speed=-1", "-o", OUT + "/r.h5"], "servo_max_speed"),
+    (["ucs", S, "--confining", "1MPa", "-o", OUT + "/r.h5"], "biaxial"),
+    (["ucs", S, "--set", "confining=1MPa", "-o", OUT + "/r.h5"], "confining"),
     (["ucs", S, "--set", "stop_rule=split", "-o", OUT + "/r.h5"], "split"),
     # resume
     (["resume", "{inputs}/missing.h5"], "does not exist"),

@@ -39,7 +39,7 @@ def test_grid_file_with_units_fixed_and_test_parameters(tmp_path):
     [
         ({"fj_emodd": [1e9]}, None, ["unknown parameter", "fj_emodd"]),
         ({"fj_emod": []}, None, ["fj_emod", "empty"]),
-        ({"fj_emod": ["-1GPa"]}, None, ["fj_emod", "-1GPa", "> 0"]),
+        ({"fj_emod": ["-1GPa"]}, None, ["fj_emod", "-1GPa", "too small"]),
         ({"fj_emod": ["10 furlongs"]}, None, ["fj_emod", "furlongs"]),
         ({"speed": ["0mm/s"]}, None, ["speed"]),
         ({"stop_fraction": [1.5]}, None, ["stop_fraction"]),

@@ -1,8 +1,10 @@
-"""``rockdem ucs``, ``rockdem tension``, ``rockdem resume``: lab tests on a saved specimen.
+"""``rockdem ucs``, ``tension``, ``brazilian``, ``biaxial``, ``resume``: lab tests on a saved specimen.
 
     rockdem ucs SPECIMEN.h5 [--set name=value ...] [--material FILE.toml] [--stop-fraction F]
                 [--speed V] [--check-rate] -o RUN.h5 [--json]
     rockdem tension SPECIMEN.h5 [...the same...] -o RUN.h5 [--json]
+    rockdem brazilian DISK.h5 [...the same...] -o RUN.h5 [--json]
+    rockdem biaxial SPECIMEN.h5 --confining 5MPa [...the same...] -o RUN.h5 [--json]
     rockdem resume RUN.h5 [--json]
 
 With --json stdout holds exactly one JSON object (the result); progress goes to
@@ -49,7 +51,7 @@ def _load_specimen(path):
 
 
 def _prepare(specimen_path, out, sets, material_file, stop_fraction, speed, grip_thickness, circle_size,
-             max_strain, checkpoint_every, snapshot_every, sample_every):  # fmt: skip
+             max_strain, checkpoint_every, snapshot_every, sample_every, confining=None):  # fmt: skip
     """Validate everything before any work, once: (specimen, TestParams, Material)."""
     from ..labtests.params import TestParams, split_parameters
     from ..model.params import Material, load_material
@@ -58,7 +60,7 @@ def _prepare(specimen_path, out, sets, material_file, stop_fraction, speed, grip
     material = Material({**(load_material(material_file) if material_file is not None else {}), **fj})
     for name, v in (("stop_fraction", stop_fraction), ("speed", speed), ("max_strain", max_strain),
                     ("checkpoint_every", checkpoint_every), ("snapshot_every", snapshot_every),
-                    ("sample_every", sample_every)):  # fmt: skip
+                    ("sample_every", sample_every), ("confining", confining)):  # fmt: skip
         if v is not None:
             test_p[name] = v
     params = TestParams(test_p)  # every value checked once, before the specimen is read
@@ -93,6 +95,22 @@ def _print_result(test, summary, json_out):
                    f", nu {_value(summary, 'poisson_circle', digits=3)}; before cracking: E "
                    f"{_value(summary, 'young_elastic_pa', 1e-9, 'GPa')}, nu {_value(summary, 'poisson_elastic', digits=3)})"
                    f"  strain at peak {_value(summary, 'strain_at_peak', 100, '%')}")  # fmt: skip
+    elif test == "brazilian":
+        typer.echo(f"Brazilian sigma_t {_value(summary, 'brazilian_pa', 1e-6, 'MPa')} (peak force "
+                   f"{_value(summary, 'force_peak_n', 1e-3, 'kN')}, centre circle "
+                   f"{_value(summary, 'tensile_circle_pa', 1e-6, 'MPa')})  first cracks at r/D "
+                   f"{_value(summary, 'first10_r_over_d', digits=3)} (first 10), "
+                   f"{_value(summary, 'first5pct_r_over_d', digits=3)} (first 5%): "
+                   f"{'split from the centre' if summary.get('split_from_centre') else 'not from the centre'}"
+                   )  # fmt: skip
+    elif test == "biaxial":
+        typer.echo(f"sigma_3 {_value(summary, 'confining_pa', 1e-6, 'MPa')}: peak q "
+                   f"{_value(summary, 'peak_deviatoric_pa', 1e-6, 'MPa')}, sigma_1 at peak "
+                   f"{_value(summary, 'sigma1_at_peak_pa', 1e-6, 'MPa')}  E {_value(summary, 'young_pa', 1e-9, 'GPa')}"
+                   f"  nu {_value(summary, 'poisson', digits=3)}  strain at peak "
+                   f"{_value(summary, 'strain_at_peak', 100, '%')}  lateral stress error "
+                   f"{_value(summary, 'lateral_stress_error_max', 100, '%', 3)}  dilatancy from strain "
+                   f"{_value(summary, 'dilatancy_onset_strain', 100, '%', 3)}")  # fmt: skip
     else:
         typer.echo(f"sigma_t {_value(summary, 'tensile_pa', 1e-6, 'MPa')} (grips "
                    f"{_value(summary, 'tensile_grip_pa', 1e-6, 'MPa')})  strain at peak "
@@ -131,13 +149,17 @@ def _lab_command(test):
         check_rate: bool = typer.Option(False, "--check-rate", help="Rerun at half speed; report the change."),
         force: bool = typer.Option(False, "--force", help="Start a test that is far from quasi-static or too long."),
         json_out: bool = typer.Option(False, "--json", help="Print one JSON object only."),
+        confining: str | None = typer.Option(None, "--confining", hidden=test != "biaxial",
+                                             help="Confining stress sigma_3, e.g. 5MPa (required)."),
     ):
         from ..labtests.job import make_job
 
         try:
+            if confining is not None and test != "biaxial":
+                raise ValueError("--confining: only the biaxial test has a confining stress")
             spec, test_p, mat = _prepare(specimen, out, sets, material, stop_fraction, speed, grip_thickness,
                                          circle_size, max_strain, checkpoint_every, snapshot_every,
-                                         sample_every)  # fmt: skip
+                                         sample_every, confining)  # fmt: skip
             use_threads(threads)
             info = {"specimen_path": str(Path(specimen).resolve())}
             job = make_job(test, spec, test_p, mat, out=out, check_rate=check_rate, specimen_info=info, force=force)
@@ -149,6 +171,8 @@ def _lab_command(test):
     command.__doc__ = {
         "ucs": "Unconfined compression test: UCS, E, nu, crack stresses, cracks, fragments.",
         "tension": "Direct tension test: tensile strength (circle and grips), cracks, fragments.",
+        "brazilian": "Brazilian (splitting) test of a disk: sigma_t = 2F/(pi D t), where the first cracks formed.",
+        "biaxial": "Biaxial test at a confining stress: peak deviatoric stress, E, nu, dilatancy, servo error.",
     }[test]
     return command
 
@@ -156,14 +180,16 @@ def _lab_command(test):
 def register(app):
     app.command("ucs")(_lab_command("ucs"))
     app.command("tension")(_lab_command("tension"))
+    app.command("brazilian")(_lab_command("brazilian"))
+    app.command("biaxial")(_lab_command("biaxial"))
 
     @app.command("resume")
     def resume_cmd(
-        run_file: Path = typer.Argument(..., help="Run file of a killed ucs/tension run."),
+        run_file: Path = typer.Argument(..., help="Run file of a killed lab-test run."),
         threads: int | None = typer.Option(None, "--threads", help="Numba threads (default: all cores)."),
         json_out: bool = typer.Option(False, "--json", help="Print one JSON object only."),
     ):
-        """Finish a killed ucs/tension run from its last checkpoint (bit-identical to an uninterrupted run)."""
+        """Finish a killed lab-test run from its last checkpoint (bit-identical to an uninterrupted run)."""
         from ..labtests.job import load_job
 
         try:

@@ -44,7 +44,7 @@ def _check_out_dir(out):
 def register(app):
     @app.command("report")
     def report(
-        path: Path = typer.Argument(..., help="Run file (from `rockdem ucs`/`tension`) or a study directory."),
+        path: Path = typer.Argument(..., help="Run file (from a lab-test command) or a study directory."),
         out: Optional[Path] = typer.Option(None, "-o", "--out",
                                            help="Report folder (default: RUN_report/ next to the run file)."),
         json_out: bool = typer.Option(False, "--json", help="Print one JSON object (the paths) only."),

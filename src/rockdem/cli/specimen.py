@@ -81,8 +81,8 @@ def register(app):
     @app.command("specimen")
     def specimen(
         source: str = typer.Argument(..., metavar="PRESET|CONFIG.toml",
-                                     help="A preset (thesis-parametric, thesis-calibration, small, hex-lattice) "
-                                          "or a TOML config (docs/genesis.md)."),  # fmt: skip
+                                     help="A preset (thesis-parametric, thesis-calibration, thesis-calibration-disk, "
+                                          "small, hex-lattice) or a TOML config (docs/genesis.md)."),  # fmt: skip
         out: Path = typer.Option(..., "-o", "--out", help="Specimen file to write (HDF5, .h5)."),
         seed: Optional[int] = typer.Option(None, "--seed", help="Packing seed (default: the config's, else 0)."),
         sets: Optional[List[str]] = typer.Option(None, "--set", help="name=value override, units allowed "

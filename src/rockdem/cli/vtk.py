@@ -25,7 +25,7 @@ def default_vtk_dir(run_path):
 def register(app):
     @app.command("vtk")
     def vtk(
-        run_file: Path = typer.Argument(..., help="Run file (from `rockdem ucs` / `rockdem tension`)."),
+        run_file: Path = typer.Argument(..., help="Run file (of ucs, tension, brazilian or biaxial)."),
         out: Optional[Path] = typer.Option(None, "-o", "--out", help="Output folder (default: RUN_vtk/)."),
         json_out: bool = typer.Option(False, "--json", help="Print one JSON object (the paths) only."),
     ):

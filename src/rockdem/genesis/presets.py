@@ -7,6 +7,10 @@
   study's grid); lab tests override them with ``Specimen.with_params``.
 - ``thesis-calibration``: the calibration specimen (thesis 3.4): 10 cm x 20 cm, radii
   0.70-0.90 mm, density 2245 kg/m^3, fj_kratio 2.5, the rest as thesis-parametric.
+- ``thesis-calibration-disk``: the mortar's Brazilian (splitting) cylinders as a disk of diameter
+  101.9 mm, with the thesis-calibration radii, density and material (fj_kratio 2.5) and the
+  same installation gap g_i = 0.2 mm as thesis-calibration (so both specimens share one
+  bond rule and the calibrated material applies to both).
 - ``small``: 1 cm x 2 cm, radii 0.30-0.40 mm (about 470 balls), the thesis-parametric
   material: for tests, the demo and quick runs.
 - ``hex-lattice``: a regular triangular lattice of equal disks (R = 0.25 mm) in 1 cm x 2 cm,
@@ -45,6 +49,13 @@ PRESETS = {
         "method": "pack",
         "specimen": {"shape": "rectangle", "width": "10cm", "height": "20cm"},
         "genesis": {"porosity": 0.10, "pressure": "0.1MPa", "gap": "0.2mm"},
+        "phases": [_rock("0.70mm", "0.90mm", 2245.0, fj_kratio=2.5)],
+        "assignment": {"kind": "single"},
+    },
+    "thesis-calibration-disk": {
+        "method": "pack",
+        "specimen": {"shape": "disk", "width": "101.9mm", "height": "101.9mm"},
+        "genesis": {"porosity": 0.10, "pressure": "0.1MPa", "gap": "0.2mm"},  # the gap of thesis-calibration
         "phases": [_rock("0.70mm", "0.90mm", 2245.0, fj_kratio=2.5)],
         "assignment": {"kind": "single"},
     },

@@ -14,7 +14,7 @@ class TestRecord:
     """One test of a run (the main test, or its half-speed rate check).
 
     Attributes:
-        test: "ucs" | "tension".
+        test: "ucs" | "tension" | "brazilian" | "biaxial".
         series: {column: (n,) or (n, 2, 2) array}, one row per sample (/series).
         units: {column: unit text}.
         cracks: {field: (K,) array} crack records (/cracks), with ``strain_test``.
@@ -59,7 +59,7 @@ class RunRecord:
     """A run file's content.
 
     Attributes:
-        test: "ucs" | "tension"; status: "running" (a checkpoint) | "complete".
+        test: "ucs" | "tension" | "brazilian" | "biaxial"; status: "running" (a checkpoint) | "complete".
         info: provenance (specimen path and hash, seed, code version, created, times).
         summary: the result printed by ``--json`` (complete runs), else None.
         warnings: every warning of the run's tests (text).

@@ -45,6 +45,13 @@ def _put_dict(group, d):
 
 
 # ---------------------------------------------------------------------- writing
+def macro_group(test, name):
+    """The /macro subgroup of the analysis curve ``name`` ("macro" | "macro_circle") of a ``test``."""
+    if name != "macro":
+        return "circle"
+    return "grip_circle" if test == "tension" else "platen"
+
+
 def _write_analysis(g, test, a):
     mg = g.create_group("macro")
     mg.attrs["summary"] = to_json(a["summary"])
@@ -54,7 +61,7 @@ def _write_analysis(g, test, a):
                         ("macro_circle", "series/strain_circle_axial, series/stress_circle_axial, "
                                          "series/strain_circle_lateral")):  # fmt: skip
         d = dict(a[name])
-        h = mg.create_group(("platen" if test == "ucs" else "grip_circle") if name == "macro" else "circle")
+        h = mg.create_group(macro_group(test, name))
         h.attrs["curve"] = curve
         _put(h, "window_indices", np.asarray(d.pop("window_indices"), np.int64))
         h.attrs["window"] = np.asarray(d.pop("window"), float)
@@ -87,7 +94,9 @@ def _write_test(g, t, snapshots=True):
     for k, v in t.series.items():
         _put(sg, k, v)
         sg[k].attrs["unit"] = t.units.get(k, "")
-    sg.attrs["convention"] = ("compression positive (ucs) / tension positive (tension) for *_axial, strain_lateral; "
+    sg.attrs["convention"] = ("loading sense positive for *_axial, strain_lateral (ucs, biaxial: compression; "
+                              "tension: tension; brazilian: the splitting tension and the platen approach; "
+                              "docs/run-file.md); "
                               "circle_stress, circle_strain, circle_strain_rate, side_strain_xx: mechanics, "
                               "tension/extension positive")  # fmt: skip
     cg = g.create_group("cracks")
@@ -256,7 +265,7 @@ def _read_analysis(g, test):
     mg = g["macro"]
     out = {"summary": _json_attr(mg, "summary", {})}
     for name in ("macro", "macro_circle"):
-        key = ("platen" if test == "ucs" else "grip_circle") if name == "macro" else "circle"
+        key = macro_group(test, name)
         if key in mg:
             h = mg[key]
             d = _attrs(h)

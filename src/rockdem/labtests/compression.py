@@ -84,7 +84,7 @@ class CompressionTest(LabTest):
         return with_validity(out, validity(m, c, rec.state["stop_reason"]))
 
 
-def _window(m, peak_ok):
+def window_validity(m, peak_ok):
     """(holds, why not) for an ISRM tangent over the 40-60% window of curve ``m``."""
     if not peak_ok[0]:
         return peak_ok
@@ -96,7 +96,7 @@ def _window(m, peak_ok):
     return True, ""
 
 
-def _nu(value, base):
+def poisson_validity(value, base):
     if not base[0]:
         return base
     if not math.isfinite(value):
@@ -117,13 +117,13 @@ def validity(m, c, stop_reason):
     elastic = (math.isfinite(m.young_elastic), "fewer than 3 samples before the first crack (sample more often)")
     return {
         "ucs_pa": peak,
-        "young_pa": _window(m, peak),
+        "young_pa": window_validity(m, peak),
         "young_secant_pa": peak,
-        "poisson": _nu(m.poisson, _window(m, peak)),
-        "young_circle_pa": _window(c, peak),
-        "poisson_circle": _nu(c.poisson, _window(c, peak)),
+        "poisson": poisson_validity(m.poisson, window_validity(m, peak)),
+        "young_circle_pa": window_validity(c, peak),
+        "poisson_circle": poisson_validity(c.poisson, window_validity(c, peak)),
         "young_elastic_pa": elastic,
-        "poisson_elastic": _nu(m.poisson_elastic, elastic),
+        "poisson_elastic": poisson_validity(m.poisson_elastic, elastic),
         "strain_at_peak": peak,
         "sigma_ci_pa": (math.isfinite(m.sigma_ci), "no crack"),
         "sigma_cd_pa": peak if not peak[0] or math.isfinite(m.sigma_cd) else (False, "no departure from the line"),

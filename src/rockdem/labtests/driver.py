@@ -13,8 +13,10 @@ Per chunk, in this order:
    snapshot) and the analysis (:func:`.analysis.analyze`, a function of the record);
 5. event ``chunk``: the checkpoint when due, progress.
 
-A test module (:mod:`.compression`, :mod:`.tension`) subclasses :class:`LabTest` with
-its geometry (``setup``), its columns and measurements (``measure``) and its summary.
+A test module (:mod:`.compression`, :mod:`.tension`, :mod:`.brazilian`, :mod:`.biaxial`) subclasses
+:class:`LabTest` with its geometry (``setup``), its columns and measurements (``measure``) and its
+summary; hooks it may override: ``check_specimen`` (e.g. its shape), ``can_soften`` (when the
+post-peak rule counts), ``begin`` (a stage before the first sample, as the biaxial consolidation).
 Everything the driver keeps is in :meth:`LabTest.checkpoint`, so a test restored from
 it (:meth:`LabTest.from_checkpoint`) continues bit-identically.
 """
@@ -136,9 +138,16 @@ class LabTest:
     test = None
     columns = ()
     default_stop_rule = R.POST_PEAK
+    circle_fraction = 0.8  # the measurement circle's diameter / W unless the parameter says otherwise
+    confined = False  # True: the test takes a confining stress (the ``confining`` parameter)
 
     def __init__(self, specimen, params, material=None, specimen_info=None):
+        self.check_specimen(specimen)
         self.params = TestParams.of(params)
+        if not self.confined and self.params["confining"] is not None:
+            raise ValueError(f"confining: a {self.test} test has no confining stress (only the biaxial test)")
+        if self.params["circle_fraction"] is None:
+            self.params = self.params.replace(circle_fraction=self.circle_fraction)
         self.material = dict(material or {})
         self.specimen_info = dict(specimen_info or {})
         spec = specimen.with_params(material) if self.material else specimen
@@ -164,6 +173,10 @@ class LabTest:
                           R.QuasiStaticWarning(self.geom["quasi_static_limit"])]  # fmt: skip
 
     # ------------------------------------------------------------ subclass hooks
+    @classmethod
+    def check_specimen(cls, specimen):
+        """Raise ValueError if the test cannot run on ``specimen`` (e.g. its shape); default: any specimen."""
+
     def setup(self):
         """Add the test's walls or grips to ``self.sim`` and its geometry to ``self.geom``."""
         raise NotImplementedError
@@ -177,6 +190,10 @@ class LabTest:
         """The result dict (``--json``) from the analysis and the record (the test's keys, then
         :func:`common_summary`'s)."""
         raise NotImplementedError
+
+    def can_soften(self):
+        """Whether a fall of the stress after the peak ends the test (post_peak): once the specimen has cracked."""
+        return self.last("cracks_total") > 0
 
     def stop_rule(self):
         """The rule that ends the test after the peak: the ``stop_rule`` parameter, or the test's default."""
@@ -270,9 +287,9 @@ class LabTest:
             extra.append(R.Progress(progress))
         self.recorders += extra
         try:
-            self.begin()
             t_session = time.perf_counter()
             seconds0 = st.seconds
+            self.begin()
             while not st.stopped:
                 n = p["sample_every"]
                 if p["max_steps"]:
@@ -322,7 +339,7 @@ class LabTest:
             "max_strain": self.params["max_strain"],
             "stop_fraction": self.params["stop_fraction"],
             "post_peak": st.peak_sample >= 0 and len(self.series["step"]) - 1 > st.peak_sample
-            and self.last("cracks_total") > 0,
+            and self.can_soften(),
             "stopped": st.stopped,
         }
 

@@ -20,12 +20,14 @@ from ..io.locks import output_lock
 from ..io.records import RunRecord
 from ..io.runfile import RunFileError, read_run, write_run
 from ..model.params import Material
+from .biaxial import BiaxialTest
+from .brazilian import BrazilianTest
 from .compression import CompressionTest
 from .params import TestParams
 from .tension import TensionTest
 
-TESTS = {"ucs": CompressionTest, "tension": TensionTest}
-PEAK_KEY = {"ucs": "ucs_pa", "tension": "tensile_pa"}
+TESTS = {"ucs": CompressionTest, "tension": TensionTest, "brazilian": BrazilianTest, "biaxial": BiaxialTest}
+PEAK_KEY = {"ucs": "ucs_pa", "tension": "tensile_pa", "brazilian": "brazilian_pa", "biaxial": "peak_deviatoric_pa"}
 
 
 def with_rate_change(test, summary, half):
@@ -41,7 +43,7 @@ def with_rate_change(test, summary, half):
 class Job:
     """One test (and its rate check) with its run file.
 
-    Attributes: test ("ucs" | "tension"), main (the LabTest), rate (the half-speed
+    Attributes: test ("ucs" | "tension" | "brazilian" | "biaxial"), main (the LabTest), rate (the half-speed
     LabTest or None), path (run file or None), phase (index of the running test),
     info (provenance: specimen path, hash, seed, code version, created).
     """
@@ -124,7 +126,7 @@ class Job:
         write_run(self.path, self.record(status="failed"))
 
     def summary(self):
-        """The result dict printed by ``rockdem ucs|tension --json`` (NaN as None)."""
+        """The result dict printed by ``rockdem ucs|tension|brazilian|biaxial --json`` (NaN as None)."""
         out = self.main.result["summary"]
         if self.rate is not None and self.rate.result is not None:
             out = with_rate_change(self.test, out, self.rate.result["summary"])
@@ -148,7 +150,8 @@ class FinishedJob:
 
 def make_job(test, specimen, params=None, material=None, *, out=None, check_rate=False, specimen_info=None,
              force=False):  # fmt: skip
-    """The :class:`Job` of a compression ("ucs") or direct tension ("tension") test, checked, not run.
+    """The :class:`Job` of a lab test (a key of :data:`TESTS`: "ucs", "tension", "brazilian", "biaxial"),
+    checked, not run.
 
     Args: as :func:`run_labtest`. Raises ValueError for bad parameters and, unless ``force``,
     for a test that is not worth starting (:meth:`LabTest.feasibility`: a loading far from
@@ -177,7 +180,7 @@ def make_job(test, specimen, params=None, material=None, *, out=None, check_rate
 
 def run_labtest(test, specimen, params=None, material=None, *, out=None, check_rate=False, specimen_info=None,
                 progress=None, on_checkpoint=None, on_warning=None, force=False):  # fmt: skip
-    """Run a compression ("ucs") or direct tension ("tension") test; returns the finished :class:`Job`.
+    """Run a lab test ("ucs", "tension", "brazilian", "biaxial"); returns the finished :class:`Job`.
 
     Args:
         specimen: a Specimen (unchanged by the test).

@@ -7,12 +7,18 @@
 | max_strain | - | 0.02 | stop at this axial strain anyway |
 | max_steps | - | 0 | stop after this many steps anyway (0: no limit) |
 | grip_fraction | - | 0.05 | grip thickness t_g / H (tension), in (0, 0.5) |
-| circle_fraction | - | 0.8 | measurement circle diameter / W, in (0, 1] |
+| circle_fraction | - | test's | measurement circle diameter / W, in (0, 1]; default 0.8 (brazilian: 0.25, a centre circle) |
 | sample_every | steps | 100 | steps between samples (and stop checks, crack-record context) |
 | checkpoint_every | steps | 0 | steps between checkpoints in the run file (0: none) |
 | snapshot_every | steps | 0 | steps between extra snapshots (0: start, peak, end only) |
 | quasi_static_limit | - | 1.1e-8 x 0.1 m / H | step strain rate above which the run warns (refused above 100x) |
 | stop_rule | - | auto | post_peak (stop_fraction after the peak), split (tension: the grips in two fragments); auto: post_peak for compression, split for tension |
+| confining | Pa | - | biaxial: the confining stress sigma_3, in [0, 1 GPa] (required for a biaxial test) |
+| servo_alpha | - | 0.5 | biaxial: fraction of the wall-stress error one step may correct, in (0, 1] (docs/model.md 7.3) |
+| servo_max_speed | m/s | 10 x speed | biaxial: largest speed of the servo-controlled side walls during the axial loading (consolidation: the platens at most `speed`, the side walls W/H of it) |
+| consolidation_tolerance | - | 0.01 | biaxial: every wall stress within this fraction of sigma_3 ends the consolidation, in (0, 0.5) |
+| consolidation_ratio | - | 1e-3 | biaxial: ... and the unbalanced-force ratio below this ("quiet") |
+| consolidation_max_steps | steps | 0 | biaxial: give up consolidating after this many steps (0: automatic, docs/labtests.md) |
 
 :class:`TestParams` holds all of them, validated (defaults filled in);
 :func:`split_parameters` sorts a mixed {name: value} (e.g. ``--set`` options) into
@@ -20,6 +26,10 @@ test parameters and flat-joint overrides (:class:`rockdem.model.params.Material`
 """
 
 from ..model.params import FLAT_JOINT, INT64_MAX, Material, Param, Values, schema
+
+# the largest confining stress a biaxial test accepts [Pa]: 1 GPa, above the confinement of any rock-mechanics cell
+# (high-pressure triaxial rigs reach a few hundred MPa) and far above the strength of the bonds a specimen has
+CONFINING_MAX = 1e9
 
 TEST = schema(
     Param("speed", "speed", 5e-3, "loading speed of each platen or grip [m/s]", lo=0, lo_open=True),
@@ -29,13 +39,25 @@ TEST = schema(
           integer=True),
     Param("grip_fraction", "dimensionless", 0.05, "grip thickness / H (tension)", lo=0, hi=0.5, lo_open=True,
           hi_open=True),
-    Param("circle_fraction", "dimensionless", 0.8, "measurement circle diameter / W", lo=0, hi=1, lo_open=True),
+    Param("circle_fraction", "dimensionless", None, "measurement circle diameter / W (default: the test's, 0.8; "
+          "brazilian 0.25)", lo=0, hi=1, lo_open=True),
     Param("sample_every", "count", 100, "steps between samples", lo=1, hi=INT64_MAX, integer=True),
     Param("checkpoint_every", "count", 0, "steps between checkpoints (0: none)", lo=0, hi=INT64_MAX, integer=True),
     Param("snapshot_every", "count", 0, "steps between extra snapshots (0: none)", lo=0, hi=INT64_MAX, integer=True),
     Param("quasi_static_limit", "dimensionless", None, "step strain rate that triggers a warning (default "
           "1.1e-8 x 0.1 m / H)", lo=0, lo_open=True),
     Param("stop_rule", None, "auto", "what ends the test after the peak", choices=("auto", "post_peak", "split")),
+    Param("confining", "pressure", None, "biaxial: confining stress sigma_3 [Pa]", lo=0, hi=CONFINING_MAX),
+    Param("servo_alpha", "dimensionless", 0.5, "biaxial: fraction of the wall-stress error one step may correct",
+          lo=0, hi=1, lo_open=True),
+    Param("servo_max_speed", "speed", None, "biaxial: largest side-wall speed during the axial loading [m/s] "
+          "(default: 10 x speed)", lo=0, lo_open=True),
+    Param("consolidation_tolerance", "dimensionless", 0.01, "biaxial: relative wall-stress tolerance that ends the "
+          "consolidation", lo=0, hi=0.5, lo_open=True, hi_open=True),
+    Param("consolidation_ratio", "dimensionless", 1e-3, "biaxial: unbalanced-force ratio below which the "
+          "consolidated specimen is quiet", lo=0, lo_open=True),
+    Param("consolidation_max_steps", "count", 0, "biaxial: most consolidation steps (0: automatic)", lo=0,
+          hi=INT64_MAX, integer=True),
 )  # fmt: skip
 # Zhang & Wong (2014): 1.1e-8 per step keeps a 100 mm specimen quasi-static; what matters is the strain
 # applied while a stress wave crosses the specimen, so the limit scales with 1 / H (docs/labtests.md).

@@ -202,13 +202,14 @@ class Progress(Recorder):
 
 # ---------------------------------------------------------------- stop rules
 def post_peak(test, fraction):
-    """The stress fell to ``fraction`` x peak after the peak, once the specimen has cracked.
+    """The stress fell to ``fraction`` x peak after the peak, once the specimen can soften (``test.can_soften()``:
+    it has cracked; a Brazilian disk: its centre has cracked).
 
     An intact bonded specimen cannot soften, so start-up oscillations cannot stop a test.
     """
     st, s = test.state, test.last("stress_axial")
     i = len(test.series["step"]) - 1
-    return test.last("cracks_total") > 0 and st.peak > 0 and i > st.peak_sample and s <= fraction * st.peak
+    return test.can_soften() and st.peak > 0 and i > st.peak_sample and s <= fraction * st.peak
 
 
 def split(test):

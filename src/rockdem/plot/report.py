@@ -162,7 +162,8 @@ def _walls(snap):
 
 
 def _test_name(d):
-    return {"ucs": "unconfined compression", "tension": "direct tension"}.get(d["attrs"].get("test"), "lab test")
+    return {"ucs": "unconfined compression", "tension": "direct tension", "brazilian": "Brazilian (splitting)",
+            "biaxial": "biaxial (confined) compression"}.get(d["attrs"].get("test"), "lab test")
 
 
 def make_figures(d, out_dir):
@@ -181,22 +182,30 @@ def make_figures(d, out_dir):
             present = st.get("present", np.ones(len(st["strain_start"]), bool))
             stages = [(float(a), float(b)) if p else (None, None)
                       for a, b, p in zip(st["strain_start"], st["strain_end"], present)]  # fmt: skip
-        peak_key = "ucs_pa" if test == "ucs" else "tensile_pa"
+        peak_key = {"ucs": "ucs_pa", "brazilian": "brazilian_pa",
+                    "biaxial": "peak_deviatoric_pa"}.get(test, "tensile_pa")  # fmt: skip
         peak = None
         if summ.get(peak_key) is not None and summ.get("strain_at_peak") is not None:
             peak = (summ["strain_at_peak"], summ[peak_key])
         label = {"ucs": "axial stress [MPa] (compression positive)",
-                 "tension": "tensile stress [MPa] (circle $\\sigma_{yy}$, tension positive)"}.get(test, "stress [MPa]")
+                 "tension": "tensile stress [MPa] (circle $\\sigma_{yy}$, tension positive)",
+                 "brazilian": "splitting tensile stress $2F/(\\pi D t)$ [MPa]",
+                 "biaxial": "deviatoric stress $q = \\sigma_1 - \\sigma_3$ [MPa]"}.get(test, "stress [MPa]")
         extra = []
         if test == "tension" and "stress_grip" in s:
             extra.append((s["strain_axial"], s["stress_grip"], "grip force / W"))
         elif test == "ucs" and "stress_circle_axial" in s:
             extra.append((s["strain_axial"], s["stress_circle_axial"], "measurement circle"))
+        elif test == "brazilian" and "stress_circle_xx" in s:
+            extra.append((s["strain_axial"], s["stress_circle_xx"], "centre circle $\\sigma_{xx}$"))
+        elif test == "biaxial" and "stress_lateral" in s:
+            extra.append((s["strain_axial"], s["stress_lateral"], "lateral wall stress $\\sigma_3$"))
         p = F.stress_strain_figure(out_dir / "stress_strain.png", s["strain_axial"], s["stress_axial"],
                                    s.get("cracks_tension"), s.get("cracks_shear"), stages,
                                    title=f"{_test_name(d)}: stress, cracks and crack-development stages",
                                    stress_label=label, peak=peak, stage_names=d["stage_names"],
-                                   extra=extra)  # fmt: skip
+                                   extra=extra, strain_label={"brazilian": "platen approach / D [%]"}.get(
+                                       test, "axial strain [%]"))  # fmt: skip
         figs["stress_strain"] = (p, "Stress against axial strain (black, left axis; loading sense positive; grey: "
                                     "the cross-check, the measurement circle's axial stress for ucs or the grip "
                                     "force over W for tension) with the cumulative crack count on the right axis "
@@ -286,6 +295,17 @@ SUMMARY_LABELS = {
     "ucs_half_speed_pa": ("UCS at half speed", "MPa", 1e-6),
     "tensile_half_speed_pa": ("sigma_t at half speed", "MPa", 1e-6),
     "rate_change": ("rate check: change of the peak at half speed", "%", 100.0),
+    "brazilian_pa": ("Brazilian tensile strength 2F/(pi D t)", "MPa", 1e-6),
+    "force_peak_n": ("peak platen force (per m thickness)", "kN", 1e-3),
+    "tensile_circle_pa": ("peak sigma_xx of the centre circle", "MPa", 1e-6),
+    "confining_pa": ("confining stress sigma_3", "MPa", 1e-6),
+    "peak_deviatoric_pa": ("peak deviatoric stress q = sigma_1 - sigma_3", "MPa", 1e-6),
+    "sigma1_at_peak_pa": ("sigma_1 at the peak of q", "MPa", 1e-6),
+    "sigma3_at_peak_pa": ("measured sigma_3 at the peak of q", "MPa", 1e-6),
+    "lateral_stress_error_max": ("max |sigma_lateral / sigma_3 - 1|", "%", 100.0),
+    "lateral_stress_error_pre_peak": ("the same up to the peak", "%", 100.0),
+    "brazilian_half_speed_pa": ("Brazilian strength at half speed", "MPa", 1e-6),
+    "peak_deviatoric_half_speed_pa": ("peak q at half speed", "MPa", 1e-6),
 }
 
 FJ_LABELS = {

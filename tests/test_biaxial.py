@@ -1,0 +1,205 @@
+"""The servo-controlled walls and the biaxial test (docs/model.md 7.3).
+
+- The servo's gain G = alpha L t / (K dt) (K the wall's contact stiffness): with the balls held,
+  one step moves the wall stress by exactly alpha x the error, so the error falls by (1 - alpha)
+  per step; the speed limit caps the wall; a wall without contact moves toward its target.
+- Biaxial on the hex lattice with unbreakable bonds: with sigma_3 held constant the stress
+  increments are uniaxial, so (plane stress) d sigma_1 / d eps_1 = E and d eps_3 / d eps_1 = -nu,
+  the lattice constants of docs/model.md 6.5: E = 2 sqrt(3) K_n (K_n + K_s) / (3 K_n + K_s) / t,
+  nu = (K_n - K_s) / (3 K_n + K_s), K_n = E* t, K_s = K_n / kappa*. Measured in the central circle
+  (the boundary rows of a 20-ball-wide lattice are softer: the platen E is 6% and the wall nu 3%
+  lower, docs/labtests.md); within 2% as the compression test's (test_labtests_presets.py).
+- On a bonded material (the ``small`` preset): the peak strength rises with confinement, the
+  Mohr-Coulomb fit has a positive friction angle and its intercept C_0 lies within 15% of the
+  UCS of the same packing (two seeds of this specimen differ by 6% in UCS; Hoek-Brown's
+  sigma_ci too). At 10 mm/s on this 1 x 2 cm specimen the servo lags the dilating specimen
+  near the peak by 5-10% of sigma_3 (0.05-0.2 MPa, reported and flagged), which moves sigma_1
+  by less than q x 0.2 MPa, about 1%.
+- Resume is bit-identical from a checkpoint in the consolidation and in the axial loading.
+- Bad input: a disk, a missing, negative or too large confining stress, a confining stress for
+  another test.
+"""
+
+import math
+
+import h5py
+import numpy as np
+import pytest
+from helpers import invoke
+
+from rockdem import System
+from rockdem.analysis.envelope import hoek_brown_fit, mohr_coulomb_fit
+from rockdem.genesis import make_preset_specimen
+from rockdem.io.runfile import read_run
+from rockdem.labtests import biaxial_test, compression_test, resume, run_labtest
+from rockdem.labtests.job import make_job
+
+pytestmark = pytest.mark.usefixtures("one_thread")
+SQ3 = math.sqrt(3.0)
+
+
+# ------------------------------------------------------------------ the servo
+def held_row(alpha, target=1e6, overlap=5e-8, max_speed=1.0):
+    """Ten balls held in place under a wall that overlaps them by ``overlap``, servo-controlled."""
+    r = 1e-3
+    pos = np.column_stack([np.arange(10) * 2 * r, np.zeros(10)])
+    sim = System(pos, r, 2500.0, lin_emod=10e9, timestep=1e-7)
+    sim.fix_balls(np.arange(10), velocity=(0.0, 0.0))
+    sim.add_wall((-r, r - overlap), (20 * r, r - overlap))
+    sim.set_servo(0, 1, target, length=0.02, alpha=alpha, max_speed=max_speed)
+    return sim
+
+
+@pytest.mark.parametrize("alpha", [0.5, 0.8])
+def test_one_step_corrects_alpha_of_the_error(alpha):
+    sim = held_row(alpha)
+    k = 10 * 2 * 10e9  # ten ball-wall contacts, k_n = 2 E* t each
+    errs = []
+    for _ in range(6):
+        sim.run(1)
+        errs.append(sim.servos.stress[0] - 1e6)
+        assert sim.servos.gain[0] == pytest.approx(alpha * 0.02 / (k * 1e-7), rel=1e-12)
+    assert errs[0] == pytest.approx(k * 5e-8 / 0.02 - 1e6, rel=1e-9)  # the stress is F / (L t): 0.5 MPa
+    for a, b in zip(errs, errs[1:]):
+        assert b == pytest.approx((1 - alpha) * a, rel=1e-6)
+    assert sim.walls.vel[0, 1] < 0  # below target: toward the balls (down)
+
+
+def test_speed_limit_and_a_wall_without_contact():
+    sim = held_row(0.5, max_speed=1e-4)
+    y0 = sim.walls.p0[0, 1]
+    sim.run(3)
+    assert sim.walls.p0[0, 1] == pytest.approx(y0 - 3 * 1e-4 * 1e-7, rel=1e-12)  # capped at max_speed
+    free = held_row(0.5, overlap=-1e-4, max_speed=0.02)  # 0.1 mm above the balls: no contact
+    free.run(2)
+    assert free.servos.gain[0] == math.inf and free.walls.vel[0, 1] == -0.02
+    over = held_row(0.5, target=1e3, overlap=1e-6)  # far above its target: the wall backs off
+    over.run(1)
+    assert over.walls.vel[0, 1] > 0
+    over.servo_off(0, (0.0, 0.0))
+    over.run(1)
+    assert over.walls.vel[0, 1] == 0.0
+
+
+def test_servo_checks_and_state():
+    sim = held_row(0.5)
+    for kw, word in ((dict(axis=2), "axis"), (dict(target=-1.0), "target"), (dict(alpha=0.0), "alpha"),
+                     (dict(max_speed=0.0), "max_speed"), (dict(length=None), "between"),
+                     (dict(between=(0, 0), length=None), "between"), (dict(wall=3), "wall")):  # fmt: skip
+        args = {"wall": 0, "axis": 1, "target": 1e6, "length": 0.02, "alpha": 0.5, "max_speed": 1.0, **kw}
+        with pytest.raises(ValueError, match=word):
+            sim.set_servo(args.pop("wall"), args.pop("axis"), args.pop("target"), **args)
+    sim.run(2)
+    again = System.from_state_dict(sim.state_dict())
+    sim.run(3)
+    again.run(3)
+    np.testing.assert_array_equal(again.walls.p0, sim.walls.p0)
+    np.testing.assert_array_equal(again.servos.stress, sim.servos.stress)
+
+
+# ------------------------------------------------------------------ elastic biaxial on the lattice
+def test_hex_lattice_biaxial_elastic_constants():
+    spec = make_preset_specimen("hex-lattice")
+    job = biaxial_test(spec, "2MPa", speed="10mm/s", max_strain=3e-4, fj_ten="1GPa", fj_coh="1GPa")
+    out = job.summary()
+    kn = float(spec.fj_params["fj_emod"][0])
+    ks = kn / float(spec.fj_params["fj_kratio"][0])
+    assert job.main.sim.n_cracks == 0 and out["consolidated"]
+    assert out["lateral_stress_error_max"] < 0.01 and out["valid"]["lateral_stress_error_max"]
+    s = job.main.series_arrays()
+    np.testing.assert_allclose(s["stress_deviatoric"], s["stress_platen"] - s["stress_lateral"], rtol=0, atol=1.0)
+    assert abs(s["stress_lateral"][0] / 2e6 - 1) <= 0.01  # consolidated to sigma_3 within 1%
+    assert abs(s["stress_platen"][0] / 2e6 - 1) <= 0.01 and abs(s["stress_axial"][0]) < 0.02 * 2e6
+    assert out["young_circle_pa"] == pytest.approx(2 * SQ3 * kn * (kn + ks) / (3 * kn + ks), rel=0.02)
+    assert out["poisson_circle"] == pytest.approx((kn - ks) / (3 * kn + ks), rel=0.02)
+    assert out["poisson"] == pytest.approx(out["poisson_circle"], rel=0.05)  # the side walls agree
+    g = job.main.geom
+    assert g["consolidation_stress"].shape == (g["consolidation_step"].size, 4)
+    assert np.all(np.abs(g["consolidation_stress"][-3:] / 2e6 - 1) <= 0.01)
+
+
+# ------------------------------------------------------------------ a bonded material
+def test_strength_rises_with_confinement_and_the_envelope_meets_the_ucs():
+    spec = make_preset_specimen("small", seed=1)
+    ucs = compression_test(spec, speed="10mm/s").summary()["ucs_pa"]
+    points = []
+    for s3 in (0.5e6, 1e6, 2e6):
+        out = biaxial_test(spec, s3, speed="10mm/s").summary()
+        assert out["stop_reason"] == "post_peak" and out["consolidated"]
+        assert out["sigma3_at_peak_pa"] == pytest.approx(s3, rel=0.25)
+        points.append((s3, out["sigma1_at_peak_pa"]))
+    s1 = [p[1] for p in points]
+    assert ucs < s1[0] < s1[1] < s1[2]
+    mc, hb = mohr_coulomb_fit(points), hoek_brown_fit(points)
+    assert mc.valid and mc.phi_deg > 0
+    assert mc.c0 == pytest.approx(ucs, rel=0.15)
+    assert hb.valid and hb.sigma_ci == pytest.approx(ucs, rel=0.15)
+
+
+# ------------------------------------------------------------------ resume
+class Interrupt(Exception):
+    pass
+
+
+def test_resume_in_consolidation_and_in_loading_is_bit_identical(tmp_path):
+    from labtest_specimens import flat_specimen
+
+    spec = flat_specimen(0.006, 0.012)
+    p = {"speed": "20mm/s", "checkpoint_every": 1000, "confining": "4MPa", "max_steps": 16000}
+    ref = run_labtest("biaxial", spec, p, out=tmp_path / "a.h5")
+    assert ref.main.geom["consolidation_steps"] > 2000  # the first checkpoint falls in the consolidation
+    for n_kill, name in ((1, "b.h5"), (ref.main.geom["consolidation_steps"] // 1000 + 2, "c.h5")):
+        seen = []
+
+        def kill(job, seen=seen, n_kill=n_kill):
+            seen.append(job.main.sim.step)
+            if len(seen) == n_kill:
+                raise Interrupt
+
+        with pytest.raises(Interrupt):
+            run_labtest("biaxial", spec, p, out=tmp_path / name, on_checkpoint=kill)
+        with h5py.File(tmp_path / name) as f:
+            assert f.attrs["status"] == "running"
+            assert (f["series/step"].size == 0) == (n_kill == 1)  # killed while consolidating: no samples yet
+        resume(tmp_path / name)
+        a, b = read_run(tmp_path / "a.h5"), read_run(tmp_path / name)
+        for k in a.main.series:
+            assert np.array_equal(a.main.series[k], b.main.series[k], equal_nan=True), k
+        for k in a.main.cracks:
+            assert np.array_equal(a.main.cracks[k], b.main.cracks[k]), k
+        for k in ("consolidation_stress", "consolidation_ratio", "pos0"):
+            assert np.array_equal(a.main.geometry[k], b.main.geometry[k]), k
+        sa, sb = dict(a.summary), dict(b.summary)
+        sa.pop("seconds"), sb.pop("seconds")
+        assert sa == sb
+
+
+# ------------------------------------------------------------------ bad input
+def test_bad_input(tmp_path):
+    from labtest_specimens import flat_specimen
+
+    from rockdem.io.specimen_file import save_specimen
+
+    rect = flat_specimen(0.006, 0.012)
+    disk = make_preset_specimen("hex-lattice", overrides={"diameter": "5mm"})
+    for params, word in (({}, "confining"), ({"confining": "-1MPa"}, "confining"),
+                         ({"confining": "2GPa"}, "confining"), ({"confining": "5mm"}, "confining"),
+                         ({"confining": "1MPa", "servo_alpha": 1.5}, "servo_alpha"),
+                         ({"confining": "1MPa", "stop_rule": "split"}, "split")):  # fmt: skip
+        with pytest.raises(ValueError, match=word):
+            make_job("biaxial", rect, params)
+    with pytest.raises(ValueError, match="rectangular"):
+        make_job("biaxial", disk, {"confining": "1MPa"})
+    with pytest.raises(ValueError, match="confining"):
+        make_job("ucs", rect, {"confining": "1MPa"})
+    save_specimen(rect, tmp_path / "rect.h5")
+    save_specimen(disk, tmp_path / "disk.h5")
+    for args, word in ((["biaxial", tmp_path / "rect.h5"], "confining"),
+                       (["biaxial", tmp_path / "rect.h5", "--confining", "-3MPa"], "confining"),
+                       (["biaxial", tmp_path / "rect.h5", "--confining", "1.5GPa"], "confining"),
+                       (["biaxial", tmp_path / "disk.h5", "--confining", "1MPa"], "rectangular"),
+                       (["ucs", tmp_path / "rect.h5", "--confining", "1MPa"], "biaxial")):  # fmt: skip
+        res = invoke(*args, "-o", tmp_path / "r.h5")
+        assert res.exit_code == 2 and word in res.output, (args, res.output)
+        assert res.output.count("\n") == 1 and res.output.startswith("error:")
+        assert not (tmp_path / "r.h5").exists()

@@ -136,6 +136,24 @@ def test_strength_rises_with_confinement_and_the_envelope_meets_the_ucs():
     assert hb.valid and hb.sigma_ci == pytest.approx(ucs, rel=0.15)
 
 
+def test_zero_confinement_is_the_unconfined_test():
+    """sigma_3 = 0: no consolidation; side walls that only back off leave the specimen unconfined (UCS within 5%)."""
+    spec = make_preset_specimen("small", seed=1, overrides={"width": "6mm", "height": "12mm"})
+    ucs = compression_test(spec, speed="20mm/s").summary()["ucs_pa"]
+    out = biaxial_test(spec, 0.0, speed="20mm/s").summary()
+    assert out["consolidated"] and out["consolidation_steps"] == 0 and out["stop_reason"] == "post_peak"
+    assert out["peak_deviatoric_pa"] == pytest.approx(ucs, rel=0.05)
+    assert 0 <= out["lateral_stress_error_max"] < 0.05  # the side walls' stress over the peak q
+
+
+def test_max_steps_counts_the_consolidation():
+    spec = make_preset_specimen("hex-lattice", overrides={"width": "3mm", "height": "6mm"})
+    job = biaxial_test(spec, "1MPa", max_steps=200)
+    out = job.summary()
+    assert job.main.sim.step == 200 and out["stop_reason"] == "max_steps"
+    assert not out["consolidated"] and "consolidate" in out["not_valid_because"]["consolidated"]
+
+
 # ------------------------------------------------------------------ resume
 class Interrupt(Exception):
     pass

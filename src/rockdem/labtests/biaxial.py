@@ -12,7 +12,7 @@ stress sigma = F / (L t) follows the target, L the current separation of the oth
    ``consolidation_ratio``, at three consecutive samples; or, unconsolidated (the results
    then say so), after ``consolidation_max_steps`` (0: ten times the steps the platens need
    at their speed to shorten the specimen by sigma_3 / E*, E* the mean fj_emod, plus 20
-   samples). sigma_3 = 0 needs no consolidation. Nothing is sampled meanwhile (its history:
+   samples; never past ``max_steps``, which counts every step). sigma_3 = 0 needs no consolidation. Nothing is sampled meanwhile (its history:
    /geometry/consolidation_*).
 2. **Axial loading**: the platens close at ``speed`` each; the side walls stay servo-controlled,
    at most at ``servo_max_speed`` (default 10 x speed: a cracked specimen dilates several times
@@ -132,15 +132,16 @@ class BiaxialTest(LabTest):
         return float(v) if v is not None else SIDE_SPEED_FACTOR * float(self.params["speed"])
 
     def consolidation_limit(self):
-        """The step at which consolidation gives up (module docstring)."""
+        """The step at which consolidation gives up (module docstring); never past ``max_steps``."""
         p = self.params
+        cap = int(p["max_steps"]) if p["max_steps"] else math.inf
         if p["consolidation_max_steps"]:
-            return int(p["consolidation_max_steps"])
+            return int(min(p["consolidation_max_steps"], cap))
         emod = float(np.mean(self.sim.fj_params["fj_emod"])) if self.sim.fj.a.size else float(
             np.mean(self.sim.balls.lin_emod))  # fmt: skip
         shortening = p["confining"] / emod * self.geom["h_initial"]
         steps = 0.5 * shortening / (float(p["speed"]) * self.sim.dt)
-        return int(10 * math.ceil(steps) + 20 * p["sample_every"])
+        return int(min(10 * math.ceil(steps) + 20 * p["sample_every"], cap))
 
     # ------------------------------------------------------------ the two stages
     def run(self, checkpoint=None, progress=None):

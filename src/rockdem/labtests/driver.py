@@ -293,7 +293,7 @@ class LabTest:
             while not st.stopped:
                 n = p["sample_every"]
                 if p["max_steps"]:
-                    n = min(n, p["max_steps"] - sim.step)
+                    n = max(0, min(n, p["max_steps"] - sim.step))  # 0: a stage before (consolidation) used them
                 sim.set_context(self.last("stress_axial"), self.last("strain_axial"))
                 try:
                     sim.run(n)

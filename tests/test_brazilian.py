@@ -165,6 +165,32 @@ def test_a_disk_that_does_not_crack_at_its_centre_is_not_valid(bonded_disk):
     assert "post-peak" in out["not_valid_because"]["brazilian_pa"]
 
 
+def test_resume_is_bit_identical(tmp_path):
+    from rockdem.io.runfile import read_run
+    from rockdem.labtests import resume, run_labtest
+
+    class Interrupt(Exception):
+        pass
+
+    spec = make_preset_specimen("small", seed=2, overrides={"diameter": "1.2cm"})
+    p = {"speed": "20mm/s", "checkpoint_every": 1000}
+    run_labtest("brazilian", spec, p, out=tmp_path / "a.h5")
+
+    def kill(job):
+        if job.main.sim.step >= 2000:
+            raise Interrupt
+
+    with pytest.raises(Interrupt):
+        run_labtest("brazilian", spec, p, out=tmp_path / "b.h5", on_checkpoint=kill)
+    resume(tmp_path / "b.h5")
+    a, b = read_run(tmp_path / "a.h5"), read_run(tmp_path / "b.h5")
+    for k in a.main.series:
+        assert np.array_equal(a.main.series[k], b.main.series[k], equal_nan=True), k
+    sa, sb = dict(a.summary), dict(b.summary)
+    sa.pop("seconds"), sb.pop("seconds")
+    assert sa == sb and a.main.series["step"][-1] > 2000
+
+
 def test_brazilian_needs_a_disk_and_the_cli(tmp_path):
     from labtest_specimens import flat_specimen
 

@@ -1,14 +1,15 @@
 """A Brazilian test on thesis-calibration-disk and a biaxial test on thesis-calibration: steps and seconds.
 
     python benchmarks/brazilian_biaxial.py [--threads 2] [--seed 1] [--confining 5MPa] [--only brazilian,biaxial]
-                                           [--out DIR]
+                                           [--out DIR [--checkpoint-every N]]
 
 The presets' material (placeholders fj_emod 20 GPa, fj_kratio 2.5, fj_ten 4 MPa, fj_coh 10 MPa,
 fj_fa 30 deg, fj_fric 0.5, fj_nr 4; docs/genesis.md), the test speed 5 mm/s, stop at 90%
 post-peak. Genesis and the JIT warm-up are not timed. Prints one JSON line per test: balls,
 steps, seconds (wall clock), ball_steps_per_s, the machine load over the run
 (benchmarks/timing.py), the stop reason and the headline results with their validity; with
-``--out`` the run files are kept there (``rockdem report`` / ``rockdem vtk`` on them).
+``--out`` the run files are kept there (``rockdem report`` / ``rockdem vtk`` on them), with
+``--checkpoint-every`` also while the tests run (their progress can be read from them).
 """
 
 import argparse
@@ -43,10 +44,10 @@ def warm_up():
     run_labtest("biaxial", rect, {"max_steps": 200, "confining": "1MPa"})
 
 
-def bench(test, seed, threads, confining, out_dir=None):
+def bench(test, seed, threads, confining, out_dir=None, checkpoint_every=0):
     """Run one test; returns its JSON row."""
     spec = make_preset_specimen(PRESET[test], seed=seed)
-    params = {"speed": "5mm/s", "stop_fraction": 0.9}
+    params = {"speed": "5mm/s", "stop_fraction": 0.9, "checkpoint_every": checkpoint_every if out_dir else 0}
     if test == "biaxial":
         params["confining"] = confining
     out = Path(out_dir) / f"{test}.h5" if out_dir else None
@@ -69,6 +70,7 @@ def main(argv=None):
     ap.add_argument("--confining", default="5MPa", help="biaxial sigma_3")
     ap.add_argument("--only", default="brazilian,biaxial")
     ap.add_argument("--out", default=None, help="keep the run files in this folder")
+    ap.add_argument("--checkpoint-every", type=int, default=0, help="with --out: steps between checkpoints")
     a = ap.parse_args(argv)
     threads = set_threads(a.threads)
     if a.out:
@@ -77,7 +79,7 @@ def main(argv=None):
     for test in [t.strip() for t in a.only.split(",") if t.strip()]:
         if test not in PRESET:
             ap.error(f"--only: {test!r} is not brazilian or biaxial")
-        print(json.dumps(bench(test, a.seed, threads, a.confining, a.out)), flush=True)
+        print(json.dumps(bench(test, a.seed, threads, a.confining, a.out, a.checkpoint_every)), flush=True)
 
 
 if __name__ == "__main__":

@@ -89,6 +89,13 @@ def test_servo_checks_and_state():
         args = {"wall": 0, "axis": 1, "target": 1e6, "length": 0.02, "alpha": 0.5, "max_speed": 1.0, **kw}
         with pytest.raises(ValueError, match=word):
             sim.set_servo(args.pop("wall"), args.pop("axis"), args.pop("target"), **args)
+    extra = held_row(0.5)
+    extra.add_wall((0.0, -0.01), (0.02, -0.01))  # wall 1
+    extra.set_servo(1, 1, 1e5, length=0.02, max_speed=1.0)
+    extra.remove_walls([0])  # the servo follows its wall to index 0; the removed wall's servo goes
+    assert extra.servos.wall.tolist() == [0] and extra.servos.target.tolist() == [1e5]
+    extra.remove_walls()
+    assert extra.servos.wall.size == 0
     sim.run(2)
     again = System.from_state_dict(sim.state_dict())
     sim.run(3)

@@ -1,7 +1,8 @@
 """The strength-envelope figure (docs/model.md 7.3), from plain numbers and the fits of
 :mod:`rockdem.analysis.envelope`.
 
-:func:`envelope_figure` draws two panels side by side and writes one PNG (atomically):
+:func:`envelope_plot` draws two panels side by side (a Figure; :func:`envelope_figure` writes it
+as one PNG, atomically):
 
 - left, the tau-sigma plane: the Mohr circle of every point (sigma_3, sigma_1), the
   Mohr-Coulomb envelope tau = c + sigma_n tan(phi) and the Hoek-Brown envelope (Balmer's
@@ -11,20 +12,22 @@
 Stresses in MPa, compression positive.
 """
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from ..analysis.envelope import mohr_circles  # noqa: E402
-from .labtest import save_figure  # noqa: E402
+from ..analysis.envelope import mohr_circles
+from .labtest import save_png
 
 MC_COLOR, HB_COLOR = "#1f77b4", "#d62728"
 
 
-def envelope_figure(path, mohr_coulomb=None, hoek_brown=None, sigma3=None, sigma1=None, title="", dpi=130):
-    """Mohr circles and both envelopes (left), sigma_1-sigma_3 with both fits (right); returns ``path``.
+def envelope_figure(path, *args, dpi=130, **kwargs):
+    """Write :func:`envelope_plot` (same arguments after ``path``) as a PNG; returns ``path``."""
+    return save_png(envelope_plot(*args, **kwargs), path, dpi)
+
+
+def envelope_plot(mohr_coulomb=None, hoek_brown=None, sigma3=None, sigma1=None, title=""):
+    """Mohr circles and both envelopes (left), sigma_1-sigma_3 with both fits (right) (a Figure).
 
     ``mohr_coulomb``, ``hoek_brown``: fits (either may be None); the points come from a fit, or
     from ``sigma3``, ``sigma1`` [Pa].
@@ -33,7 +36,8 @@ def envelope_figure(path, mohr_coulomb=None, hoek_brown=None, sigma3=None, sigma
     s3 = np.asarray(sigma3 if sigma3 is not None else fit.sigma3, float)
     s1 = np.asarray(sigma1 if sigma1 is not None else fit.sigma1, float)
     mpa = 1e-6
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(12.5, 5.2))
+    fig = Figure(figsize=(12.5, 5.2))
+    ax, bx = fig.subplots(1, 2)
     centres, radii = mohr_circles(s3, s1)
     th = np.linspace(0.0, np.pi, 181)
     for i, (p, r) in enumerate(zip(centres, radii, strict=True)):
@@ -77,4 +81,4 @@ def envelope_figure(path, mohr_coulomb=None, hoek_brown=None, sigma3=None, sigma
     bx.set_title("peak strength against confinement")
     if title:
         fig.suptitle(title)
-    return save_figure(fig, path, dpi)
+    return fig

@@ -4,6 +4,8 @@
     rockdem study heterogeneous [--fractions 100,94.44,...] [--seeds 1,2,3] [--quick] -o DIR
     rockdem study lineation [--angles 0,10,...,90] [--seeds 1,2,3] [--quick] -o DIR
     rockdem study run GRID.toml -o DIR        # any grid: genesis keys, fj_*, test parameters, seeds
+    rockdem study envelope (--specimen F | --preset P [--seeds 1,2,3]) --confining 0,2,5,10,20MPa
+                           [--material M.toml] [-s name=value] -o DIR [--json]   # biaxial tests, MC + HB fits
 
 Every study validates everything first (each specimen configuration included), then makes
 the specimens and runs the tests on the chosen executor; a second run of the same command
@@ -42,8 +44,11 @@ def _merge_grid(design, grid_file, force):
     return design
 
 
-def _execute(out, design, specimen, executor, workers, scheduler, force, json_out):
-    """Validate, then make the specimens and run the tests; print or emit the summary."""
+def _execute(out, design, specimen, executor, workers, scheduler, force, json_out, extra=None):
+    """Validate, then make the specimens and run the tests; print or emit the summary.
+
+    ``extra(study) -> (dict for --json, lines to print)``: what a study adds to its summary (the envelope fit).
+    """
     from ..studies.executors import make_executor
     from ..studies.report import write_study_outputs
     from ..studies.study import Study, print_progress
@@ -73,9 +78,13 @@ def _execute(out, design, specimen, executor, workers, scheduler, force, json_ou
             ex.close()
     outputs = write_study_outputs(study)
     summary.update({k: str(v) for k, v in outputs.items()})
+    more, lines = extra(study) if extra else ({}, [])
+    summary.update(more)
     if json_out:
         emit_json(summary)
     else:
+        for line in lines:
+            typer.echo(line)
         typer.echo(f"{summary['done']}/{summary['total']} tasks done, {summary['failed']} failed; "
                    f"tables {outputs['csv']}, {outputs['summary_csv']}; report {outputs['html']}")  # fmt: skip
 
@@ -211,3 +220,73 @@ def register(app):
         except ValueError as e:
             fail(str(e))
         _execute(out, design, specimen, executor, workers, scheduler, force, json_out)
+
+    @study_app.command("envelope")
+    def envelope(
+        out: Path = OUT,
+        confining: str = typer.Option(..., "--confining", help="Confining stresses sigma_3, comma-separated, at "
+                                      "least three (e.g. 0,2,5,10,20MPa: the unit after the last value applies to all)."),
+        specimen: Optional[Path] = typer.Option(None, "--specimen", help="Saved rectangular specimen (HDF5)."),
+        preset: Optional[str] = typer.Option(None, "--preset", help="Make the specimen(s) from a preset instead."),
+        seeds: Optional[str] = SEEDS,
+        material: Optional[Path] = typer.Option(None, "--material", help="TOML of fj_* values (with units)."),
+        sets: Optional[list[str]] = typer.Option(None, "--set", "-s", help="name=value: fj_* or a test parameter."),
+        executor: str = EXECUTOR,
+        workers: Optional[int] = WORKERS,
+        scheduler: Optional[str] = SCHEDULER,
+        force: bool = FORCE,
+        json_out: bool = typer.Option(False, "--json", help="Print a JSON summary with the fit only."),
+    ):
+        """Strength envelope: one biaxial test per confinement; Mohr-Coulomb (c, phi) and Hoek-Brown (m_i, sigma_ci)."""
+        try:
+            design, specimen = envelope_inputs(confining, specimen, preset, seeds, material, sets)
+        except ValueError as e:
+            fail(str(e))
+        _execute(out, design, specimen, executor, workers, scheduler, force, json_out, extra=_envelope_extra)
+
+
+def envelope_inputs(confining, specimen, preset, seeds, material, sets):
+    """(StudyDesign, specimen path or None) of ``rockdem study envelope``, everything checked first."""
+    from ..genesis.presets import preset_names, preset_raw
+    from ..labtests.params import split_parameters
+    from ..model.params import load_material
+    from ..studies.envelope import envelope_design, parse_confinements
+    from .common import parse_sets
+
+    values = parse_confinements(confining)
+    if (specimen is None) == (preset is None):
+        raise ValueError("give --specimen FILE.h5 or --preset NAME (one of them)")
+    test_p, fj = split_parameters(parse_sets(sets or []))
+    if "confining" in test_p:
+        raise ValueError("--set confining: the envelope study sets the confinement itself (give --confining)")
+    fixed = {**(dict(load_material(material)) if material is not None else {}), **dict(fj), **test_p}
+    if specimen is not None:
+        from ..io.specimen_file import load_specimen
+        from ..labtests.biaxial import BiaxialTest
+
+        if seeds is not None:
+            raise ValueError("--seeds: replicate packings need --preset (one saved specimen is one packing)")
+        if not Path(specimen).is_file():
+            raise ValueError(f"--specimen: {str(specimen)!r} does not exist or is not a file")
+        try:
+            spec = load_specimen(specimen)
+        except (OSError, KeyError, TypeError) as exc:
+            raise ValueError(f"--specimen: {str(specimen)!r} is not a readable rockdem specimen file ({exc})") from None
+        BiaxialTest.check_specimen(spec)  # a disk stops here
+        return envelope_design(values, fixed), specimen
+    if preset not in preset_names():
+        raise ValueError(f"--preset: unknown preset {preset!r}; known: {', '.join(preset_names())}")
+    shape = preset_raw(preset).get("specimen", {}).get("shape", "rectangle")
+    if shape != "rectangle":
+        raise ValueError(f"--preset {preset}: a biaxial test needs a rectangular specimen, not a {shape!r} (a disk is "
+                         "for the Brazilian test)")  # fmt: skip
+    return envelope_design(values, fixed, base=preset, seeds=_seeds(seeds) or [1]), None
+
+
+def _envelope_extra(study):
+    import json
+
+    from ..studies.envelope import summary_lines
+
+    result = json.loads((study.dir / "envelope.json").read_text())
+    return {"envelope": result}, summary_lines(result)

@@ -21,7 +21,13 @@ from pathlib import Path
 from ..plot import columns as C
 from .table import column, si_value
 
-PROPERTIES = ("ucs_pa", "tensile_pa", "ucs_over_tensile", "young_pa", "poisson", "sigma_ci_pa", "sigma_cd_pa")
+PROPERTIES = ("ucs_pa", "tensile_pa", "ucs_over_tensile", "young_pa", "poisson", "sigma_ci_pa", "sigma_cd_pa",
+              "brazilian_pa", "peak_deviatoric_pa", "sigma1_at_peak_pa", "sigma3_at_peak_pa", "biaxial_young_pa",
+              "biaxial_poisson", "lateral_stress_error_pre_peak", "sigma1_mohr_coulomb_pa", "residual_mohr_coulomb_pa",
+              "sigma1_hoek_brown_pa", "residual_hoek_brown_pa")  # fmt: skip
+# the test whose stop reason explains a property that is not valid (by the column's start; default ucs)
+_TEST_OF = (("tensile", "tension"), ("brazilian", "brazilian"), ("peak_deviatoric", "biaxial"),
+            ("sigma1_at", "biaxial"), ("sigma3_at", "biaxial"), ("biaxial", "biaxial"), ("lateral", "biaxial"))
 
 CSS = """body{font-family:system-ui,sans-serif;margin:1.5em auto;max-width:1400px;color:#222;padding:0 1em}
 h1{font-size:1.5em}h2{font-size:1.2em;margin-top:1.6em;border-bottom:1px solid #ddd}
@@ -89,7 +95,7 @@ def _property_cell(row, name):
     """A property's cell; one whose test did not reach the state that defines it is marked not valid."""
     if row.get(f"{name}_valid") is not False:
         return _cell(name, row.get(name))
-    test = "tension" if name.startswith("tensile") else "ucs"
+    test = next((t for start, t in _TEST_OF if name.startswith(start)), "ucs")
     why = row.get(f"{name}_not_valid_because") or f"the test stopped by {row.get(f'{test}_stop_reason') or '?'}"
     why = f"not valid: {why}"
     cell = _cell(name, row.get(name), cls="n invalid")

@@ -20,7 +20,7 @@ from ..genesis.phases import position_rule
 from ..genesis.presets import preset_names, preset_raw
 from .grid import Grid, kind_of
 
-TESTS = ("ucs", "tension")
+TESTS = ("ucs", "tension", "brazilian", "biaxial")
 
 
 def parse_tests(text):
@@ -66,9 +66,10 @@ class StudyDesign:
     """A study's definition (JSON-ready through :meth:`to_dict`).
 
     Attributes:
-        kind: "parametric" | "heterogeneous" | "lineation" | "grid" (labels the report).
+        kind: "parametric" | "heterogeneous" | "lineation" | "envelope" | "grid" (labels the report;
+            "envelope" adds the strength-envelope fit, rockdem.studies.envelope).
         grid: the :class:`~rockdem.studies.grid.Grid`.
-        tests: the lab tests of each point ("ucs", "tension").
+        tests: the lab tests of each point ("ucs", "tension", "brazilian", "biaxial").
         base: the genesis configuration specimens are made from (a preset name or a raw
             table), or None for a study on one saved specimen.
         seeds: the packing seeds (replicates); [None] for a study on one saved specimen.

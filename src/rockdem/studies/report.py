@@ -7,7 +7,8 @@ A study over a variable (``design.x``: the mixture fraction, the rod angle, any 
 gets the trend figures (UCS, E, strain at peak against it, mean +- std over seeds), the
 stress-strain and crack curves of all members on one figure, the specimens by phase and by
 fragment after failure, and the crack rosettes side by side; a parametric grid gets the
-property-versus-parameter figures. Every number in a figure is a valid one (the test reached
+property-versus-parameter figures; an envelope study (rockdem.studies.envelope) the Mohr
+circles with both envelopes, DIR/envelope.json and the q-strain curves. Every number in a figure is a valid one (the test reached
 the state that defines it). ``rockdem study ...`` writes the first; ``rockdem report DIR``
 the second. A run page is rewritten only when its run file is newer than it.
 """
@@ -184,7 +185,12 @@ def write_study_outputs(study, run_reports=False, progress=None):
     rows = study_rows(study)
     fig_dir = study.dir / "figures"
     fig_dir.mkdir(parents=True, exist_ok=True)
-    figs = trend_outputs(study, rows, fig_dir) if study.design.x else F.study_figures(rows, fig_dir)
+    if study.design.kind == "envelope":
+        from .envelope import envelope_outputs
+
+        figs = envelope_outputs(study, rows, fig_dir)
+    else:
+        figs = trend_outputs(study, rows, fig_dir) if study.design.x else F.study_figures(rows, fig_dir)
     grid_cols = [column(k) for k in (*study.design.grid.axes, *study.design.grid.fixed)]
     pages = run_pages(study, write=run_reports, progress=progress)
     page = study.dir / "report.html"

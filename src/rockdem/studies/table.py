@@ -6,7 +6,10 @@ the main ones (``*_valid``: the test reached the state that defines the number; 
 ``*_not_valid_because`` says why), each test's stop reason, status (``ucs_status``,
 ``tension_status``: ok, failed or missing; ``status``: all of them in one column, e.g.
 "ucs:ok tension:failed"), run file and seconds. Properties a point's tests did not
-produce are left empty.
+produce are left empty. Brazilian and biaxial columns: ``brazilian_pa``, ``split_from_centre``;
+``peak_deviatoric_pa``, ``sigma1_at_peak_pa``, ``sigma3_at_peak_pa`` (measured), ``biaxial_young_pa``,
+``biaxial_poisson``, ``lateral_stress_error_pre_peak``, ... An envelope study adds each point's
+fitted sigma_1 and residual (rockdem.studies.envelope.add_fit_columns).
 
 ``summary.csv``: one row per material: the grid values and, for each property, the mean,
 the standard deviation (n - 1) and the count over the packing seeds whose value is valid
@@ -36,14 +39,30 @@ _UCS = {"ucs_pa": "ucs_pa", "young_pa": "young_pa", "young_secant_pa": "young_se
 _TEN = {"tensile_pa": "tensile_pa", "tensile_grip_pa": "tensile_grip_pa", "strain_at_peak": "tension_strain_at_peak",
         "cracks_tension": "tension_cracks_tension", "cracks_shear": "tension_cracks_shear",
         "fragments": "tension_fragments"}  # fmt: skip
-MAPPINGS = {"ucs": _UCS, "tension": _TEN}
-# properties whose validity gets a column (the others share their test's stop reason)
+_BRA = {"brazilian_pa": "brazilian_pa", "force_peak_n": "brazilian_force_peak_n",
+        "tensile_circle_pa": "brazilian_circle_pa", "split_from_centre": "split_from_centre",
+        "strain_at_peak": "brazilian_strain_at_peak", "cracks_tension": "brazilian_cracks_tension",
+        "cracks_shear": "brazilian_cracks_shear", "fragments": "brazilian_fragments"}  # fmt: skip
+# biaxial: the confinement is the grid's (or fixed) ``confining_pa`` column; E and nu at confinement prefixed
+_BIA = {"peak_deviatoric_pa": "peak_deviatoric_pa", "sigma1_at_peak_pa": "sigma1_at_peak_pa",
+        "sigma3_at_peak_pa": "sigma3_at_peak_pa", "young_pa": "biaxial_young_pa", "poisson": "biaxial_poisson",
+        "young_elastic_pa": "biaxial_young_elastic_pa", "poisson_elastic": "biaxial_poisson_elastic",
+        "strain_at_peak": "biaxial_strain_at_peak", "volumetric_strain_at_peak": "volumetric_strain_at_peak",
+        "dilatancy_onset_q_pa": "dilatancy_onset_q_pa", "lateral_stress_error_max": "lateral_stress_error_max",
+        "lateral_stress_error_pre_peak": "lateral_stress_error_pre_peak", "consolidated": "consolidated",
+        "cracks_tension": "biaxial_cracks_tension", "cracks_shear": "biaxial_cracks_shear",
+        "fragments": "biaxial_fragments"}  # fmt: skip
+MAPPINGS = {"ucs": _UCS, "tension": _TEN, "brazilian": _BRA, "biaxial": _BIA}
+# properties whose validity gets a column (named after the property's column; the others share their test's
+# stop reason)
 VALIDITY = ("ucs_pa", "young_pa", "young_secant_pa", "poisson", "young_elastic_pa", "poisson_elastic", "sigma_cd_pa",
-            "tensile_pa")  # fmt: skip
+            "tensile_pa", "brazilian_pa", "peak_deviatoric_pa", "sigma1_at_peak_pa",
+            "lateral_stress_error_pre_peak")  # fmt: skip
 # properties the summary aggregates over seeds
 AGGREGATED = ("ucs_pa", "tensile_pa", "ucs_over_tensile", "young_pa", "young_secant_pa", "poisson", "young_elastic_pa",
               "poisson_elastic", "young_circle_pa", "poisson_circle", "ucs_strain_at_peak", "tension_strain_at_peak",
-              "sigma_ci_pa", "sigma_cd_pa")  # fmt: skip
+              "sigma_ci_pa", "sigma_cd_pa", "brazilian_pa", "peak_deviatoric_pa", "sigma1_at_peak_pa",
+              "biaxial_young_pa", "biaxial_poisson")  # fmt: skip
 SUFFIX = {"pressure": "_pa", "speed": "_m_per_s", "angle": "_deg", "length": "_m", "density": "_kg_per_m3",
           "time": "_s"}  # fmt: skip
 
@@ -97,10 +116,11 @@ def study_rows(study):
                     row[dst] = props.get(src)
                 row[f"{test}_stop_reason"] = props.get("stop_reason")
                 for key in VALIDITY:
-                    if key in props.get("valid", {}):
-                        row[f"{key}_valid"] = bool(props["valid"][key])
+                    if key in props.get("valid", {}) and key in MAPPINGS[test]:
+                        col = MAPPINGS[test][key]
+                        row[f"{col}_valid"] = bool(props["valid"][key])
                         if not props["valid"][key]:
-                            row[f"{key}_not_valid_because"] = (props.get("not_valid_because") or {}).get(key)
+                            row[f"{col}_not_valid_because"] = (props.get("not_valid_because") or {}).get(key)
             else:
                 row[f"{test}_error"] = r.get("error")
             row[f"{test}_seconds"] = r.get("seconds")
@@ -111,6 +131,10 @@ def study_rows(study):
             row["ucs_over_tensile_valid"] = bool(row.get("ucs_pa_valid", True) and row.get("tensile_pa_valid", True))
         row["status"] = " ".join(status)
         rows.append(row)
+    if study.design.kind == "envelope":
+        from .envelope import add_fit_columns
+
+        add_fit_columns(rows)
     return rows
 
 

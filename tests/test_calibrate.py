@@ -22,6 +22,8 @@ def model(test, p):
     ten = 0.8 * p["fj_ten"] * (1 + 0.05 * p["fj_coh"] / p["fj_ten"]) ** 0.5
     if test == "ucs":
         return {"young_pa": E, "poisson_elastic": nu, "ucs_pa": ucs}  # calibration targets the elastic nu
+    if test == "brazilian":  # a splitting strength that is not the direct one: another dependence on fj_ten, fj_coh
+        return {"brazilian_pa": 1.3 * p["fj_ten"] ** 0.9 * 1e6**0.1 * (1 + 0.02 * p["fj_coh"] / p["fj_ten"])}
     return {"tensile_pa": ten}
 
 
@@ -75,7 +77,8 @@ def test_unreachable_target_ends_with_the_best_result_and_a_message():
     "tg, tol, sims, word",
     [({}, 0.01, 10, "at least one target"), ({"ucs": -1.0}, 0.01, 10, "ucs"), ({"ucs": 3e7}, 0.6, 10, "--tol"),
      ({"ucs": 3e7}, 0.0, 10, "--tol"), ({"strength": 3e7}, 0.01, 10, "unknown target"),
-     ({"ucs": 3e7}, 0.01, 0, "--max-sims")],
+     ({"ucs": 3e7}, 0.01, 0, "--max-sims"), ({"tensile": 3e6, "brazilian": 3.4e6}, 0.01, 10, "both calibrate fj_ten"),
+     ({"ucs": 3e6, "brazilian": 4e6}, 0.01, 10, "must exceed the Brazilian")],
 )  # fmt: skip
 def test_bad_calibration_input(tg, tol, sims, word):
     with pytest.raises(ValueError, match=word):
@@ -167,3 +170,51 @@ def test_tolerance_is_relative_every_target_checked_after_the_last_move(mode):
     cal = Calibration(coupled, tg, START, tol=0.01, max_sims=30)
     res = run(cal, mode)
     assert res["converged"] and all(abs(e) <= 0.01 for e in res["errors"].values()), res
+
+
+# ---------------------------------------------------------------- a Brazilian target; several packings
+
+@pytest.mark.parametrize("mode", ["sequential", "joint"])
+def test_brazilian_target_moves_fj_ten_with_brazilian_tests(mode):
+    """--brazilian instead of --tensile: the splitting strength is matched with Brazilian tests (no tension test)."""
+    c, b = model("ucs", TRUE), model("brazilian", TRUE)
+    t = {"young": c["young_pa"], "ucs": c["ucs_pa"], "brazilian": b["brazilian_pa"]}
+    ev = Counting()
+    res = run(Calibration(ev, t, START, tol=0.01, max_sims=40), mode)
+    assert res["converged"], res
+    assert {test for test, _ in ev.calls} == {"ucs", "brazilian"}
+    assert res["parameters"]["fj_ten"] == pytest.approx(TRUE["fj_ten"], rel=0.03)
+    assert all(abs(e) <= 0.01 for e in res["errors"].values()) and res["spread"] == {}
+
+
+FACTORS = {1: 0.97, 2: 1.0, 3: 1.03}  # three "packings": the same material, each property scaled
+
+
+def packings(test, p):
+    from rockdem.studies.calibration_run import mean_properties
+
+    return mean_properties({seed: {k: f * v for k, v in model(test, p).items()} for seed, f in FACTORS.items()})
+
+
+@pytest.mark.parametrize("mode", ["sequential", "joint"])
+def test_calibration_over_packings_matches_the_mean_and_reports_the_spread(mode):
+    t = {"young": 9.3e9, "ucs": 29.24e6, "brazilian": 3.41e6}
+    res = run(Calibration(packings, t, START, tol=0.01, max_sims=40), mode)
+    assert res["converged"], res
+    final = res["parameters"]
+    for prop, key, test in (("young", "young_pa", "ucs"), ("ucs", "ucs_pa", "ucs"), ("brazilian", "brazilian_pa",
+                                                                                         "brazilian")):  # fmt: skip
+        sp = res["spread"][prop]
+        one = model(test, final)[key]
+        assert sp["values"] == {str(s): pytest.approx(f * one, rel=1e-12) for s, f in FACTORS.items()}
+        assert sp["mean"] == pytest.approx(one, rel=1e-12) == pytest.approx(res["properties"][prop], rel=1e-12)
+        assert sp["relative_std"] == pytest.approx(0.03, rel=1e-9)  # std of 0.97, 1, 1.03 (n - 1) is 0.03
+
+
+def test_mean_over_packings_is_valid_only_where_every_packing_is():
+    from rockdem.studies.calibration_run import mean_properties
+
+    m = mean_properties({1: {"ucs_pa": 2.0, "valid": {"ucs_pa": True}, "stop_reason": "post_peak"},
+                         2: {"ucs_pa": 4.0, "valid": {"ucs_pa": False}, "not_valid_because": {"ucs_pa": "max_strain"}}})
+    assert m["ucs_pa"] == 3.0 and m["valid"] == {"ucs_pa": False} and "seed 2: max_strain" in m["not_valid_because"]["ucs_pa"]
+    assert "stop_reason" not in m and set(m["per_seed"]) == {"1", "2"}

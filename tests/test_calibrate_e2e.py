@@ -26,6 +26,16 @@ def spec(tmp_path_factory):
 
 
 
+@pytest.fixture(scope="module")
+def disk(tmp_path_factory):
+    from rockdem.genesis import make_preset_specimen
+
+    path = tmp_path_factory.mktemp("cal") / "disk.h5"
+    d = make_preset_specimen("small", seed=1, overrides={"diameter": "8mm"})
+    save_specimen(d, path)
+    return d, path
+
+
 def test_calibration_recovers_a_known_material(tmp_path, spec):
     s, path = spec
     c = run_labtest("ucs", s, FAST, KNOWN).summary()
@@ -85,8 +95,40 @@ def test_malformed_csv(tmp_path, content, word):
 @pytest.mark.parametrize(
     "args, word",
     [([], "at least one target"), (["--ucs", "-3MPa"], "--ucs"), (["--ucs", "30MPa", "--tol", "0.7"], "--tol"),
-     (["--ucs", "30MPa", "--tol", "0"], "--tol"), (["--poisson", "0.6"], "--poisson")],
+     (["--ucs", "30MPa", "--tol", "0"], "--tol"), (["--poisson", "0.6"], "--poisson"),
+     (["--brazilian", "3MPa"], "--disk-specimen"), (["--tensile", "3MPa", "--brazilian", "3MPa"], "both calibrate"),
+     (["--ucs", "3MPa", "--brazilian", "4MPa"], "must exceed"), (["--ucs", "30MPa", "--seeds", "1,2"], "--preset"),
+     (["--ucs", "30MPa", "--disk-specimen", "{disk}"], "--disk-specimen"),
+     (["--brazilian", "3MPa", "--disk-specimen", "{spec}"], "not a disk"),
+     (["--brazilian", "3MPa", "--disk-specimen", "{missing}"], "does not exist")],
 )  # fmt: skip
-def test_bad_calibration_cli_input(tmp_path, spec, args, word):
+def test_bad_calibration_cli_input(tmp_path, spec, disk, args, word):
+    args = [a.format(disk=disk[1], spec=spec[1], missing=tmp_path / "no.h5") for a in args]
     r = cli("calibrate", *args, "--specimen", spec[1], "-o", tmp_path / "x")
     assert r.exit_code == 2 and word in r.output, r.output
+    assert not (tmp_path / "x").exists()
+
+
+@pytest.mark.parametrize("args, word", [(["--seed", "1", "--seeds", "1,2"], "not both"),
+                                        (["--seeds", "1,1"], "repeats")])  # fmt: skip
+def test_bad_calibration_seeds(tmp_path, args, word):
+    r = cli("calibrate", "--ucs", "30MPa", "--preset", "small", *args, "-o", tmp_path / "x")
+    assert r.exit_code == 2 and word in r.output, r.output
+
+
+def test_brazilian_calibration_recovers_a_known_material(tmp_path, disk):
+    """--brazilian: the splitting strength of Brazilian tests on the disk (no direct tension test); a disk as
+    --specimen serves a Brazilian-only calibration."""
+    d, dpath = disk
+    b = run_labtest("brazilian", d, FAST, KNOWN).summary()
+    assert b["valid"]["brazilian_pa"], b["not_valid_because"]
+    out = tmp_path / "cal"
+    r = cli("calibrate", "--brazilian", b["brazilian_pa"], "--specimen", dpath, "--tol", 0.02, "--max-sims", 6,
+            "--set", f"fj_coh={KNOWN['fj_coh']}", "--set", f"fj_emod={KNOWN['fj_emod']}", "--set", "speed=0.05",
+            "--set", "sample_every=50", "-o", out,
+            "--json")  # fmt: skip
+    assert r.exit_code == 0, r.output
+    res = json.loads(r.stdout.strip().splitlines()[-1])
+    assert res["converged"] and abs(res["errors"]["brazilian"]) <= 0.02, res
+    assert set(res["properties"]) == {"brazilian"} and res["spread"] == {}
+    assert {json.loads(p.read_text())["test"] for p in (out / "results").glob("*.json")} == {"brazilian"}

@@ -6,7 +6,7 @@ from typing import List, Optional
 
 import typer
 
-from .common import check_output_dir, emit_json, fail, new_output_dir, parse_sets, preset_specimen
+from .common import check_output_dir, emit_json, fail, new_output_dir, parse_sets
 
 
 def register(app):
@@ -15,13 +15,20 @@ def register(app):
         out: Path = typer.Option(..., "-o", "--out", help="Calibration directory (created, or resumed)."),
         ucs: Optional[str] = typer.Option(None, "--ucs", help="Target UCS, e.g. 29.24MPa."),
         young: Optional[str] = typer.Option(None, "--young", help="Target Young's modulus, e.g. 9.3GPa."),
-        tensile: Optional[str] = typer.Option(None, "--tensile", help="Target tensile strength, e.g. 3.41MPa."),
+        tensile: Optional[str] = typer.Option(None, "--tensile", help="Target direct tensile strength, e.g. 3.41MPa."),
+        brazilian: Optional[str] = typer.Option(None, "--brazilian", help="Target Brazilian (splitting) strength "
+                                                "2F/(pi D t), e.g. 3.41MPa: matched with Brazilian tests on a disk."),
         poisson: Optional[str] = typer.Option(None, "--poisson", help="Target Poisson's ratio."),
         lab_compression: Optional[Path] = typer.Option(None, "--lab-compression", help="Lab compression CSV."),
         lab_tension: Optional[Path] = typer.Option(None, "--lab-tension", help="Lab tension CSV."),
         specimen: Optional[Path] = typer.Option(None, "--specimen", help="Saved specimen (HDF5)."),
-        preset: Optional[str] = typer.Option(None, "--preset", help="Make the specimen from a preset instead."),
-        seed: int = typer.Option(1, "--seed", help="Packing seed with --preset."),
+        disk_specimen: Optional[Path] = typer.Option(None, "--disk-specimen", help="Saved disk specimen for the "
+                                                     "Brazilian tests (with --specimen)."),
+        preset: Optional[str] = typer.Option(None, "--preset", help="Make the specimen from a preset instead (the "
+                                             "Brazilian disk: PRESET-disk if there is one, else PRESET as a disk)."),
+        seed: Optional[int] = typer.Option(None, "--seed", help="Packing seed with --preset (default 1)."),
+        seeds: Optional[str] = typer.Option(None, "--seeds", help="Packing seeds with --preset, e.g. 1,2,3: calibrate "
+                                            "the mean over the packings and report the spread."),
         sets: List[str] = typer.Option([], "--set", "-s", help="name=value: fixed flat-joint or test parameter."),
         tol: float = typer.Option(0.01, "--tol", help="Relative tolerance on every property, in (0, 0.5)."),
         max_sims: int = typer.Option(30, "--max-sims", help="Simulation budget."),
@@ -30,7 +37,7 @@ def register(app):
         scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address."),
         json_out: bool = typer.Option(False, "--json", help="Print the result as JSON only."),
     ):
-        """Calibrate fj_kratio, fj_ten, fj_emod, fj_coh to UCS, sigma_t, E (and nu) targets."""
+        """Calibrate fj_kratio, fj_ten, fj_emod, fj_coh to UCS, sigma_t (or the Brazilian strength), E (and nu)."""
         from ..labtests.params import TEST, split_parameters
         from ..studies import labdata
         from ..studies.calibrate import Calibration
@@ -39,6 +46,7 @@ def register(app):
         from ..studies.warmup import warm_jit_cache
 
         from ..genesis.config import parse_seed
+        from ..studies.grid import parse_seeds
         from ..genesis.presets import preset_names
         from ..io.specimen_file import load_specimen
         from ..studies.calibrate import PROPERTIES, check_targets
@@ -47,7 +55,11 @@ def register(app):
             check_output_dir(out)
             if mode not in ("sequential", "joint"):
                 raise ValueError(f"--mode: {mode!r} is not sequential or joint")
-            parse_seed(seed)
+            if seed is not None and seeds is not None:
+                raise ValueError("give --seed or --seeds, not both")
+            seed_list = parse_seeds(seeds, "--seeds") if seeds is not None else [parse_seed(1 if seed is None else seed)]
+            if seeds is not None and preset is None:
+                raise ValueError("--seeds: replicate packings need --preset (a saved specimen is one packing)")
             given = {}  # target -> where it came from
             targets = {}
             for src, path, read in (("--lab-compression", lab_compression, labdata.compression_targets),
@@ -55,13 +67,15 @@ def register(app):
                 if path is not None:
                     for k, v in read(path).items():
                         targets[k], given[k] = v, src
-            for prop, text in (("ucs", ucs), ("young", young), ("tensile", tensile), ("poisson", poisson)):
+            for prop, text in (("ucs", ucs), ("young", young), ("tensile", tensile), ("brazilian", brazilian),
+                               ("poisson", poisson)):  # fmt: skip
                 if text is not None:
                     if prop in given:
                         raise ValueError(f"--{prop} and {given[prop]} both give the {prop} target: give one")
                     targets[prop], given[prop] = labdata.target_value(text, prop), f"--{prop}"
             if not targets:
-                raise ValueError("give at least one target: --ucs, --young, --tensile, --poisson or a --lab-* file")
+                raise ValueError("give at least one target: --ucs, --young, --tensile, --brazilian, --poisson or a "
+                                 "--lab-* file")  # fmt: skip
             check_targets(targets)
             test_raw, fj_p = split_parameters(parse_sets(sets))
             test_p = {k: TEST[k].parse(v) for k, v in test_raw.items()}  # fixed test options, SI
@@ -74,21 +88,36 @@ def register(app):
                 raise ValueError("give --specimen FILE.h5 or --preset NAME (one of them)")
             if preset is not None and preset not in preset_names():
                 raise ValueError(f"--preset: unknown preset {preset!r}; known: {', '.join(preset_names())}")
+            tests = {PROPERTIES[p][0] for p in targets}
+            if disk_specimen is not None and (specimen is None or "brazilian" not in tests):
+                raise ValueError("--disk-specimen: only with --specimen and a Brazilian target (--brazilian)")
             if specimen is not None:
-                load_specimen(specimen)  # a missing or damaged file fails here, before anything is written
-            ex = make_executor(executor, 1, scheduler)
+                rect = _checked_specimen(specimen, "--specimen")  # a missing or damaged file fails here
+                disk = _checked_specimen(disk_specimen, "--disk-specimen") if disk_specimen is not None else None
+                if disk is None and "brazilian" in tests:
+                    if rect.shape != "disk":
+                        raise ValueError("--brazilian: the Brazilian test needs a disk specimen: give --disk-specimen")
+                    if tests != {"brazilian"}:
+                        raise ValueError(f"--specimen is a disk; the {', '.join(sorted(tests - {'brazilian'}))} "
+                                         "test(s) need a rectangular one (give it, and the disk as --disk-specimen)")
+                elif rect.shape != "rectangle":
+                    raise ValueError(f"--specimen: a {rect.shape} specimen; the compression and tension tests need a "
+                                     "rectangle")  # fmt: skip
+                if disk is not None and disk.shape != "disk":
+                    raise ValueError(f"--disk-specimen: a {disk.shape} specimen, not a disk")
+            ex = make_executor(executor, len(seed_list), scheduler)
         except ValueError as e:
             fail(str(e))
         try:
             with new_output_dir(out):
-                spec_path = specimen if specimen is not None else preset_specimen(out, preset, seed)
-                spec = load_specimen(spec_path)
+                paths = _specimen_paths(out, tests, specimen, disk_specimen, preset, seed_list)
+                spec = load_specimen(next(iter(next(iter(paths.values())).values())))
                 start = {k: float(v.mean()) for k, v in spec.fj_params.items()}
                 start.update(fj_p)
                 cal = Calibration(None, targets, {**start, **test_p}, tol=tol, max_sims=max_sims,
                                   progress=None if json_out else _progress)  # fmt: skip
                 warm_jit_cache()
-                cal.ev.evaluate = make_evaluator(out, Path(spec_path).resolve(), ex)
+                cal.ev.evaluate = make_evaluator(out, paths if seeds is not None else paths[seed_list[0]], ex)
                 result = cal.run_sequential() if mode == "sequential" else cal.run_joint()
         except ValueError as e:
             fail(str(e))
@@ -98,16 +127,66 @@ def register(app):
         fj_names = set(spec.fj_params)
         result["parameters"] = {k: v for k, v in result["parameters"].items() if k in fj_names}
         write_outputs(out, cal, result)
-        summary = {k: result[k] for k in ("converged", "simulations", "parameters", "properties", "errors", "message")}
+        summary = {k: result[k] for k in ("converged", "simulations", "parameters", "properties", "errors", "message",
+                                          "spread")}  # fmt: skip
         if json_out:
             emit_json(json.loads(json.dumps(summary)))
         else:
             typer.echo(f"{result['message']}: {result['simulations']} simulations; material {out / 'material.toml'}")
             for k, v in result["properties"].items():
-                typer.echo(f"  {k}: {v:.4g} (target {cal.targets[k]:.4g}, error {100 * result['errors'][k]:+.2f}%)")
+                sp = result["spread"].get(k)
+                over = (f"; over {len(sp['values'])} packings +- {100 * sp['relative_std']:.2f}% (std)"
+                        if sp else "")  # fmt: skip
+                typer.echo(f"  {k}: {v:.4g} (target {cal.targets[k]:.4g}, error {100 * result['errors'][k]:+.2f}%"
+                           f"{over})")
         if not result["converged"]:
             typer.echo(f"error: the calibration did not converge: {result['message']}", err=True)
             raise typer.Exit(1)
+
+
+def _checked_specimen(path, what):
+    from ..io.specimen_file import load_specimen
+
+    if not Path(path).is_file():
+        raise ValueError(f"{what}: {str(path)!r} does not exist or is not a file")
+    try:
+        return load_specimen(path)
+    except (OSError, KeyError, TypeError) as exc:
+        raise ValueError(f"{what}: {str(path)!r} is not a readable rockdem specimen file ({exc})") from None
+
+
+def _specimen_paths(out, tests, specimen, disk_specimen, preset, seeds):
+    """{seed: {test: specimen path}}: the saved files, or the preset's made once per seed in OUT (reused on resume).
+
+    With --preset the rectangle is OUT/specimen.h5 (one seed) or OUT/specimens/sN.h5, the Brazilian disk
+    OUT/specimen-disk.h5 or OUT/specimens/sN-disk.h5: preset PRESET-disk where there is one (thesis-calibration ->
+    thesis-calibration-disk, the mortar's cylinders), else PRESET with shape = disk (diameter = its width).
+    """
+    from ..genesis import make_preset_specimen
+    from ..genesis.presets import preset_names
+    from ..io.specimen_file import save_specimen
+
+    if specimen is not None:
+        rect = Path(specimen).resolve()
+        disk = Path(disk_specimen).resolve() if disk_specimen is not None else rect
+        return {seeds[0]: {t: disk if t == "brazilian" else rect for t in tests}}
+    out = Path(out)
+    disk_preset = f"{preset}-disk" if f"{preset}-disk" in preset_names() else preset
+    disk_over = None if disk_preset != preset else {"shape": "disk"}
+    paths = {}
+    for seed in seeds:
+        base = out / "specimen" if len(seeds) == 1 else out / "specimens" / f"s{seed}"
+        base.parent.mkdir(parents=True, exist_ok=True)
+        paths[seed] = {}
+        for t in sorted(tests):
+            disk = t == "brazilian"
+            path = Path(f"{base}-disk.h5" if disk else f"{base}.h5")
+            if not path.exists():
+                made = make_preset_specimen(disk_preset if disk else preset, seed=seed, overrides=disk_over if disk
+                                            else None)  # fmt: skip
+                save_specimen(made, path)
+            paths[seed][t] = path.resolve()
+    return paths
 
 
 def _progress(mode, sims, params, values, errors):

@@ -1,8 +1,14 @@
 """Automatic calibration of flat-joint parameters to lab targets (docs/studies.md section 2).
 
-Targets (SI): any of ``young`` (E), ``ucs``, ``tensile`` (sigma_t), ``poisson`` (nu).
-Parameters adjusted: fj_emod (for E), fj_coh (for UCS), fj_ten (for sigma_t),
-fj_kratio (for nu, only when a nu target is given).
+Targets (SI): any of ``young`` (E), ``ucs``, ``tensile`` (sigma_t, direct tension),
+``brazilian`` (the splitting strength 2F / (pi D t) of a Brazilian test on a disk, as the
+mortar's tensile strength was measured), ``poisson`` (nu). Parameters adjusted: fj_emod (for
+E), fj_coh (for UCS), fj_ten (for sigma_t or the Brazilian strength: one of them, they move
+the same parameter), fj_kratio (for nu, only when a nu target is given).
+
+Over several packings (``rockdem calibrate --seeds 1,2,3``) every simulation is one test per
+packing and the property matched is their mean (rockdem.studies.calibration_run); the result
+reports each property's spread over the packings at the final parameters.
 
 Two modes:
 
@@ -29,22 +35,35 @@ import numpy as np
 PROPERTIES = {
     "poisson": ("ucs", "fj_kratio", None),
     "tensile": ("tension", "fj_ten", 1.0),
+    "brazilian": ("brazilian", "fj_ten", 1.0),
     "young": ("ucs", "fj_emod", 1.0),
     "ucs": ("ucs", "fj_coh", 1.0),
 }
-ORDER = ("poisson", "tensile", "young", "ucs")
+ORDER = ("poisson", "tensile", "brazilian", "young", "ucs")
 # the simulated property each target is matched with: nu before crack initiation (the ISRM tangent of a
 # cracking specimen mixes elasticity with dilation, docs/labtests.md)
-RESULT_KEY = {"young": "young_pa", "ucs": "ucs_pa", "tensile": "tensile_pa", "poisson": "poisson_elastic"}
+RESULT_KEY = {"young": "young_pa", "ucs": "ucs_pa", "tensile": "tensile_pa", "brazilian": "brazilian_pa",
+              "poisson": "poisson_elastic"}  # fmt: skip
 PARAM_BOUNDS = {"fj_emod": (1e6, 1e13), "fj_coh": (1e3, 1e10), "fj_ten": (1e3, 1e10), "fj_kratio": (1.0, 10.0)}
 
 
 def check_targets(targets):
-    """ValueError for targets no rock has: a tensile strength at or above the UCS."""
-    u, t = targets.get("ucs"), targets.get("tensile")
-    if u is not None and t is not None and not u > t:
-        raise ValueError(f"the UCS target ({u / 1e6:.4g} MPa) must exceed the tensile target ({t / 1e6:.4g} MPa): "
-                         "rock is stronger in compression (UCS / sigma_t is about 5-20)")  # fmt: skip
+    """ValueError for contradictory targets: two that move one parameter (a direct-tension and a Brazilian
+    strength both move fj_ten), or a tensile strength at or above the UCS."""
+    by_param = {}
+    for prop in targets:
+        if prop in PROPERTIES:
+            by_param.setdefault(PROPERTIES[prop][1], []).append(prop)
+    for name, props in by_param.items():
+        if len(props) > 1:
+            raise ValueError(f"the {' and '.join(props)} targets both calibrate {name}: give one of them (their ratio "
+                             "is a property of the material, not a second target)")  # fmt: skip
+    u = targets.get("ucs")
+    for key, what in (("tensile", "tensile"), ("brazilian", "Brazilian")):
+        t = targets.get(key)
+        if u is not None and t is not None and not u > t:
+            raise ValueError(f"the UCS target ({u / 1e6:.4g} MPa) must exceed the {what} target ({t / 1e6:.4g} MPa): "
+                             "rock is stronger in compression (UCS / sigma_t is about 5-20)")  # fmt: skip
 
 
 class BudgetSpent(Exception):
@@ -116,12 +135,14 @@ class Calibration:
 
     def __init__(self, evaluate, targets, params, tol=0.01, max_sims=30, progress=None):
         if not targets:
-            raise ValueError("calibration: give at least one target (--ucs, --young, --tensile, --poisson)")
+            raise ValueError("calibration: give at least one target (--ucs, --young, --tensile, --brazilian, "
+                             "--poisson)")  # fmt: skip
         for k, v in targets.items():
             if k not in PROPERTIES:
                 raise ValueError(f"calibration: unknown target {k!r}; known: {sorted(PROPERTIES)}")
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 raise ValueError(f"calibration: target {k} = {v!r} must be a positive number")
+        check_targets(targets)
         if not (0 < tol < 0.5):
             raise ValueError(f"--tol: {tol!r} is outside (0, 0.5)")
         if max_sims < 1:
@@ -139,12 +160,14 @@ class Calibration:
 
     # ----------------------------------------------------------- helpers
     def starting_values(self):
-        """The thesis's start: fj_emod = E, fj_ten = sigma_t, fj_coh = UCS / 2.5 (fj_kratio as given)."""
+        """The thesis's start: fj_emod = E, fj_ten = sigma_t (or the Brazilian strength), fj_coh = UCS / 2.5
+        (fj_kratio as given)."""
         t = self.targets
         if "young" in t:
             self.params["fj_emod"] = t["young"]
-        if "tensile" in t:
-            self.params["fj_ten"] = t["tensile"]
+        for key in ("tensile", "brazilian"):
+            if key in t:
+                self.params["fj_ten"] = t[key]
         if "ucs" in t:
             self.params["fj_coh"] = t["ucs"] / 2.5
         return dict(self.params)
@@ -296,4 +319,23 @@ class Calibration:
             f"parameter bounds); best result so far reported"
         )  # fmt: skip
         return {"converged": ok, "mode": mode, "simulations": self.ev.count, "parameters": params,
-                "properties": values, "errors": errs, "message": msg}  # fmt: skip
+                "properties": values, "errors": errs, "message": msg, "spread": self.spread(params)}  # fmt: skip
+
+    def spread(self, params):
+        """{target: {"values": per packing, "mean", "std" (n - 1), "relative_std"}} at ``params``, from the
+        simulations' ``per_seed`` properties (a calibration over several packings); {} otherwise."""
+        out = {}
+        for r in self.ev.records:
+            if r["params"] != params or "per_seed" not in r["properties"]:
+                continue
+            for prop in self.targets:
+                if PROPERTIES[prop][0] != r["test"]:
+                    continue
+                key = RESULT_KEY[prop]
+                vals = {seed: p.get(key) for seed, p in r["properties"]["per_seed"].items()}
+                arr = np.array([v for v in vals.values() if v is not None and math.isfinite(v)], float)
+                std = float(np.std(arr, ddof=1)) if arr.size > 1 else math.nan
+                mean = float(arr.mean()) if arr.size else math.nan
+                out[prop] = {"values": vals, "mean": mean, "std": std,
+                             "relative_std": std / mean if arr.size > 1 and mean else math.nan}  # fmt: skip
+        return out

@@ -1,5 +1,8 @@
 """Running a calibration in a directory: simulations as resumable tasks, outputs.
 
+Over several packings (``--seeds``) each simulation is one task per seed (ID ends in ``-sN``),
+and the calibration sees the mean of their properties.
+
 DIR/runs/ID.h5 and DIR/results/ID.json as in a parametric study (ID = test plus a
 hash of the parameters, so a resumed calibration finds its earlier simulations),
 DIR/iterations.csv (iteration, test, micro parameters, properties, errors),
@@ -17,27 +20,61 @@ from ..io.atomic import atomic_write_text
 from .calibrate import RESULT_KEY, Calibration
 
 
-def task_for(out_dir, specimen, test, params):
+def task_for(out_dir, specimen, test, params, seed=None):
     h = hashlib.sha256(json.dumps([test, sorted(params.items())]).encode()).hexdigest()[:10]
-    tid = f"{test}-{h}"
+    tid = f"{test}-{h}" + ("" if seed is None else f"-s{seed}")
     d = Path(out_dir)
     return {"id": tid, "test": test, "material": dict(params), "specimen": str(specimen),
             "run_file": str(d / "runs" / f"{tid}.h5"), "result_file": str(d / "results" / f"{tid}.json"),
             "lock_file": str(d / "locks" / f"{tid}.lock")}  # fmt: skip
 
 
-def make_evaluator(out_dir, specimen, executor):
-    """evaluate(test, params) -> properties, through the executor; failures raise."""
+def make_evaluator(out_dir, specimens, executor):
+    """evaluate(test, params) -> properties, through the executor; failures raise.
+
+    ``specimens``: one specimen path for every test, or {test: path} (the Brazilian test runs on a
+    disk), or {seed: {test: path}} for a calibration over several packings: then one task per seed
+    runs (in parallel on the executor) and the properties are their mean (:func:`mean_properties`).
+    """
     for sub in ("runs", "results"):
         (Path(out_dir) / sub).mkdir(parents=True, exist_ok=True)
+    seeded = isinstance(specimens, dict) and all(isinstance(v, dict) for v in specimens.values())
+    by_seed = specimens if seeded else {None: specimens}
+
+    def path_of(paths, test):
+        return paths[test] if isinstance(paths, dict) else paths
 
     def evaluate(test, params):
-        (result,) = list(executor.run([task_for(out_dir, specimen, test, params)]))
-        if result["status"] != "ok":
-            raise RuntimeError(f"{test} simulation failed: {result.get('error')}")
-        return result["properties"]
+        tasks = [task_for(out_dir, path_of(paths, test), test, params, seed) for seed, paths in by_seed.items()]
+        results = list(executor.run(tasks))
+        bad = [r for r in results if r["status"] != "ok"]
+        if bad:
+            raise RuntimeError(f"{test} simulation failed: {bad[0].get('error')}")
+        if not seeded:
+            return results[0]["properties"]
+        by_id = {r["id"]: r["properties"] for r in results}
+        return mean_properties({seed: by_id[t["id"]] for seed, t in zip(by_seed, tasks)})
 
     return evaluate
+
+
+def mean_properties(per_seed):
+    """The mean over packings of each numeric property of {seed: properties}; a property is valid when it is
+    valid on every packing (the first reason otherwise, naming the seed); ``per_seed`` keeps them all."""
+    first = next(iter(per_seed.values()))
+    out = {}
+    for key, v in first.items():
+        vals = [p.get(key) for p in per_seed.values()]
+        if all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in vals):
+            out[key] = float(sum(vals) / len(vals))
+    valid, why = {}, {}
+    for seed, p in per_seed.items():
+        for key, ok in (p.get("valid") or {}).items():
+            valid[key] = valid.get(key, True) and bool(ok)
+            if not ok and key not in why:
+                why[key] = f"seed {seed}: {(p.get('not_valid_because') or {}).get(key, '')}"
+    out.update(valid=valid, not_valid_because=why, per_seed={str(k): v for k, v in per_seed.items()})
+    return out
 
 
 def material_toml(params):
@@ -62,7 +99,8 @@ def write_outputs(out_dir, cal: Calibration, result):
         w.writerow([r["iteration"], r["test"], *[r["params"].get(n) for n in names], *vals, *errs])
     atomic_write_text(out / "iterations.csv", buf.getvalue())
     atomic_write_text(out / "material.toml", material_toml(result["parameters"]))
-    atomic_write_text(out / "calibration.json", json.dumps({**result, "targets": targets, "tol": cal.tol}, indent=1))
+    atomic_write_text(out / "calibration.json", json.dumps({**result, "targets": targets, "tol": cal.tol}, indent=1,
+                                                           default=float))
     error_figure(cal, out / "errors.png")
 
 

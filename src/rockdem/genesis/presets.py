@@ -7,6 +7,10 @@
   study's grid); lab tests override them with ``Specimen.with_params``.
 - ``thesis-calibration``: the calibration specimen (thesis 3.4): 10 cm x 20 cm, radii
   0.70-0.90 mm, density 2245 kg/m^3, fj_kratio 2.5, the rest as thesis-parametric.
+- ``thesis-calibration-disk``: the mortar's Brazilian (splitting) cylinders as a disk of diameter
+  101.9 mm, with the thesis-calibration radii, density and material (fj_kratio 2.5) and the
+  same installation gap as thesis-calibration (0.5714 R_mean, so both specimens share one
+  bond rule and the calibrated material applies to both).
 - ``small``: 1 cm x 2 cm, radii 0.30-0.40 mm (about 470 balls), the thesis-parametric
   material: for tests, the demo and quick runs.
 - ``hex-lattice``: a regular triangular lattice of equal disks (R = 0.25 mm) in 1 cm x 2 cm,
@@ -14,7 +18,7 @@
 
 The installation gap (docs/genesis.md, "Resolution and the installation gap"): thesis-parametric and
 small give it as a length, the thesis's 0.2 mm (0.2 / 0.35 = 0.571 R_mean); hex-lattice 0.01 mm (0.04 R:
-touching pairs only). thesis-calibration gives it as a ratio, ``THESIS_GAP_RATIO`` = 0.5714 R_mean
+touching pairs only). thesis-calibration and thesis-calibration-disk give it as a ratio, ``THESIS_GAP_RATIO`` = 0.5714 R_mean
 (0.457 mm). *Decision*: the thesis states the gap only for the parametric specimen; the resolution
 study shows that the bond density, E / fj_emod and UCS / fj_coh follow the gap ratio, not its length,
 so the calibration specimen takes the parametric specimen's ratio (0.2 mm as a length would be 0.25
@@ -56,6 +60,13 @@ PRESETS = {
         "method": "pack",
         "specimen": {"shape": "rectangle", "width": "10cm", "height": "20cm"},
         "genesis": {"porosity": 0.10, "pressure": "0.1MPa", "gap": THESIS_GAP_RATIO},  # 0.457 mm (decision, above)
+        "phases": [_rock("0.70mm", "0.90mm", 2245.0, fj_kratio=2.5)],
+        "assignment": {"kind": "single"},
+    },
+    "thesis-calibration-disk": {
+        "method": "pack",
+        "specimen": {"shape": "disk", "width": "101.9mm", "height": "101.9mm"},
+        "genesis": {"porosity": 0.10, "pressure": "0.1MPa", "gap": THESIS_GAP_RATIO},  # as thesis-calibration
         "phases": [_rock("0.70mm", "0.90mm", 2245.0, fj_kratio=2.5)],
         "assignment": {"kind": "single"},
     },

@@ -474,12 +474,12 @@ def test_run_steps_against_reference_loop(seed):
     *got, ci, cf = loop.run_steps(5, *k_args, True, 0.25, True)
     want = ref.run_steps(5, *r_args, True, 0.25)
     assert tuple(got) == want
-    for k, r in zip(k_args[:6], r_args[:6], strict=True):
+    for k, r in zip(k_args[:7], r_args[:7], strict=True):  # balls, walls, fj, lin, sj, wc, servos
         same_state(k, r, rtol=1e-9)
-    close(k_args[6], r_args[6], rtol=1e-12)
-    np.testing.assert_array_equal(k_args[7], r_args[7])
-    n = k_args[7][1]
+    close(k_args[7], r_args[7], rtol=1e-12)  # sim
+    np.testing.assert_array_equal(k_args[8], r_args[8])  # istate
+    n = k_args[8][1]
     assert n > 1  # cracks formed, more than the first buffer held
     assert np.any(ci[:n, 1] >= 3)  # smooth joints among them
-    np.testing.assert_array_equal(ci[:n], r_args[8][:n])
-    close(cf[:n], r_args[9][:n], rtol=1e-9)
+    np.testing.assert_array_equal(ci[:n], r_args[9][:n])
+    close(cf[:n], r_args[10][:n], rtol=1e-9)

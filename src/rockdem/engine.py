@@ -118,6 +118,18 @@ def _pairs(name, pairs, n):
     return pairs.min(axis=1), pairs.max(axis=1)
 
 
+def _merged_pairs(old_a, old_b, a, b, n, kind):
+    """(all_a, all_b, order): a family's pairs with the new ones appended and the order sorting them by (a, b);
+    ValueError naming the first pair given twice or already holding a ``kind`` joint."""
+    all_a = np.concatenate([old_a, a])
+    all_b = np.concatenate([old_b, b])
+    uniq, counts = np.unique(all_a * n + all_b, return_counts=True)
+    if (counts > 1).any():
+        dup = int(uniq[counts > 1][0])
+        raise ValueError(f"pairs: {[dup // n, dup % n]} is given twice or already has a {kind} joint")
+    return all_a, all_b, np.lexsort((all_b, all_a))
+
+
 def _joint_normals(normal, dip, k):
     """(k, 2) unit normals from ``normal`` ((2,) or (k, 2)) or ``dip`` [deg] (scalar or (k,)): exactly one given.
 
@@ -417,14 +429,7 @@ class System:
                 i = int(np.argmax(hit))
                 raise ValueError(f"pairs: {[int(a[i]), int(b[i])]} already has a smooth joint")
         old = self.fj
-        all_a = np.concatenate([old.a, a])
-        all_b = np.concatenate([old.b, b])
-        key = all_a * self.n + all_b
-        uniq, counts = np.unique(key, return_counts=True)
-        if (counts > 1).any():
-            dup = int(uniq[counts > 1][0])
-            raise ValueError(f"pairs: {[dup // self.n, dup % self.n]} is given twice or already has a flat joint")
-        order = np.lexsort((all_b, all_a))
+        all_a, all_b, order = _merged_pairs(old.a, old.b, a, b, self.n, "flat")
         nrmax = int(max(old.bonded.shape[1], p["fj_nr"].max() if k else 1))
         fj = _make_fj(all_a[order], all_b[order], self.n, nrmax)
         nold = old.a.size
@@ -512,19 +517,12 @@ class System:
         nv = _joint_normals(normal, dip, k)
         tag = np.full(k, -1, np.int64) if tag is None else np.broadcast_to(np.asarray(tag, np.int64), (k,)).copy()
         old = self.sj
-        all_a = np.concatenate([old.a, a])
-        all_b = np.concatenate([old.b, b])
-        key = all_a * self.n + all_b
-        uniq, counts = np.unique(key, return_counts=True)
-        if (counts > 1).any():
-            dup = int(uniq[counts > 1][0])
-            raise ValueError(f"pairs: {[dup // self.n, dup % self.n]} is given twice or already has a smooth joint")
+        all_a, all_b, order = _merged_pairs(old.a, old.b, a, b, self.n, "smooth")
         if self.fj.a.size and k:
             self._keep_flat_joints(~np.isin(self.fj.a * self.n + self.fj.b, a * self.n + b))
         branch = self.balls.pos[b] - self.balls.pos[a]
         flip = np.sum(nv * branch, axis=1) < 0
         nv[flip] *= -1.0
-        order = np.lexsort((all_b, all_a))
         sj = _make_sj(all_a[order], all_b[order], self.n)
         sj.normal[:] = np.concatenate([old.normal, nv])[order]
         for name in ("un", "ud", "fs", "out"):

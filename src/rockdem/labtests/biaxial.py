@@ -44,7 +44,7 @@ import numpy as np
 from ..engine import SimulationBlowup
 from ..measure.stress import unbalanced_ratio
 from . import recorders as R
-from .compression import poisson_validity, window_validity
+from .compression import curve_validity
 from .driver import COMMON_COLUMNS, LabTest, common_summary, with_validity
 
 COLUMNS = COMMON_COLUMNS + ("strain_axial", "stress_axial", "stress_platen", "stress_top", "stress_bottom",
@@ -315,16 +315,7 @@ def validity(out, m, c, stop_reason):
         "peak_deviatoric_pa": base,
         "sigma1_at_peak_pa": base,
         "sigma3_at_peak_pa": base,
-        "young_pa": window_validity(m, base),
-        "young_secant_pa": base,
-        "poisson": poisson_validity(m.poisson, window_validity(m, base)),
-        "young_circle_pa": window_validity(c, base),
-        "poisson_circle": poisson_validity(c.poisson, window_validity(c, base)),
-        "young_elastic_pa": elastic,
-        "poisson_elastic": poisson_validity(m.poisson_elastic, elastic),
-        "strain_at_peak": base,
-        "sigma_ci_pa": (math.isfinite(m.sigma_ci), "no crack"),
-        "sigma_cd_pa": base if not base[0] or math.isfinite(m.sigma_cd) else (False, "no departure from the line"),
+        **curve_validity(m, c, base, elastic),
         "dilatancy_onset_strain": (reversal, "the volumetric strain did not reverse (no dilatancy)"),
         "dilatancy_onset_q_pa": (reversal, "the volumetric strain did not reverse (no dilatancy)"),
         "lateral_stress_error_max": (math.isfinite(full) and full <= LATERAL_TOLERANCE,

@@ -115,8 +115,17 @@ def validity(m, c, stop_reason):
     """
     peak = (stop_reason == R.POST_PEAK, f"stopped by {stop_reason or 'nothing'} before the post-peak drop")
     elastic = (math.isfinite(m.young_elastic), "fewer than 3 samples before the first crack (sample more often)")
+    return {"ucs_pa": peak, **curve_validity(m, c, peak, elastic)}
+
+
+def curve_validity(m, c, peak, elastic):
+    """{key: (valid, why not)} of what a loading curve to a peak yields (compression, biaxial).
+
+    ``m``, ``c``: the platen and circle measurements; ``peak``: the peak's (valid, why not);
+    ``elastic``: that of the part before the first crack. E and nu need the peak and their
+    40-60% window below sigma_cd, nu the 2D elastic bound, the secant and strain at peak the peak.
+    """
     return {
-        "ucs_pa": peak,
         "young_pa": window_validity(m, peak),
         "young_secant_pa": peak,
         "poisson": poisson_validity(m.poisson, window_validity(m, peak)),

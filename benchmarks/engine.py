@@ -36,7 +36,11 @@ def bonded_specimen(width=0.05, height=0.10, rmin=0.3e-3, rmax=0.4e-3, gap=0.2e-
 
 def genesis_system(seed=1, speed=5e-3):
     """The thesis-parametric genesis specimen (~11,600 disks) between two platens closing at ``speed`` each."""
-    spec = make_preset_specimen("thesis-parametric", seed=seed).with_params(**MATERIAL)
+    return platens(make_preset_specimen("thesis-parametric", seed=seed).with_params(**MATERIAL), speed)
+
+
+def platens(spec, speed=5e-3):
+    """A System of ``spec`` between two wide platens closing at ``speed`` [m/s] each."""
     sim = spec.to_system()
     xmin, ymin, xmax, ymax = spec.bounds()
     w = xmax - xmin

@@ -22,7 +22,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-from engine import MATERIAL  # noqa: E402
+from engine import MATERIAL, platens  # noqa: E402
 from timing import machine_load  # noqa: E402
 
 from rockdem.genesis import make_preset_specimen  # noqa: E402
@@ -50,15 +50,6 @@ def jointed_copy(spec, fraction, seed=1):
     p21 *= fraction / got
     out, got = make(p21)
     return out, got, p21
-
-
-def platens(spec, speed=5e-3):
-    sim = spec.to_system()
-    xmin, ymin, xmax, ymax = spec.bounds()
-    w = xmax - xmin
-    sim.add_wall((xmin - w, ymin), (xmax + w, ymin), velocity=(0.0, speed))
-    sim.add_wall((xmax + w, ymax), (xmin - w, ymax), velocity=(0.0, -speed))
-    return sim
 
 
 def timed(sim, steps, threads):

@@ -44,7 +44,7 @@ import numpy as np
 from ..engine import SimulationBlowup
 from ..measure.stress import unbalanced_ratio
 from . import recorders as R
-from .compression import curve_validity
+from .compression import curve_summary, curve_validity
 from .driver import COMMON_COLUMNS, LabTest, common_summary, with_validity
 
 COLUMNS = COMMON_COLUMNS + ("strain_axial", "stress_axial", "stress_platen", "stress_top", "stress_bottom",
@@ -264,16 +264,7 @@ class BiaxialTest(LabTest):
             "peak_deviatoric_pa": m.peak,
             "sigma1_at_peak_pa": float(s["stress_platen"][ip]),
             "sigma3_at_peak_pa": float(s["stress_lateral"][ip]),
-            "young_pa": m.young,
-            "young_secant_pa": m.young_secant,
-            "poisson": m.poisson,
-            "young_circle_pa": c.young,
-            "poisson_circle": c.poisson,
-            "young_elastic_pa": m.young_elastic,
-            "poisson_elastic": m.poisson_elastic,
-            "strain_at_peak": m.strain_at_peak,
-            "sigma_ci_pa": m.sigma_ci,
-            "sigma_cd_pa": m.sigma_cd,
+            **curve_summary(m, c),
             "volumetric_strain_max": float(ev[iv]),
             "volumetric_strain_at_peak": float(ev[ip]),
             "volumetric_strain_end": float(ev[-1]),

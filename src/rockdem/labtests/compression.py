@@ -67,20 +67,7 @@ class CompressionTest(LabTest):
     @staticmethod
     def summary(a, rec):
         m, c = a["macro"], a["macro_circle"]
-        out = {
-            "ucs_pa": m.peak,
-            "young_pa": m.young,
-            "young_secant_pa": m.young_secant,
-            "poisson": m.poisson,
-            "young_circle_pa": c.young,
-            "poisson_circle": c.poisson,
-            "young_elastic_pa": m.young_elastic,
-            "poisson_elastic": m.poisson_elastic,
-            "strain_at_peak": m.strain_at_peak,
-            "sigma_ci_pa": m.sigma_ci,
-            "sigma_cd_pa": m.sigma_cd,
-            **common_summary(a, rec),
-        }
+        out = {"ucs_pa": m.peak, **curve_summary(m, c), **common_summary(a, rec)}
         return with_validity(out, validity(m, c, rec.state["stop_reason"]))
 
 
@@ -116,6 +103,26 @@ def validity(m, c, stop_reason):
     peak = (stop_reason == R.POST_PEAK, f"stopped by {stop_reason or 'nothing'} before the post-peak drop")
     elastic = (math.isfinite(m.young_elastic), "fewer than 3 samples before the first crack (sample more often)")
     return {"ucs_pa": peak, **curve_validity(m, c, peak, elastic)}
+
+
+def curve_summary(m, c):
+    """The summary values a loading curve to a peak yields (compression, biaxial); units in the keys.
+
+    ``m``, ``c``: the platen and circle measurements (rockdem.analysis.macro). Their validity:
+    :func:`curve_validity`.
+    """
+    return {
+        "young_pa": m.young,
+        "young_secant_pa": m.young_secant,
+        "poisson": m.poisson,
+        "young_circle_pa": c.young,
+        "poisson_circle": c.poisson,
+        "young_elastic_pa": m.young_elastic,
+        "poisson_elastic": m.poisson_elastic,
+        "strain_at_peak": m.strain_at_peak,
+        "sigma_ci_pa": m.sigma_ci,
+        "sigma_cd_pa": m.sigma_cd,
+    }
 
 
 def curve_validity(m, c, peak, elastic):

@@ -107,6 +107,8 @@ WORKERS = typer.Option(None, "--workers", help="Worker processes (default: the f
 SCHEDULER = typer.Option(None, "--scheduler", help="Dask scheduler address (tcp://host:8786).")
 FORCE = typer.Option(False, "--force", help="Run a grid or specimens larger than the size limits.")
 JSON = typer.Option(False, "--json", help="Print a JSON summary only.")
+ADD_GRID = typer.Option(None, "--grid", help="Grid TOML added to the study (more axes, fixed).")
+QUICK_SPECIMEN = typer.Option(False, "--quick", help="A 3 cm x 6 cm specimen (smoke test, not the thesis's).")
 
 
 def register(app):
@@ -155,12 +157,12 @@ def register(app):
         fractions: Optional[str] = typer.Option(None, "--fractions", help="Percent of mixture 1 by area, comma-"
                                                 "separated (default: the thesis's 100,94.44,72.22,50,27.78,5.56,0)."),
         seeds: Optional[str] = SEEDS,
-        grid: Optional[Path] = typer.Option(None, "--grid", help="Grid TOML added to the study (more axes, fixed)."),
+        grid: Optional[Path] = ADD_GRID,
         tests: Optional[str] = TESTS,
         executor: str = EXECUTOR,
         workers: Optional[int] = WORKERS,
         scheduler: Optional[str] = SCHEDULER,
-        quick: bool = typer.Option(False, "--quick", help="A 3 cm x 6 cm specimen (smoke test, not the thesis's)."),
+        quick: bool = QUICK_SPECIMEN,
         force: bool = FORCE,
         json_out: bool = JSON,
     ):
@@ -181,12 +183,12 @@ def register(app):
         angles: Optional[str] = typer.Option(None, "--angles", help="Rod angles to the loading axis [deg], comma-"
                                              "separated (default 0,10,...,90)."),
         seeds: Optional[str] = SEEDS,
-        grid: Optional[Path] = typer.Option(None, "--grid", help="Grid TOML added to the study (more axes, fixed)."),
+        grid: Optional[Path] = ADD_GRID,
         tests: Optional[str] = TESTS,
         executor: str = EXECUTOR,
         workers: Optional[int] = WORKERS,
         scheduler: Optional[str] = SCHEDULER,
-        quick: bool = typer.Option(False, "--quick", help="A 3 cm x 6 cm specimen (smoke test, not the thesis's)."),
+        quick: bool = QUICK_SPECIMEN,
         force: bool = FORCE,
         json_out: bool = JSON,
     ):

@@ -262,7 +262,8 @@ def move_walls(walls, dt):
 # -------------------------------------------------------------- integration
 def servo_walls(walls, wc, sv, dt):
     """Servo walls (docs/model.md 7.3): sigma = -sign F_w[axis] / L; K = sum of k_n of the wall's loaded
-    contacts; v = alpha L (sigma - target) / (K dt) outward, |v| <= vmax (vmax toward the target if K = 0)."""
+    contacts; v = alpha L (sigma - target) / (K dt) + u outward, |v| <= vmax (vmax toward the target if K = 0);
+    the integral term u += alpha L (sigma - target) / (K dt T_i) when T_i > 0, |u| <= vmax."""
     for s in np.flatnonzero(sv.active):
         w, ax, sign = int(sv.wall[s]), int(sv.axis[s]), float(sv.sign[s])
         if sv.len_a[s] >= 0:
@@ -276,6 +277,9 @@ def servo_walls(walls, wc, sv, dt):
         if k > 0:
             gain = sv.alpha[s] * length / (k * dt)
             v = gain * err
+            if sv.isteps[s] > 0:
+                sv.integ[s] = float(np.clip(sv.integ[s] + v / sv.isteps[s], -sv.vmax[s], sv.vmax[s]))
+                v += sv.integ[s]
         else:
             gain = math.inf
             v = math.copysign(sv.vmax[s], err) if err != 0 else 0.0

@@ -65,6 +65,28 @@ def test_one_step_corrects_alpha_of_the_error(alpha):
     assert sim.walls.vel[0, 1] < 0  # below target: toward the balls (down)
 
 
+@pytest.mark.parametrize("isteps", [0, 20])
+def test_following_a_moving_specimen(isteps):
+    """Balls receding from the wall at v_b: the wall must follow at v_b. A proportional servo (T_i = 0) settles
+    at the error v_b / G that drives the wall at v_b; the integral term (T_i = 20 steps) learns v_b instead and
+    the error decays to zero (docs/model.md 7.3)."""
+    vb = 1e-3
+    sim = held_row(0.5, overlap=1e-7)  # sigma = K overlap / L = the target 1 MPa at the start
+    sim.set_servo(0, 1, 1e6, length=0.02, alpha=0.5, max_speed=1.0, integral_steps=isteps)
+    sim.fix_balls(np.arange(10), velocity=(0.0, -vb))
+    sim.run(600)
+    g = 0.5 * 0.02 / (10 * 2 * 10e9 * 1e-7)
+    assert sim.servos.gain[0] == pytest.approx(g, rel=1e-12)
+    err = sim.servos.stress[0] - 1e6
+    assert sim.walls.vel[0, 1] == pytest.approx(-vb, rel=1e-9)  # the wall follows
+    if isteps == 0:
+        assert err == pytest.approx(-vb / g, rel=1e-9)  # the proportional lag: 2 kPa, 0.2% of sigma_3
+        assert sim.servos.integ[0] == 0.0
+    else:
+        assert abs(err) < 1e-6 * vb / g
+        assert sim.servos.integ[0] == pytest.approx(-vb, rel=1e-6)  # the learnt velocity (outward positive)
+
+
 def test_speed_limit_and_a_wall_without_contact():
     sim = held_row(0.5, max_speed=1e-4)
     y0 = sim.walls.p0[0, 1]
@@ -85,6 +107,7 @@ def test_servo_checks_and_state():
     sim = held_row(0.5)
     for kw, word in ((dict(axis=2), "axis"), (dict(target=-1.0), "target"), (dict(alpha=0.0), "alpha"),
                      (dict(max_speed=0.0), "max_speed"), (dict(length=None), "between"),
+                     (dict(integral_steps=0.5), "integral_steps"), (dict(integral_steps=-1), "integral_steps"),
                      (dict(between=(0, 0), length=None), "between"), (dict(wall=3), "wall")):  # fmt: skip
         args = {"wall": 0, "axis": 1, "target": 1e6, "length": 0.02, "alpha": 0.5, "max_speed": 1.0, **kw}
         with pytest.raises(ValueError, match=word):

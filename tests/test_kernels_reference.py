@@ -422,9 +422,10 @@ def test_collect_cracks(seed):
 
 # ---------------------------------------------------------------- servo walls
 def add_servos(sim):
-    """Servos on the random system's walls: the bottom one (y, length between walls 1 and 2), the right one (x,
-    fixed length, a speed limit that binds); returns the system."""
-    sim.set_servo(0, 1, 2e4, between=(1, 2), alpha=0.5, max_speed=1e4)
+    """Servos on the random system's walls: the bottom one (y, length between walls 1 and 2, an integral term with
+    some velocity learnt), the right one (x, fixed length, a speed limit that binds); returns the system."""
+    sim.set_servo(0, 1, 2e4, between=(1, 2), alpha=0.5, max_speed=1e4, integral_steps=20)
+    sim.servos.integ[0] = 0.01
     sim.set_servo(1, 0, 5e5, length=8e-3, alpha=0.8, max_speed=1e-3)
     return sim
 

@@ -48,7 +48,7 @@ def _check_points(name, value, n=None):
 
 def _empty_servos():
     i, f = lambda: np.zeros(0, np.int64), lambda: np.zeros(0)  # noqa: E731
-    return S.Servos(i(), i(), f(), f(), f(), i(), i(), f(), f(), np.zeros(0, np.uint8), f(), f())
+    return S.Servos(i(), i(), f(), f(), f(), i(), i(), f(), f(), np.zeros(0, np.uint8), f(), f(), f(), f())
 
 
 def _empty_fj(n):
@@ -312,7 +312,7 @@ class System:
         """Prescribed wall velocity [m/s]."""
         self.walls.vel[index] = _check_points("wall velocity", [velocity])[0]
 
-    def set_servo(self, wall, axis, target, *, between=None, length=None, alpha=0.5, max_speed):
+    def set_servo(self, wall, axis, target, *, between=None, length=None, alpha=0.5, max_speed, integral_steps=0.0):
         """Let the wall's velocity along ``axis`` (0: x, 1: y) follow a target stress, every step (docs/model.md 7.3).
 
         target: wall stress sigma_3 [Pa] (compression positive, >= 0); the stress is the wall
@@ -321,6 +321,9 @@ class System:
         or a fixed ``length`` [m]. alpha: the fraction of the stress error one step may correct,
         in (0, 1]; the gain G = alpha L t / (K dt) follows the wall's contact stiffness K each
         step (:mod:`rockdem.kernels.servo`). max_speed: the largest wall speed [m/s] (> 0).
+        integral_steps: the integral time T_i in steps (>= 1), or 0 for a proportional servo: the
+        integral term learns the velocity a moving specimen needs, so a constant wall velocity is
+        followed without the proportional lag v / G.
         The wall moves toward the balls' centroid when its stress is below the target.
         Replaces an earlier servo of the same wall. Returns the servo's index.
         """
@@ -335,6 +338,8 @@ class System:
             raise ValueError(f"target: {target!r} must be a stress >= 0 (compression positive)")
         if not (0 < float(alpha) <= 1):
             raise ValueError(f"alpha: {alpha!r} is outside (0, 1]")
+        if not (integral_steps == 0 or 1 <= float(integral_steps) < math.inf):
+            raise ValueError(f"integral_steps: {integral_steps!r} must be 0 (proportional) or >= 1 steps")
         vmax = parse_quantity(max_speed, "speed", "max_speed")
         if not (vmax > 0 and math.isfinite(vmax)):
             raise ValueError(f"max_speed: {max_speed!r} must be > 0")
@@ -352,7 +357,7 @@ class System:
                 raise ValueError(f"length: {length!r} must be > 0")
         wall_at = 0.5 * (self.walls.p0[wall, axis] + self.walls.p1[wall, axis])
         sign = 1.0 if float(self.balls.pos[:, axis].mean()) >= wall_at else -1.0
-        row = (wall, axis, sign, target, float(alpha), la, lb, fixed, vmax, 1, 0.0, 0.0)
+        row = (wall, axis, sign, target, float(alpha), la, lb, fixed, vmax, 1, 0.0, 0.0, float(integral_steps), 0.0)
         sv = self.servos
         keep = sv.wall != wall
         self.servos = S.Servos(*(np.ascontiguousarray(np.append(a[keep], np.asarray([v], a.dtype)))
@@ -799,7 +804,13 @@ class System:
         self.fj = S.FlatJoints(**fields)
         self.lin = get("lin", S.Linear)
         self.wc = get("wc", S.WallContacts)
-        self.servos = get("servo", S.Servos) if "servo/wall" in state else _empty_servos()
+        if "servo/wall" in state:
+            sv = {f: np.array(state[f"servo/{f}"]) for f in S.Servos._fields if f"servo/{f}" in state}
+            for f in ("isteps", "integ"):  # older checkpoints: proportional servos
+                sv.setdefault(f, np.zeros(sv["wall"].size))
+            self.servos = S.Servos(**sv)
+        else:
+            self.servos = _empty_servos()
         self.fj_params = {k.split("/", 1)[1]: compact(np.array(v)) for k, v in state.items()
                           if k.startswith("fj_params/")}  # fmt: skip
         n = self.balls.pos.shape[0]

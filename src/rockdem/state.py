@@ -149,6 +149,8 @@ Servos = namedtuple(
         "active",  # (S,) uint8, 1 while the servo sets the wall's velocity
         "stress",  # (S,) the wall stress measured in the last step [Pa], compression positive
         "gain",  # (S,) the gain G used in the last step [m/s/Pa] (inf: no contact on the wall)
+        "isteps",  # (S,) integral time T_i in steps (0: proportional only; docs/model.md 7.3)
+        "integ",  # (S,) the integral term u: the wall velocity the servo has learnt the specimen needs [m/s]
     ],
 )
 

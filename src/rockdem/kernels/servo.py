@@ -11,8 +11,12 @@ into the specimen), after the wall reactions of the step are known:
 - gain G = alpha L t / (K dt): one step of wall motion v dt changes the wall force by
   K v dt (balls held), i.e. the stress by K v dt / (L t) = alpha (sigma_3 - sigma): at most
   the fraction alpha of the error;
-- velocity v = G (sigma - sigma_3) outward (toward -sign), capped at |v| <= vmax; a wall
-  with no contact (K = 0) moves at vmax toward its target.
+- velocity v = G (sigma - sigma_3) + u outward (toward -sign), capped at |v| <= vmax; a wall
+  with no contact (K = 0) moves at vmax toward its target;
+- the integral term u (a proportional-integral servo when the integral time T_i > 0 steps):
+  u += G (sigma - sigma_3) / T_i each step, kept within |u| <= vmax. A specimen that pushes
+  the wall at a steady speed v_w leaves a proportional servo the error v_w / G; u learns
+  v_w instead, and the error decays over about T_i steps.
 
 The velocity is used by the wall motion of the same step (:func:`.integrate.move_walls`).
 """
@@ -46,6 +50,9 @@ def servo_walls(walls, wc, sv, dt):
         if k > 0.0:
             g = sv.alpha[s] * length / (k * dt)
             v = g * err
+            if sv.isteps[s] > 0.0:
+                sv.integ[s] = min(vmax, max(-vmax, sv.integ[s] + v / sv.isteps[s]))
+                v += sv.integ[s]
         else:
             g = math.inf
             v = 0.0 if err == 0.0 else (vmax if err > 0.0 else -vmax)

@@ -121,10 +121,25 @@ class BiaxialTest(LabTest):
         g["h_initial"], g["w_initial"] = h, w
         s3, alpha, vmax = p["confining"], p["servo_alpha"], float(p["speed"])
         for k in ("bottom_wall", "top_wall"):
-            sim.set_servo(g[k], 1, s3, between=(g["left_wall"], g["right_wall"]), alpha=alpha, max_speed=vmax)
+            sim.set_servo(g[k], 1, s3, between=(g["left_wall"], g["right_wall"]), alpha=alpha, max_speed=vmax,
+                          integral_steps=self.integral_steps(h))  # fmt: skip
         for k in ("left_wall", "right_wall"):
             sim.set_servo(g[k], 0, s3, between=(g["bottom_wall"], g["top_wall"]), alpha=alpha,
-                          max_speed=vmax * w / h)  # fmt: skip
+                          max_speed=vmax * w / h, integral_steps=self.integral_steps(w))  # fmt: skip
+
+    def integral_steps(self, across):
+        """The servo's integral time T_i [steps] for a wall pushing across ``across`` [m]: ``servo_integral`` x
+        across / c_p / dt, c_p = sqrt(E* / rho) (the mean fj_emod, or the linear modulus, and ball density)
+        the P-wave speed: the wall's push reaches the far side after about one crossing, and an integral
+        faster than a few crossings would act on an error the specimen has not yet answered
+        (*modelling choice*: 10 crossings, docs/model.md 7.3). 0 when ``servo_integral`` is 0."""
+        k = float(self.params["servo_integral"])
+        if k == 0.0:
+            return 0.0
+        sim = self.sim
+        emod = float(np.mean(sim.fj_params["fj_emod"])) if sim.fj.a.size else float(np.mean(sim.balls.lin_emod))
+        cp = math.sqrt(emod / float(np.mean(sim.density)))
+        return max(1.0, k * across / cp / sim.dt)
 
     def servo_speed(self):
         """The side walls' largest speed during the axial loading [m/s]: ``servo_max_speed``, else 10 x speed."""

@@ -132,3 +132,54 @@ def test_specimen_without_genesis_meta(tmp_path):
     back = load_specimen(path)
     assert back.content_hash() == spec.content_hash()
     assert back.meta == {"kind": "hand-made", "note": 1.5, "ids": [0, 1, 2]}
+
+
+def _system_state(sim):
+    return {k: v for k, v in sim.state_dict().items()}
+
+
+def test_into_system_is_to_system(spec, saved):
+    """Moving a loaded specimen into its System (no second copy) gives the System to_system copies, bit for bit,
+    before and after running; the moved specimen is emptied, the file and other specimens untouched."""
+    mat = {"fj_emod": "10GPa", "fj_kratio": 3, "fj_ten": "2MPa", "fj_coh": "5MPa"}
+    kept = load_specimen(saved).with_params(**mat)
+    moved = load_specimen(saved).with_params(**mat)
+    sims = [kept.to_system(), moved.into_system()]
+    assert moved.positions is None and moved.fse is None and moved.fj_params is None
+    assert kept.content_hash() == load_specimen(saved).with_params(**mat).content_hash()
+    for step in (0, 200):
+        for sim in sims:
+            if step:
+                sim.add_wall((-1, spec.bounds()[1]), (1, spec.bounds()[1]), velocity=(0, 0.05))
+                sim.run(step)
+        a, b = (_system_state(s) for s in sims)
+        assert a.keys() == b.keys()
+        for k in a:
+            assert a[k].dtype == b[k].dtype and np.array_equal(a[k], b[k]), k
+    assert not np.shares_memory(sims[0].fj.fse, kept.fse)
+
+
+def test_joints_installed_in_any_order_and_batches_are_the_same(spec):
+    """Flat joints given unsorted, in two batches, or as (b, a) are the joints given sorted at once (the same
+    slots and state); the installation gap is |x_b - x_a| - R_a - R_b."""
+    from rockdem.engine import System
+
+    pairs = spec.pairs
+    mat = {k: v for k, v in spec.fj_params.items()}
+    one = System(spec.positions, spec.radius, spec.density, lin_emod=spec.lin_emod, lin_kratio=spec.lin_kratio,
+                 lin_fric=spec.lin_fric)  # fmt: skip
+    one.add_flat_joints(pairs, **mat)
+    two = System(spec.positions, spec.radius, spec.density, lin_emod=spec.lin_emod, lin_kratio=spec.lin_kratio,
+                 lin_fric=spec.lin_fric)  # fmt: skip
+    rng = np.random.default_rng(3)
+    perm = rng.permutation(pairs.shape[0])
+    half = perm.size // 2
+    two.add_flat_joints(pairs[np.sort(perm[:half])], **{k: v[np.sort(perm[:half])] for k, v in mat.items()})
+    two.add_flat_joints(pairs[perm[half:], ::-1], **{k: v[perm[half:]] for k, v in mat.items()})
+    for name in one.fj._fields:
+        x, y = getattr(one.fj, name), getattr(two.fj, name)
+        assert x.dtype == y.dtype and np.array_equal(x, y), name
+    for k in one.fj_params:
+        assert np.array_equal(one.fj_params[k], two.fj_params[k]), k
+    p, r, a, b = spec.positions, spec.radius, one.fj.a, one.fj.b
+    assert np.array_equal(one.fj.gc0, np.linalg.norm(p[b] - p[a], axis=1) - r[a] - r[b])

@@ -20,6 +20,7 @@ import time
 
 import numpy as np
 
+from . import heap
 from . import state as S
 from .kernels import loop
 from .kernels.laws import fj_geometry, fj_stiffness, linear_pair_stiffness, sj_area, wall_normal_stiffness
@@ -119,15 +120,48 @@ def _pairs(name, pairs, n):
 
 
 def _merged_pairs(old_a, old_b, a, b, n, kind):
-    """(all_a, all_b, order): a family's pairs with the new ones appended and the order sorting them by (a, b);
-    ValueError naming the first pair given twice or already holding a ``kind`` joint."""
-    all_a = np.concatenate([old_a, a])
-    all_b = np.concatenate([old_b, b])
-    uniq, counts = np.unique(all_a * n + all_b, return_counts=True)
-    if (counts > 1).any():
-        dup = int(uniq[counts > 1][0])
-        raise ValueError(f"pairs: {[dup // n, dup % n]} is given twice or already has a {kind} joint")
-    return all_a, all_b, np.lexsort((all_b, all_a))
+    """(all_a, all_b, order): a family's pairs with the new ones appended and the order sorting them by (a, b)
+    (None when they are sorted already: no permutation, no copies); ValueError naming the first pair given
+    twice or already holding a ``kind`` joint."""
+    all_a = np.concatenate([old_a, a]) if old_a.size else a
+    all_b = np.concatenate([old_b, b]) if old_a.size else b
+    da, db = all_a[1:], all_b[1:]
+    if bool(np.all((da > all_a[:-1]) | ((da == all_a[:-1]) & (db > all_b[:-1])))):
+        return all_a, all_b, None  # strictly increasing: sorted, and no pair twice
+    order = np.lexsort((all_b, all_a))
+    sa, sb = all_a[order], all_b[order]
+    same = (sa[1:] == sa[:-1]) & (sb[1:] == sb[:-1])
+    if same.any():
+        i = int(np.argmax(same))
+        raise ValueError(f"pairs: {[int(sa[i]), int(sb[i])]} is given twice or already has a {kind} joint")
+    return all_a, all_b, order
+
+
+def _take(arr, order):
+    """``arr[order]`` (``arr`` itself when ``order`` is None)."""
+    return arr if order is None else arr[order]
+
+
+def _gaps(pos, radius, a, b):
+    """Surface gaps |x_b - x_a| - R_a - R_b [m] of the pairs (a, b), column by column (no (k, 2) temporaries;
+    the same values as ``np.linalg.norm(pos[b] - pos[a], axis=1) - radius[a] - radius[b]``)."""
+    g = pos[b, 0] - pos[a, 0]
+    dy = pos[b, 1] - pos[a, 1]
+    g *= g
+    dy *= dy
+    g += dy
+    np.sqrt(g, out=g)
+    g -= radius[a]
+    g -= radius[b]
+    return g
+
+
+def _blocks(n):
+    """Slices of at most BLOCK items covering range(n): elementwise work in blocks bounds its temporaries."""
+    return (slice(lo, min(lo + BLOCK, n)) for lo in range(0, n, BLOCK))
+
+
+BLOCK = 1 << 14  # items per block of _blocks (16,384: temporaries of about 1.5 MB whatever the specimen)
 
 
 def _joint_normals(normal, dip, k):
@@ -197,6 +231,7 @@ class System:
         n = pos.shape[0]
         if n == 0:
             raise ValueError("positions: a system needs at least one ball")
+        heap.for_balls(n)  # large specimens: freed temporaries leave the process (rockdem.heap)
         radius = positive_array("radius", radius, n, "length")
         density = positive_array("density", density, n, "density")
         mass = density * np.pi * radius**2
@@ -414,42 +449,58 @@ class System:
         """
         pairs = np.asarray(pairs, np.int64).reshape(-1, 2)
         k = pairs.shape[0]
-        bad = (pairs.min(axis=1) < 0) | (pairs.max(axis=1) >= self.n) | (pairs[:, 0] == pairs[:, 1])
+        a = pairs.min(axis=1)
+        b = pairs.max(axis=1)
+        bad = (a < 0) | (b >= self.n) | (a == b)
         if bad.any():
             i = int(np.argmax(bad))
             raise ValueError(
                 f"pairs: row {i} {pairs[i].tolist()} has a ball id outside [0, {self.n}) or pairs a ball with itself"
             )
+        del bad
         p = flat_joint_arrays(params, k)
-        a = pairs.min(axis=1)
-        b = pairs.max(axis=1)
         if self.sj.a.size and k:
             hit = find_in_rows(self.sj.row_start, self.sj.b, a, b) >= 0
             if hit.any():
                 i = int(np.argmax(hit))
                 raise ValueError(f"pairs: {[int(a[i]), int(b[i])]} already has a smooth joint")
         old = self.fj
+        nold = old.a.size
         all_a, all_b, order = _merged_pairs(old.a, old.b, a, b, self.n, "flat")
         nrmax = int(max(old.bonded.shape[1], p["fj_nr"].max() if k else 1))
-        fj = _make_fj(all_a[order], all_b[order], self.n, nrmax)
-        nold = old.a.size
-        bonded = np.zeros((nold + k, nrmax), np.uint8)
-        fse = np.zeros((nold + k, nrmax))
-        bonded[:nold, : old.bonded.shape[1]] = old.bonded
-        fse[:nold, : old.fse.shape[1]] = old.fse
-        bonded[nold:] = np.arange(nrmax)[None, :] < p["fj_nr"][:, None]
+        fj = _make_fj(_take(all_a, order), _take(all_b, order), self.n, nrmax)
+        del all_a, all_b
         pos, rad, th = self.balls.pos, self.balls.radius, self.balls.theta
-        gc0 = np.linalg.norm(pos[b] - pos[a], axis=1) - rad[a] - rad[b]
-        fj.bonded[:] = bonded[order]
-        fj.fse[:] = fse[order]
-        fj.gc0[:] = np.concatenate([old.gc0, gc0])[order]
-        fj.dth0[:] = np.concatenate([old.dth0, th[b] - th[a]])[order]
-        fj.active[:] = np.concatenate([old.active, np.ones(k, np.uint8)])[order]
+        new_bonded = np.arange(nrmax)[None, :] < p["fj_nr"][:, None]
+        if order is None:  # the pairs keep their order: fill the new arrays in place, without temporaries
+            fj.bonded[:nold, : old.bonded.shape[1]] = old.bonded
+            fj.bonded[nold:] = new_bonded
+            fj.fse[:nold, : old.fse.shape[1]] = old.fse
+            fj.gc0[:nold] = old.gc0
+            fj.gc0[nold:] = _gaps(pos, rad, a, b)
+            fj.dth0[:nold] = old.dth0
+            np.subtract(th[b], th[a], out=fj.dth0[nold:])
+            fj.active[:nold] = old.active
+        else:
+            bonded = np.zeros((nold + k, nrmax), np.uint8)
+            fse = np.zeros((nold + k, nrmax))
+            bonded[:nold, : old.bonded.shape[1]] = old.bonded
+            fse[:nold, : old.fse.shape[1]] = old.fse
+            bonded[nold:] = new_bonded
+            fj.bonded[:] = bonded[order]
+            fj.fse[:] = fse[order]
+            del bonded, fse
+            fj.gc0[:] = np.concatenate([old.gc0, _gaps(pos, rad, a, b)])[order]
+            fj.dth0[:] = np.concatenate([old.dth0, th[b] - th[a]])[order]
+            fj.active[:] = np.concatenate([old.active, np.ones(k, np.uint8)])[order]
+        del new_bonded, a, b, pairs
         self.fj_params = {
-            name: compact(np.concatenate([self.fj_params.get(name, np.zeros(0, arr.dtype)), arr])[order])
+            name: compact(_take(np.concatenate([self.fj_params.get(name, np.zeros(0, arr.dtype)), arr])
+                                if nold else arr, order))
             for name, arr in p.items()
-        }
+        }  # fmt: skip
         self.fj = fj
+        del old, p
         self._apply_fj_params()
         self._stale = True
 
@@ -474,18 +525,19 @@ class System:
         self._stale = True
 
     def _apply_fj_params(self):
-        fj, p = self.fj, self.fj_params
-        if fj.a.size == 0:
-            return
-        ra, rb = self.balls.radius[fj.a], self.balls.radius[fj.b]
-        fj.kn[:], fj.ks[:] = fj_stiffness(p["fj_emod"], p["fj_kratio"], ra, rb)
-        fj.ten[:] = p["fj_ten"]
-        fj.coh[:] = p["fj_coh"]
-        fj.tanfa[:] = np.tan(np.radians(p["fj_fa"]))
-        fj.fric[:] = p["fj_fric"]
-        fj.nr[:] = p["fj_nr"]
-        fj.rbar[:], fj.le[:] = fj_geometry(p["fj_rmul"], fj.nr, ra, rb)
-        fj.lkn[:], fj.lks[:], fj.lmu[:] = linear_pair_law(self.balls, fj.a, fj.b)
+        """The joints' stiffnesses, strengths and geometry from ``fj_params`` and the radii (in blocks of joints)."""
+        fj, p, balls = self.fj, self.fj_params, self.balls
+        for s in _blocks(fj.a.size):
+            a, b = fj.a[s], fj.b[s]
+            ra, rb = balls.radius[a], balls.radius[b]
+            fj.kn[s], fj.ks[s] = fj_stiffness(p["fj_emod"][s], p["fj_kratio"][s], ra, rb)
+            fj.ten[s] = p["fj_ten"][s]
+            fj.coh[s] = p["fj_coh"][s]
+            fj.tanfa[s] = np.tan(np.radians(p["fj_fa"][s]))
+            fj.fric[s] = p["fj_fric"][s]
+            fj.nr[s] = p["fj_nr"][s]
+            fj.rbar[s], fj.le[s] = fj_geometry(p["fj_rmul"][s], fj.nr[s], ra, rb)
+            fj.lkn[s], fj.lks[s], fj.lmu[s] = linear_pair_law(balls, a, b)
 
     def _keep_flat_joints(self, keep):
         """Drop the flat joints where ``keep`` (F,) is False (their state and parameters go with them)."""
@@ -523,17 +575,17 @@ class System:
         branch = self.balls.pos[b] - self.balls.pos[a]
         flip = np.sum(nv * branch, axis=1) < 0
         nv[flip] *= -1.0
-        sj = _make_sj(all_a[order], all_b[order], self.n)
-        sj.normal[:] = np.concatenate([old.normal, nv])[order]
+        sj = _make_sj(_take(all_a, order), _take(all_b, order), self.n)
+        sj.normal[:] = _take(np.concatenate([old.normal, nv]), order)
         for name in ("un", "ud", "fs", "out"):
-            getattr(sj, name)[:] = np.concatenate([getattr(old, name), np.zeros((k,) + getattr(old, name).shape[1:])])[
-                order]  # fmt: skip
-        sj.bonded[:] = np.concatenate([old.bonded, p["sj_bonded"].astype(np.uint8)])[order]
+            getattr(sj, name)[:] = _take(np.concatenate([getattr(old, name),
+                                                         np.zeros((k,) + getattr(old, name).shape[1:])]), order)
+        sj.bonded[:] = _take(np.concatenate([old.bonded, p["sj_bonded"].astype(np.uint8)]), order)
         self.sj_params = {
-            name: compact(np.concatenate([self.sj_params.get(name, np.zeros(0, arr.dtype)), arr])[order])
+            name: compact(_take(np.concatenate([self.sj_params.get(name, np.zeros(0, arr.dtype)), arr]), order))
             for name, arr in p.items()
         }
-        self.sj_tag = np.concatenate([self.sj_tag, tag])[order]
+        self.sj_tag = _take(np.concatenate([self.sj_tag, tag]), order)
         self.sj = sj
         self._apply_sj_params()
         self._stale = True

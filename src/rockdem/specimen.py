@@ -17,6 +17,18 @@ SJ_STATE = ("pairs", "normal", "un", "ud", "fs", "bonded", "fracture")  # the sm
 FRACTURE_ARRAYS = ("segments", "dip", "set")
 
 
+def _buffer(a):
+    """The bytes of a C-contiguous array as a buffer (what ``a.tobytes()`` copies, without the copy)."""
+    return memoryview(a.reshape(-1).view(np.uint8)) if a.size else b""
+
+
+def _fits(arr, like):
+    """Whether ``arr`` can stand in for the System's array ``like``: same shape and dtype, C-contiguous, writable."""
+    a = np.asarray(arr)
+    return (a.shape == like.shape and a.dtype == like.dtype and a.flags.c_contiguous and a.flags.writeable
+            and a.flags.owndata)  # fmt: skip
+
+
 @dataclass
 class Specimen:
     """Geometry and bonds of a specimen (SI units, unit thickness).
@@ -91,6 +103,9 @@ class Specimen:
         """Capture the balls, flat joints and smooth joints of a System (velocities are not kept)."""
         b, fj, sj = sim.balls, sim.fj, sim.sj
         keep = np.flatnonzero(fj.active)
+        pairs = np.empty((keep.size, 2), np.int64)  # (no column_stack temporaries)
+        pairs[:, 0] = fj.a[keep]
+        pairs[:, 1] = fj.b[keep]
         if sj.a.size and "smooth_joints" not in kw:
             kw["smooth_joints"] = {
                 "pairs": np.column_stack([sj.a, sj.b]), "normal": sj.normal.copy(), "un": sj.un.copy(),
@@ -99,9 +114,9 @@ class Specimen:
             }  # fmt: skip
         return cls(
             positions=b.pos.copy(), radius=b.radius.copy(), density=sim.density.copy(), theta=b.theta.copy(),
-            phase=kw.pop("phase", np.zeros(sim.n, np.int64)), pairs=np.column_stack([fj.a[keep], fj.b[keep]]),
-            fj_params={k: compact(v[keep]) for k, v in sim.fj_params.items()}, gc0=fj.gc0[keep].copy(),
-            dth0=fj.dth0[keep].copy(), bonded=fj.bonded[keep].copy(), fse=fj.fse[keep].copy(),
+            phase=kw.pop("phase", np.zeros(sim.n, np.int64)), pairs=pairs,
+            fj_params={k: compact(v[keep]) for k, v in sim.fj_params.items()}, gc0=fj.gc0[keep],
+            dth0=fj.dth0[keep], bonded=fj.bonded[keep], fse=fj.fse[keep],  # (fancy indexing copies)
             lin_emod=b.lin_emod.copy(), lin_kratio=b.lin_kratio.copy(), lin_fric=b.lin_fric.copy(), **kw,
         )  # fmt: skip
 
@@ -148,19 +163,45 @@ class Specimen:
         return out
 
     def to_system(self, **system_kwargs):
-        """A System with these balls and joints, in the saved (relaxed) state."""
+        """A System with these balls and joints, in the saved (relaxed) state (the specimen keeps its arrays)."""
+        return self._build_system(system_kwargs, move=False)
+
+    def into_system(self, **system_kwargs):
+        """:meth:`to_system` for a specimen that is not needed afterwards: the same System, but the joints'
+        gaps, rotations, element states and shear forces move into it instead of being copied, and the
+        specimen is emptied as it goes (its arrays become None: using it afterwards fails).
+
+        A loaded specimen's arrays are then never held twice: about 190 bytes per ball of joint
+        arrays less at the peak (docs/performance.md, "Scaling").
+        """
+        return self._build_system(system_kwargs, move=True)
+
+    def _build_system(self, system_kwargs, move):
         sim = System(self.positions, self.radius, self.density, lin_emod=self.lin_emod, lin_kratio=self.lin_kratio,
                      lin_fric=self.lin_fric, **system_kwargs)  # fmt: skip
         sim.balls.theta[:] = self.theta
-        sim.add_flat_joints(self.pairs, **{k: v for k, v in self.fj_params.items() if k in FLAT_JOINT})
+        pairs = self.pairs
+        if move:  # the System holds copies of these (or shares them): drop the specimen's references
+            for name in ("positions", "radius", "density", "theta", "lin_emod", "lin_kratio", "lin_fric", "pairs"):
+                setattr(self, name, None)
+        sim.add_flat_joints(pairs, **{k: v for k, v in self.fj_params.items() if k in FLAT_JOINT})
+        del pairs
         fj = sim.fj  # pairs are sorted (a < b), as stored
-        fj.gc0[:] = self.gc0
-        fj.dth0[:] = self.dth0
-        r = min(fj.bonded.shape[1], self.bonded.shape[1])
-        fj.bonded[:] = 0
-        fj.bonded[:, :r] = self.bonded[:, :r]
-        fj.fse[:] = 0.0
-        fj.fse[:, :r] = self.fse[:, :r]
+        if move and _fits(self.gc0, fj.gc0) and _fits(self.dth0, fj.dth0):
+            sim.fj = fj = fj._replace(gc0=self.gc0, dth0=self.dth0)
+        else:
+            fj.gc0[:] = self.gc0
+            fj.dth0[:] = self.dth0
+        if move and _fits(self.bonded, fj.bonded) and _fits(self.fse, fj.fse):
+            sim.fj = fj = fj._replace(bonded=self.bonded, fse=self.fse)  # the System's zeros were never touched
+        else:
+            r = min(fj.bonded.shape[1], self.bonded.shape[1])
+            fj.bonded[:] = 0
+            fj.bonded[:, :r] = self.bonded[:, :r]
+            fj.fse[:] = 0.0
+            fj.fse[:, :r] = self.fse[:, :r]
+        if move:
+            self.gc0 = self.dth0 = self.bonded = self.fse = None
         if self.n_smooth:
             d = self.smooth_joints
             sim.add_smooth_joints(d["pairs"], normal=d["normal"], tag=d["fracture"],
@@ -168,6 +209,8 @@ class Specimen:
             sj = sim.sj  # pairs are sorted (a < b), as stored; the normals keep their saved orientation
             for name in ("un", "ud", "fs", "bonded"):
                 getattr(sj, name)[:] = d[name]
+        if move:
+            self.fj_params, self.smooth_joints = None, None
         return sim
 
     def content_hash(self):
@@ -177,10 +220,10 @@ class Specimen:
                     self.dth0, self.bonded, self.fse, self.lin_emod, self.lin_kratio, self.lin_fric):  # fmt: skip
             a = np.ascontiguousarray(arr)
             h.update(str(a.dtype).encode() + str(a.shape).encode())
-            h.update(a.tobytes())
+            h.update(_buffer(a))
         for k in sorted(self.fj_params):
             h.update(k.encode())
-            h.update(np.ascontiguousarray(self.fj_params[k]).tobytes())
+            h.update(_buffer(np.ascontiguousarray(self.fj_params[k])))
         h.update(f"{self.shape}:{float(self.width)!r}:{float(self.height)!r}".encode())
         for tag, group, names in (("smooth_joints", self.smooth_joints, SJ_STATE),
                                   ("fractures", self.fractures, FRACTURE_ARRAYS)):  # fmt: skip
@@ -189,8 +232,8 @@ class Specimen:
                 for k in names:
                     a = np.ascontiguousarray(group[k])
                     h.update(k.encode() + str(a.dtype).encode() + str(a.shape).encode())
-                    h.update(a.tobytes())
+                    h.update(_buffer(a))
                 for k in sorted(group["params"]):
                     h.update(k.encode())
-                    h.update(np.ascontiguousarray(group["params"][k]).tobytes())
+                    h.update(_buffer(np.ascontiguousarray(group["params"][k])))
         return h.hexdigest()

@@ -38,6 +38,7 @@ import time
 
 import numpy as np
 
+from .. import heap
 from .._version import __version__
 from ..engine import System
 from ..kernels.laws import linear_normal_stiffness
@@ -92,7 +93,7 @@ def as_config(config, seed=None, overrides=None):
 
 # genesis beyond this many balls is refused unless forced (the largest benchmarked size is 1e6)
 MAX_BALLS = 2_000_000
-GENESIS_BYTES_PER_BALL = 4000  # a generous peak (benchmarks/scaling.py measures the run, 1-2 kB per ball)
+GENESIS_BYTES_PER_BALL = 4000  # a generous peak (benchmarks/memory.py: genesis about 1.4 kB per ball at 1e5 before the heap fix)
 
 
 def size_problem(cfg):
@@ -120,6 +121,7 @@ def make_specimen(config, seed=None, overrides=None, progress=None, force=False)
     problem = "" if force else size_problem(cfg)
     if problem:
         raise ValueError(problem + " (or force it: --force)")
+    heap.for_balls(cfg.estimated_balls())  # large specimens: freed temporaries leave the process (rockdem.heap)
     say = progress or (lambda msg: None)
     t0 = time.perf_counter()
     if cfg.method == "hex-lattice":

@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import heap
 from .._version import __version__
 from ..model.params import compact
 from ..specimen import FRACTURE_ARRAYS, SJ_STATE, Specimen
@@ -192,6 +193,7 @@ def load_specimen(path):
         if version < 1 or version > FORMAT_VERSION:
             raise ValueError(f"{str(p)!r}: specimen format version {version} is not supported "
                              f"(this rockdem reads 1..{FORMAT_VERSION})")  # fmt: skip
+        heap.for_balls(int(f.attrs.get("n_balls", 0)))  # large specimens: freed temporaries leave (rockdem.heap)
         for grp in ("balls", "joints"):
             if grp not in f:
                 raise ValueError(f"specimen file {str(p)!r} is damaged: /{grp} is missing")

@@ -4,18 +4,23 @@
 
 For each target ball count N: a genesis specimen (the ``small`` preset's radii 0.30-0.40 mm,
 porosity 0.1, gap 0.2 mm, the thesis material, in a W x 2W rectangle sized for N balls) is
-made in a fresh process (``genesis_seconds``, wall clock), then loaded in another fresh
-process and run between two closing platens (5 mm/s each): ``ball_steps_per_s`` (the
-fastest of ``--repeats`` timed blocks after an untimed warm-up block), ``state_bytes_per_ball``
-(every array of the System's state) and ``peak_bytes_per_ball`` (the process's peak
-resident memory while it loads the specimen, builds the system and runs, less what it held
-before loading, over N). Each row also says how loaded the machine was (timing.py).
+made in a fresh process (``genesis_seconds``, wall clock; ``genesis_peak_bytes_per_ball``), then
+loaded in another fresh process, moved into its System (Specimen.into_system) and run between
+two closing platens (5 mm/s each): ``ball_steps_per_s`` (the fastest of ``--repeats`` timed
+blocks after an untimed warm-up block), ``state_bytes_per_ball`` (every array of the System's
+state) and ``peak_bytes_per_ball``: the process's peak resident memory (VmHWM) while it loads
+the specimen, builds the system and runs, less its resident memory before loading (after the
+imports and the JIT warm-up: the baseline, ``baseline_mb``), over N. That increment is the
+per-ball cost of a specimen, and the 1 kB per ball target applies to it; the ``..._total_...``
+figures add the baseline (150-250 MB of Python, NumPy, Numba and LLVM with a warm cache, far
+more while the JIT compiles), which dominates small specimens. benchmarks/memory.py breaks the
+peak down by stage. Each row also says how loaded the machine was (timing.py).
 """
 
 import argparse
+import contextlib
 import json
 import math
-import resource
 import subprocess
 import sys
 import tempfile
@@ -26,6 +31,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
 
+from memory import hwm, reset_hwm, rss  # noqa: E402
 from timing import machine_load  # noqa: E402
 
 CLOUD_AREA_PER_BALL = math.pi * (0.30**2 + 0.30 * 0.40 + 0.40**2) / 3.0 * 1e-6 / 0.9  # [m^2], porosity 0.1
@@ -44,10 +50,6 @@ def state_bytes(sim):
     return sum(held_bytes(a) for a in arrays)
 
 
-def _rss():
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024  # Linux: kB
-
-
 def make(n, path):
     """Genesis of about ``n`` balls into ``path``; returns seconds and counts (run in its own process)."""
     from rockdem.genesis import make_specimen
@@ -55,42 +57,70 @@ def make(n, path):
 
     w = math.sqrt(n * CLOUD_AREA_PER_BALL / 2.0)
     make_specimen("small", seed=1, overrides={"width": 0.02, "height": 0.04})  # JIT warm-up, not timed
+    base = rss()
+    reset_hwm()
     t0 = time.perf_counter()
     spec = make_specimen("small", seed=1, overrides={"width": w, "height": 2.0 * w,
                                                      "max_steps": 4000000, "relax_steps": 200000})  # fmt: skip
     sec = time.perf_counter() - t0
     save_specimen(spec, path)
-    return {"balls": spec.n_balls, "bonds": spec.n_bonds, "genesis_seconds": round(sec, 2), "width_m": round(w, 4)}
+    peak = hwm()
+    n = spec.n_balls
+    return {"balls": n, "bonds": spec.n_bonds, "genesis_seconds": round(sec, 2), "width_m": round(w, 4),
+            "genesis_peak_bytes_per_ball": round((peak - base) / n),
+            "genesis_peak_total_bytes_per_ball": round(peak / n)}  # fmt: skip
+
+
+def run_specimen(path, steps, repeats, threads=2, stage=None, keep_specimen=False):
+    """(System, best seconds, its load) of ``repeats`` timed blocks of ``steps`` steps on the specimen in ``path``,
+    loaded with the thesis material, between two closing platens, after one untimed block.
+
+    The specimen moves into the System (Specimen.into_system); ``keep_specimen``: it is copied
+    (Specimen.to_system) and kept beside it, as a lab test keeps its specimen. ``stage(name)``: a
+    context manager around each stage (benchmarks/memory.py meters them).
+    """
+    from rockdem.io.specimen_file import load_specimen
+
+    stage = stage or (lambda name: contextlib.nullcontext())
+    with stage("load + with_params"):
+        spec = load_specimen(path).with_params(fj_emod=20e9, fj_kratio=2.0, fj_ten=4e6, fj_coh=10e6)
+    xmin, ymin, xmax, ymax = spec.bounds()
+    w = xmax - xmin
+    with stage("to_system" if keep_specimen else "into_system"):
+        sim = spec.to_system() if keep_specimen else spec.into_system()
+    if not keep_specimen:
+        del spec
+    sim.add_wall((xmin - w, ymin), (xmax + w, ymin), velocity=(0.0, 5e-3))
+    sim.add_wall((xmax + w, ymax), (xmin - w, ymax), velocity=(0.0, -5e-3))
+    with stage("first block (neighbour lists, caches)"):
+        sim.run(steps)
+    best, load = math.inf, None
+    with stage("timed blocks"):
+        for _ in range(repeats):
+            t0, l0 = time.perf_counter(), machine_load()
+            sim.run(steps)
+            sec = time.perf_counter() - t0
+            if sec < best:
+                best, load = sec, machine_load(l0, threads)
+    return sim, best, load
 
 
 def run(path, steps, repeats, threads):
     """Engine throughput and memory on the specimen in ``path`` (run in its own process)."""
-    from rockdem.io.specimen_file import load_specimen
     from rockdem.kernels.jit import set_threads
     from rockdem.studies.warmup import warm_jit_cache
 
     set_threads(threads)
     warm_jit_cache()
-    before = _rss()
-    spec = load_specimen(path).with_params(fj_emod=20e9, fj_kratio=2.0, fj_ten=4e6, fj_coh=10e6)
-    sim = spec.to_system()
-    xmin, ymin, xmax, ymax = spec.bounds()
-    w = xmax - xmin
-    del spec
-    sim.add_wall((xmin - w, ymin), (xmax + w, ymin), velocity=(0.0, 5e-3))
-    sim.add_wall((xmax + w, ymax), (xmin - w, ymax), velocity=(0.0, -5e-3))
-    sim.run(steps)  # warm-up block: neighbour lists, caches
-    best, load = math.inf, None
-    for _ in range(repeats):
-        t0, l0 = time.perf_counter(), machine_load()
-        sim.run(steps)
-        sec = time.perf_counter() - t0
-        if sec < best:
-            best, load = sec, machine_load(l0, threads)
+    base = rss()
+    reset_hwm()
+    sim, best, load = run_specimen(path, steps, repeats, threads)
+    peak = hwm()
     state = state_bytes(sim)
     return {"threads": threads, "steps": steps, "seconds": round(best, 4),
             "ball_steps_per_s": round(sim.n * steps / best), "state_bytes_per_ball": round(state / sim.n),
-            "peak_bytes_per_ball": round((_rss() - before) / sim.n), **load}  # fmt: skip
+            "peak_bytes_per_ball": round((peak - base) / sim.n), "peak_total_bytes_per_ball": round(peak / sim.n),
+            "baseline_mb": round(base / 1e6), **load}  # fmt: skip
 
 
 def _child(fn, *args):
@@ -124,7 +154,8 @@ def main(argv=None):
         print(json.dumps({"benchmark": "scaling", **row}) if a.json else
               f"scaling: {row['balls']:>8d} balls  genesis {row['genesis_seconds']:8.1f} s  "
               f"{row['ball_steps_per_s']:.3g} ball-steps/s  state {row['state_bytes_per_ball']} B/ball  "
-              f"peak {row['peak_bytes_per_ball']} B/ball  (load {row['load_1min']:.2f}, cpu/wall "
+              f"peak {row['peak_bytes_per_ball']} B/ball above {row['baseline_mb']} MB, genesis peak "
+              f"{row['genesis_peak_bytes_per_ball']} B/ball  (load {row['load_1min']:.2f}, cpu/wall "
               f"{row['cpu_per_wall']:.2f}{', BUSY' if row['busy'] else ''})", flush=True)  # fmt: skip
 
 

@@ -93,7 +93,7 @@ def as_config(config, seed=None, overrides=None):
 
 # genesis beyond this many balls is refused unless forced (the largest benchmarked size is 1e6)
 MAX_BALLS = 2_000_000
-GENESIS_BYTES_PER_BALL = 4000  # a generous peak (benchmarks/memory.py: genesis about 1.4 kB per ball at 1e5 before the heap fix)
+GENESIS_BYTES_PER_BALL = 4000  # a generous peak (benchmarks/memory.py measures genesis: 1.4 kB per ball at 1e5)
 
 
 def size_problem(cfg):

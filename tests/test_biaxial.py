@@ -12,7 +12,7 @@
 - On a bonded material (the ``small`` preset): the peak strength rises with confinement, the
   Mohr-Coulomb fit has a positive friction angle and its intercept C_0 lies within 15% of the
   UCS of the same packing (two seeds of this specimen differ by 6% in UCS; Hoek-Brown's
-  sigma_ci too). At 10 mm/s on this 1 x 2 cm specimen the servo lags the dilating specimen
+  sigma_ci too). At 10 mm/s on this 1 x 2 cm specimen the lateral stress of the dilating specimen strays
   near the peak by 5-10% of sigma_3 (0.05-0.2 MPa, reported and flagged), which moves sigma_1
   by less than q x 0.2 MPa, about 1%.
 - Resume is bit-identical from a checkpoint in the consolidation and in the axial loading.

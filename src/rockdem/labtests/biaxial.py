@@ -309,8 +309,9 @@ def validity(out, m, c, stop_reason):
     pre, full = out["lateral_stress_error_pre_peak"], out["lateral_stress_error_max"]
     held = (math.isfinite(pre) and pre <= LATERAL_TOLERANCE,
             f"the lateral stress strayed {100 * pre:.3g}% from sigma_3 before the peak (more than "
-            f"{100 * LATERAL_TOLERANCE:g}%): the servo lags the dilating specimen by v_wall / G; load more slowly "
-            "(or raise servo_max_speed if the side walls ran at it)")  # fmt: skip
+            f"{100 * LATERAL_TOLERANCE:g}%): the servo could not follow the dilating specimen (crack bursts, or the "
+            "lag v_wall / G with servo_integral = 0); load more slowly (or raise servo_max_speed if the side walls "
+            "ran at it)")  # fmt: skip
     cons = (out["consolidated"], "the specimen did not consolidate to sigma_3 (within the tolerance, quietly) before "
             "consolidation_max_steps")  # fmt: skip
     base = _first_failure(peak, cons, held)

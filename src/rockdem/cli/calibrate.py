@@ -21,6 +21,22 @@ def register(app):
         poisson: Optional[str] = typer.Option(None, "--poisson", help="Target Poisson's ratio."),
         lab_compression: Optional[Path] = typer.Option(None, "--lab-compression", help="Lab compression CSV."),
         lab_tension: Optional[Path] = typer.Option(None, "--lab-tension", help="Lab tension CSV."),
+        friction_angle: Optional[str] = typer.Option(None, "--friction-angle", help="Target Mohr-Coulomb friction "
+                                                     "angle, e.g. 35deg: biaxial tests at --confining and the UCS "
+                                                     "test, fitted (moves fj_fa)."),
+        cohesion: Optional[str] = typer.Option(None, "--cohesion", help="Target Mohr-Coulomb cohesion, e.g. 7MPa "
+                                               "(with --friction-angle, instead of --ucs)."),
+        confining: Optional[str] = typer.Option(None, "--confining", help="Confinements of the envelope target's "
+                                                "biaxial tests, e.g. 2,5,10MPa (the default; the UCS test is "
+                                                "sigma_3 = 0). Default with --lab-biaxial: the files' confinements."),
+        lab_brazilian: Optional[Path] = typer.Option(None, "--lab-brazilian", help="Lab Brazilian force-displacement "
+                                                     "CSV (with --lab-diameter, --lab-thickness)."),
+        lab_diameter: Optional[str] = typer.Option(None, "--lab-diameter", help="The lab Brazilian disk's diameter, "
+                                                   "e.g. 54mm."),
+        lab_thickness: Optional[str] = typer.Option(None, "--lab-thickness", help="The lab Brazilian disk's "
+                                                    "thickness, e.g. 27mm."),
+        lab_biaxial: List[str] = typer.Option([], "--lab-biaxial", help="Lab biaxial stress-strain CSV at a "
+                                              "confinement, FILE@5MPa (repeat; 3+ points with the UCS)."),
         specimen: Optional[Path] = typer.Option(None, "--specimen", help="Saved specimen (HDF5)."),
         disk_specimen: Optional[Path] = typer.Option(None, "--disk-specimen", help="Saved disk specimen for the "
                                                      "Brazilian tests (with --specimen)."),
@@ -37,12 +53,13 @@ def register(app):
         scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address."),
         json_out: bool = typer.Option(False, "--json", help="Print the result as JSON only."),
     ):
-        """Calibrate fj_kratio, fj_ten, fj_emod, fj_coh to UCS, sigma_t (or the Brazilian strength), E (and nu)."""
+        """Calibrate fj_kratio, fj_ten, fj_emod, fj_coh (and fj_fa) to UCS, sigma_t (or the Brazilian strength), E
+        (nu, the friction angle and cohesion)."""
         from ..labtests.params import TEST, split_parameters
         from ..studies import labdata
         from ..studies.calibrate import Calibration
         from ..studies.calibration_run import make_evaluator, write_outputs
-        from ..studies.executors import make_executor
+        from ..studies.executors import cores, make_executor
         from ..studies.warmup import warm_jit_cache
 
         from ..genesis.config import parse_seed
@@ -67,17 +84,22 @@ def register(app):
                 if path is not None:
                     for k, v in read(path).items():
                         targets[k], given[k] = v, src
+            _lab_brazilian_target(targets, given, lab_brazilian, lab_diameter, lab_thickness)
             for prop, text in (("ucs", ucs), ("young", young), ("tensile", tensile), ("brazilian", brazilian),
-                               ("poisson", poisson)):  # fmt: skip
+                               ("poisson", poisson), ("friction_angle", friction_angle),
+                               ("cohesion", cohesion)):  # fmt: skip
                 if text is not None:
+                    opt = f"--{prop.replace('_', '-')}"
                     if prop in given:
-                        raise ValueError(f"--{prop} and {given[prop]} both give the {prop} target: give one")
-                    targets[prop], given[prop] = labdata.target_value(text, prop), f"--{prop}"
+                        raise ValueError(f"{opt} and {given[prop]} both give the {prop} target: give one")
+                    targets[prop], given[prop] = labdata.target_value(text, prop), opt
+            lab_s3 = _lab_biaxial_targets(targets, given, lab_biaxial)
             if not targets:
                 raise ValueError("give at least one target: --ucs, --young, --tensile, --brazilian, --poisson or a "
                                  "--lab-* file")  # fmt: skip
             check_targets(targets)
             test_raw, fj_p = split_parameters(parse_sets(sets))
+            conf = _envelope_confinements(targets, confining, lab_s3, test_raw)
             test_p = {k: TEST[k].parse(v) for k, v in test_raw.items()}  # fixed test options, SI
             for prop in targets:
                 name = PROPERTIES[prop][1]
@@ -105,7 +127,8 @@ def register(app):
                                      "rectangle")  # fmt: skip
                 if disk is not None and disk.shape != "disk":
                     raise ValueError(f"--disk-specimen: a {disk.shape} specimen, not a disk")
-            ex = make_executor(executor, len(seed_list), scheduler)
+            parallel = len(seed_list) * (len(conf) + 1 if "envelope" in tests else 1)  # an envelope's tests at once
+            ex = make_executor(executor, min(parallel, cores()) if executor == "local" else parallel, scheduler)
         except ValueError as e:
             fail(str(e))
         try:
@@ -117,7 +140,8 @@ def register(app):
                 cal = Calibration(None, targets, {**start, **test_p}, tol=tol, max_sims=max_sims,
                                   progress=None if json_out else _progress)  # fmt: skip
                 warm_jit_cache()
-                cal.ev.evaluate = make_evaluator(out, paths if seeds is not None else paths[seed_list[0]], ex)
+                cal.ev.evaluate = make_evaluator(out, paths if seeds is not None else paths[seed_list[0]], ex,
+                                                 confining=conf)  # fmt: skip
                 result = cal.run_sequential() if mode == "sequential" else cal.run_joint()
         except ValueError as e:
             fail(str(e))
@@ -142,6 +166,68 @@ def register(app):
         if not result["converged"]:
             typer.echo(f"error: the calibration did not converge: {result['message']}", err=True)
             raise typer.Exit(1)
+
+
+def _lab_brazilian_target(targets, given, path, diameter, thickness):
+    """The brazilian target of --lab-brazilian FILE (2 F_max / (pi D t), D and t from --lab-diameter and
+    --lab-thickness), into ``targets``."""
+    from ..model.units import parse_quantity
+    from ..studies import labdata
+
+    if path is None:
+        if diameter is not None or thickness is not None:
+            raise ValueError("--lab-diameter, --lab-thickness: only with --lab-brazilian")
+        return
+    if diameter is None or thickness is None:
+        raise ValueError("--lab-brazilian: give the lab disk's --lab-diameter and --lab-thickness (2F / (pi D t))")
+    d = parse_quantity(diameter, "length", "--lab-diameter")
+    t = parse_quantity(thickness, "length", "--lab-thickness")
+    for opt, v in (("--lab-diameter", d), ("--lab-thickness", t)):
+        if not v > 0:
+            raise ValueError(f"{opt}: must be a positive length")
+    if "brazilian" in given:
+        raise ValueError(f"--lab-brazilian and {given['brazilian']} both give the brazilian target: give one")
+    targets["brazilian"] = labdata.brazilian_targets(path, d, t)["brazilian"]
+    given["brazilian"] = "--lab-brazilian"
+
+
+def _lab_biaxial_targets(targets, given, files):
+    """The friction_angle (and, without a UCS target, cohesion) targets of the --lab-biaxial files' Mohr-Coulomb
+    fit (the UCS target the sigma_3 = 0 point), into ``targets``; returns the files' confinements [Pa]."""
+    from ..studies import labdata
+
+    if not files:
+        return []
+    points = []
+    for text in files:
+        path, s3 = labdata.split_confinement(text)
+        points.append(labdata.biaxial_point(path, s3))
+    for prop in ("friction_angle", "cohesion"):
+        if prop in given:
+            raise ValueError(f"--lab-biaxial and {given[prop]} both give the {prop} target: give one")
+    fit = labdata.envelope_targets(points, targets.get("ucs"))
+    targets["friction_angle"], given["friction_angle"] = fit["friction_angle"], "--lab-biaxial"
+    if "ucs" not in targets:  # with a UCS the friction angle fixes the cohesion: c and phi and UCS contradict
+        targets["cohesion"], given["cohesion"] = fit["cohesion"], "--lab-biaxial"
+    return sorted({p[0] for p in points if p[0] > 0})
+
+
+def _envelope_confinements(targets, text, lab_s3, test_raw):
+    """The confinements [Pa] of the envelope target's biaxial tests: --confining, else the lab files' positive
+    ones when there are two or more, else DEFAULT_CONFINING; [] without a friction-angle target."""
+    from ..studies.envelope_target import DEFAULT_CONFINING, parse_calibration_confinements
+
+    if "friction_angle" not in targets:
+        if text is not None:
+            raise ValueError("--confining: only with a friction-angle target (--friction-angle or --lab-biaxial)")
+        return []
+    if "confining" in test_raw:
+        raise ValueError("--set confining: the envelope target sets the confinements itself (give --confining)")
+    if text is not None:
+        return parse_calibration_confinements(text)
+    if len(lab_s3) >= 2:
+        return list(lab_s3)
+    return list(DEFAULT_CONFINING)
 
 
 def _checked_specimen(path, what):

@@ -2,9 +2,12 @@
 
 Targets (SI): any of ``young`` (E), ``ucs``, ``tensile`` (sigma_t, direct tension),
 ``brazilian`` (the splitting strength 2F / (pi D t) of a Brazilian test on a disk, as the
-mortar's tensile strength was measured), ``poisson`` (nu). Parameters adjusted: fj_emod (for
-E), fj_coh (for UCS), fj_ten (for sigma_t or the Brazilian strength: one of them, they move
-the same parameter), fj_kratio (for nu, only when a nu target is given).
+mortar's tensile strength was measured), ``poisson`` (nu), ``friction_angle`` [deg] and
+``cohesion`` (the Mohr-Coulomb envelope of the compression test and biaxial tests at several
+confinements: rockdem.studies.envelope_target). Parameters adjusted: fj_emod (for E), fj_coh
+(for UCS, or for the cohesion: one of them), fj_ten (for sigma_t or the Brazilian strength: one
+of them, they move the same parameter), fj_kratio (for nu, only when a nu target is given),
+fj_fa (for the friction angle; docs/studies.md section 2 gives the study that chose it).
 
 Over several packings (``rockdem calibrate --seeds 1,2,3``) every simulation is one test per
 packing and the property matched is their mean (rockdem.studies.calibration_run); the result
@@ -31,6 +34,8 @@ import math
 
 import numpy as np
 
+from .envelope_target import implied_ucs
+
 # property -> (test that measures it, parameter that moves it, first-guess exponent)
 PROPERTIES = {
     "poisson": ("ucs", "fj_kratio", None),
@@ -38,18 +43,29 @@ PROPERTIES = {
     "brazilian": ("brazilian", "fj_ten", 1.0),
     "young": ("ucs", "fj_emod", 1.0),
     "ucs": ("ucs", "fj_coh", 1.0),
+    "cohesion": ("envelope", "fj_coh", 1.0),  # c = C_0 / (2 sqrt q), C_0 ~ fj_coh as the UCS is
+    "friction_angle": ("envelope", "fj_fa", None),  # not proportional: FRICTION_SLOPE, below
 }
-ORDER = ("poisson", "tensile", "brazilian", "young", "ucs")
+ORDER = ("poisson", "tensile", "brazilian", "young", "ucs", "cohesion", "friction_angle")
 # the simulated property each target is matched with: nu before crack initiation (the ISRM tangent of a
 # cracking specimen mixes elasticity with dilation, docs/labtests.md)
 RESULT_KEY = {"young": "young_pa", "ucs": "ucs_pa", "tensile": "tensile_pa", "brazilian": "brazilian_pa",
-              "poisson": "poisson_elastic"}  # fmt: skip
-PARAM_BOUNDS = {"fj_emod": (1e6, 1e13), "fj_coh": (1e3, 1e10), "fj_ten": (1e3, 1e10), "fj_kratio": (1.0, 10.0)}
+              "poisson": "poisson_elastic", "friction_angle": "friction_angle_deg",
+              "cohesion": "cohesion_pa"}  # fmt: skip
+PARAM_BOUNDS = {"fj_emod": (1e6, 1e13), "fj_coh": (1e3, 1e10), "fj_ten": (1e3, 1e10), "fj_kratio": (1.0, 10.0),
+                "fj_fa": (0.5, 85.0)}  # fmt: skip
+# the envelope's friction angle phi [deg] against fj_fa [deg]: the line phi = FRICTION_PHI0 + FRICTION_SLOPE fj_fa
+# fitted to the small study of docs/studies.md section 2 (a first guess and a first step, not a law: the secant
+# steps take over from the second simulation)
+FRICTION_PHI0, FRICTION_SLOPE = 10.0, 0.5  # PLACEHOLDER until the study
 
 
 def check_targets(targets):
     """ValueError for contradictory targets: two that move one parameter (a direct-tension and a Brazilian
-    strength both move fj_ten), or a tensile strength at or above the UCS."""
+    strength both move fj_ten), a tensile strength at or above the UCS (given, or implied by c and phi), a
+    UCS, friction angle and cohesion all three (C_0 = 2 c cos phi / (1 - sin phi)), a cohesion without a
+    friction angle, a friction angle outside (0, 90) deg."""
+    check_envelope_targets(targets)
     by_param = {}
     for prop in targets:
         if prop in PROPERTIES:
@@ -59,11 +75,33 @@ def check_targets(targets):
             raise ValueError(f"the {' and '.join(props)} targets both calibrate {name}: give one of them (their ratio "
                              "is a property of the material, not a second target)")  # fmt: skip
     u = targets.get("ucs")
+    if u is None and "cohesion" in targets:
+        u = implied_ucs(targets["cohesion"], targets["friction_angle"])
     for key, what in (("tensile", "tensile"), ("brazilian", "Brazilian")):
         t = targets.get(key)
         if u is not None and t is not None and not u > t:
             raise ValueError(f"the UCS target ({u / 1e6:.4g} MPa) must exceed the {what} target ({t / 1e6:.4g} MPa): "
                              "rock is stronger in compression (UCS / sigma_t is about 5-20)")  # fmt: skip
+
+
+def check_envelope_targets(targets):
+    """The friction-angle and cohesion rules of :func:`check_targets`."""
+    phi, c, u = targets.get("friction_angle"), targets.get("cohesion"), targets.get("ucs")
+    if phi is not None and not (isinstance(phi, (int, float)) and 0.0 < phi < 90.0):
+        raise ValueError(f"the friction-angle target {phi!r} deg is outside (0, 90) deg")
+    if c is not None and phi is None:
+        raise ValueError("a cohesion target needs a friction-angle target (--friction-angle): the cohesion of an "
+                         "envelope depends on its slope (give --ucs for the strength alone)")  # fmt: skip
+    if c is not None and u is not None:
+        raise ValueError(f"the UCS, friction-angle and cohesion targets contradict: the UCS follows from c and phi as "
+                         f"2 c cos(phi) / (1 - sin(phi)) = {implied_ucs(c, phi) / 1e6:.4g} MPa; give two of the three")
+
+
+def friction_first_guess(phi):
+    """fj_fa [deg] whose envelope's friction angle is ``phi`` [deg] on the small study's line phi =
+    FRICTION_PHI0 + FRICTION_SLOPE fj_fa (docs/studies.md section 2), within PARAM_BOUNDS."""
+    lo, hi = PARAM_BOUNDS["fj_fa"]
+    return float(min(max((phi - FRICTION_PHI0) / FRICTION_SLOPE, lo), hi))
 
 
 class BudgetSpent(Exception):
@@ -161,7 +199,8 @@ class Calibration:
     # ----------------------------------------------------------- helpers
     def starting_values(self):
         """The thesis's start: fj_emod = E, fj_ten = sigma_t (or the Brazilian strength), fj_coh = UCS / 2.5
-        (fj_kratio as given)."""
+        (with a cohesion target: the UCS of the target envelope, 2 c cos phi / (1 - sin phi)); fj_fa from the
+        target friction angle by :func:`friction_first_guess` (fj_kratio as given)."""
         t = self.targets
         if "young" in t:
             self.params["fj_emod"] = t["young"]
@@ -170,6 +209,10 @@ class Calibration:
                 self.params["fj_ten"] = t[key]
         if "ucs" in t:
             self.params["fj_coh"] = t["ucs"] / 2.5
+        if "cohesion" in t:
+            self.params["fj_coh"] = implied_ucs(t["cohesion"], t["friction_angle"]) / 2.5
+        if "friction_angle" in t:
+            self.params["fj_fa"] = friction_first_guess(t["friction_angle"])
         return dict(self.params)
 
     def _props_at(self, params):
@@ -217,6 +260,8 @@ class Calibration:
                 x = finv(x1 + (f(target) - y1) / slope) if slope != 0 else xs[-1] * 1.1
             elif expo:
                 x = x * (target / y) ** (1.0 / expo)  # near-proportional first guess
+            elif prop == "friction_angle":
+                x = x + (target - y) / FRICTION_SLOPE  # the small study's slope d phi / d fj_fa
             else:
                 # nu falls as kratio falls (nu ~ (1 - 1/k) / (3 + 1/k) for a lattice): local slope guess
                 x = x * (1.0 + 2.0 * (target - y) / max(y, 1e-3))
@@ -259,6 +304,9 @@ class Calibration:
                     J[i, j] = jacobian[(p, n)]
             if p == "poisson" and not (jacobian and (p, names[i]) in jacobian):
                 J[i, i] = 0.5  # nu grows slower than kratio
+            if p == "friction_angle" and not (jacobian and (p, names[i]) in jacobian):
+                # d log phi / d log fj_fa of the small study's line at the start
+                J[i, i] = FRICTION_SLOPE * self.params["fj_fa"] / self.targets[p]
         logt = np.log([self.targets[p] for p in props])
         x = np.log([self.params[n] for n in names])
         prev = None

@@ -18,6 +18,7 @@ from pathlib import Path
 
 from ..io.atomic import atomic_write_text
 from .calibrate import RESULT_KEY, Calibration
+from .envelope_target import DEFAULT_CONFINING, envelope_properties
 
 
 def task_for(out_dir, specimen, test, params, seed=None):
@@ -29,12 +30,15 @@ def task_for(out_dir, specimen, test, params, seed=None):
             "lock_file": str(d / "locks" / f"{tid}.lock")}  # fmt: skip
 
 
-def make_evaluator(out_dir, specimens, executor):
+def make_evaluator(out_dir, specimens, executor, confining=DEFAULT_CONFINING):
     """evaluate(test, params) -> properties, through the executor; failures raise.
 
     ``specimens``: one specimen path for every test, or {test: path} (the Brazilian test runs on a
     disk), or {seed: {test: path}} for a calibration over several packings: then one task per seed
     runs (in parallel on the executor) and the properties are their mean (:func:`mean_properties`).
+    The test "envelope" (a friction-angle or cohesion target, rockdem.studies.envelope_target) is the
+    compression test and one biaxial test per sigma_3 of ``confining`` [Pa], all run at once, on the
+    "envelope" specimen (the rectangle), per packing; the properties are the Mohr-Coulomb fit's.
     """
     for sub in ("runs", "results"):
         (Path(out_dir) / sub).mkdir(parents=True, exist_ok=True)
@@ -44,7 +48,25 @@ def make_evaluator(out_dir, specimens, executor):
     def path_of(paths, test):
         return paths[test] if isinstance(paths, dict) else paths
 
+    def evaluate_envelope(params):
+        tasks = {}  # (seed, sigma_3 or None for the UCS point) -> task
+        for seed, paths in by_seed.items():
+            spec = path_of(paths, "envelope")
+            tasks[seed, None] = task_for(out_dir, spec, "ucs", params, seed)  # the UCS target's task, if any
+            for s3 in confining:
+                tasks[seed, s3] = task_for(out_dir, spec, "biaxial", {**params, "confining": float(s3)}, seed)
+        by_id = {r["id"]: r for r in executor.run(list(tasks.values()))}
+        bad = [r for r in by_id.values() if r["status"] != "ok"]
+        if bad:
+            raise RuntimeError(f"{bad[0].get('test')} simulation of the envelope failed: {bad[0].get('error')}")
+        per_seed = {seed: envelope_properties(by_id[tasks[seed, None]["id"]]["properties"],
+                                              {s3: by_id[tasks[seed, s3]["id"]]["properties"] for s3 in confining})
+                    for seed in by_seed}  # fmt: skip
+        return mean_properties(per_seed) if seeded else per_seed[None]
+
     def evaluate(test, params):
+        if test == "envelope":
+            return evaluate_envelope(params)
         tasks = [task_for(out_dir, path_of(paths, test), test, params, seed) for seed, paths in by_seed.items()]
         results = list(executor.run(tasks))
         bad = [r for r in results if r["status"] != "ok"]

@@ -38,8 +38,9 @@ from .grid import Grid
 _UNIT = re.compile(r"^\s*[-+0-9.eE]+\s*$")
 
 
-def parse_confinements(text, where="--confining"):
-    """The confining stresses [Pa] of ``text`` ("0,2,5,10,20MPa" or a list), checked, in the order given."""
+def parse_confinements(text, where="--confining", minimum=MIN_CONFINEMENTS):
+    """The confining stresses [Pa] of ``text`` ("0,2,5,10,20MPa" or a list), checked, in the order given;
+    at least ``minimum`` of them (a calibration's envelope adds its UCS point: rockdem.studies.envelope_target)."""
     items = [t.strip() for t in (text.replace(";", ",").split(",") if isinstance(text, str) else text)
              if str(t).strip()]  # fmt: skip
     if not items:
@@ -52,9 +53,10 @@ def parse_confinements(text, where="--confining"):
         values.append(TEST["confining"].parse(given, f"{where}: "))
     if len(set(values)) != len(values):
         raise ValueError(f"{where}: {text!r} lists a confinement twice")
-    if len(values) < MIN_CONFINEMENTS:
+    if len(values) < minimum:
         raise ValueError(f"{where}: {text!r} gives {len(values)} confinement(s); a strength envelope needs at least "
-                         f"{MIN_CONFINEMENTS} (e.g. 0,5,10MPa)")  # fmt: skip
+                         f"{minimum}" + (" (e.g. 0,5,10MPa)" if minimum == MIN_CONFINEMENTS else
+                                         " besides the UCS point (e.g. 2,5,10MPa)"))  # fmt: skip
     return values
 
 

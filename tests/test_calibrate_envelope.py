@@ -15,7 +15,7 @@ import pytest
 from helpers import invoke as cli
 from rockdem.analysis.envelope import mohr_coulomb_fit
 from rockdem.studies import labdata
-from rockdem.studies.calibrate import FRICTION_SLOPE, Calibration, check_targets
+from rockdem.studies.calibrate import FRICTION_MAX_STEP, FRICTION_SLOPE, Calibration, check_targets
 from rockdem.studies.calibration_run import make_evaluator, task_for
 from rockdem.studies.envelope_target import envelope_properties, implied_ucs, parse_calibration_confinements
 
@@ -64,16 +64,22 @@ def test_envelope_target_moves_fj_fa_and_converges(mode, with_ucs):
     assert len(ev.calls) == len(set(ev.calls)) == res["simulations"]
 
 
-def test_friction_first_step_follows_the_study_slope():
-    """The first move of fj_fa is (target - phi) / FRICTION_SLOPE from the first guess, then secant steps."""
-    ev = Counting()
-    target = fake("envelope", TRUE)["friction_angle_deg"]
-    cal = Calibration(ev, {"friction_angle": target}, START, tol=0.001, max_sims=10)
-    cal.run_sequential()
-    fas = [dict(p)["fj_fa"] for _, p in ev.calls]
-    phi0 = PHI0 + SLOPE * fas[0]
-    assert fas[1] == pytest.approx(fas[0] + (target - phi0) / FRICTION_SLOPE, rel=1e-12)
-    assert fas[2] == pytest.approx(TRUE["fj_fa"], rel=1e-9)  # a secant on a line lands on the root
+def test_friction_steps_follow_the_study_slope_then_secants_each_move_bounded():
+    """fj_fa starts as given; the first move is (target - phi) / FRICTION_SLOPE, then secant steps (on the fake's
+    line a secant lands on the root), no move larger than FRICTION_MAX_STEP."""
+    for true_fa in (38.0, 75.0):
+        ev = Counting()
+        target = PHI0 + SLOPE * true_fa
+        cal = Calibration(ev, {"friction_angle": target}, START, tol=0.001, max_sims=12)
+        res = cal.run_sequential()
+        assert res["converged"], res
+        fas = [dict(p)["fj_fa"] for _, p in ev.calls]
+        assert fas[0] == START["fj_fa"]
+        step = (target - (PHI0 + SLOPE * fas[0])) / FRICTION_SLOPE
+        assert fas[1] == pytest.approx(fas[0] + min(step, FRICTION_MAX_STEP), rel=1e-12)
+        assert all(abs(b - a) <= FRICTION_MAX_STEP + 1e-12 for a, b in zip(fas, fas[1:]))
+        assert res["parameters"]["fj_fa"] == pytest.approx(true_fa, rel=1e-3)
+    assert len(fas) > 5  # 45 deg of fj_fa in steps of at most 10
 
 
 @pytest.mark.parametrize(
@@ -271,3 +277,42 @@ def test_bad_envelope_cli_input(tmp_path, lab_files, args, word):
     r = cli("calibrate", *args, "--preset", "small", "-o", tmp_path / "x")
     assert r.exit_code == 2 and word in r.output, r.output
     assert not (tmp_path / "x").exists()
+
+
+# ----------------------------------------------------------------------------- end to end, a real small specimen
+def test_envelope_calibration_end_to_end(tmp_path):
+    """Two envelope evaluations on a ~170-ball specimen: the UCS test and biaxial tests at 1, 2, 4 MPa per
+    evaluation (run files and results on disk), the friction angle the Mohr-Coulomb fit of those runs' points,
+    the second evaluation fj_fa moved by (target - phi) / FRICTION_SLOPE and nothing else; a second start
+    runs nothing new."""
+    import csv
+    import json
+
+    from labtest_specimens import flat_specimen
+    from rockdem.io.specimen_file import save_specimen
+
+    spec = tmp_path / "spec.h5"
+    save_specimen(flat_specimen(width=0.006, height=0.012), spec)
+    out = tmp_path / "cal"
+    args = ("calibrate", "--specimen", spec, "--friction-angle", "12deg", "--confining", "1,2,4MPa", "-s",
+            "speed=20mm/s", "--max-sims", 2, "-o", out, "--json")  # fmt: skip
+    r = cli(*args)
+    assert r.exit_code in (0, 1), r.output
+    rows = list(csv.DictReader((out / "iterations.csv").open()))
+    assert [row["test"] for row in rows] == ["envelope", "envelope"]
+    results = [json.loads(p.read_text()) for p in sorted((out / "results").glob("*.json"))]
+    assert sorted(x["test"] for x in results) == ["biaxial"] * 6 + ["ucs"] * 2
+    first = float(rows[0]["fj_fa"])
+    pts = [(x["material"].get("confining", 0.0), x["properties"]["ucs_pa"] if x["test"] == "ucs" else
+            x["properties"]["sigma1_at_peak_pa"]) for x in results if x["material"]["fj_fa"] == first]  # fmt: skip
+    assert sorted(p[0] for p in pts) == [0.0, 1e6, 2e6, 4e6]
+    phi = float(rows[0]["friction_angle_deg"])  # valid on this specimen (every point: docs/studies.md section 2)
+    assert phi == pytest.approx(mohr_coulomb_fit(pts).phi_deg, rel=1e-9)
+    second = float(rows[1]["fj_fa"])
+    assert second == pytest.approx(first + min(max((12.0 - phi) / FRICTION_SLOPE, -FRICTION_MAX_STEP),
+                                               FRICTION_MAX_STEP), rel=1e-9)  # fmt: skip
+    for name in ("fj_emod", "fj_coh", "fj_ten", "fj_fric"):
+        assert rows[0][name] == rows[1][name]
+    n_runs = len(list((out / "runs").glob("*.h5")))
+    r2 = cli(*args)
+    assert r2.exit_code == r.exit_code and len(list((out / "runs").glob("*.h5"))) == n_runs

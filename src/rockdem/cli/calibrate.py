@@ -95,8 +95,8 @@ def register(app):
                     targets[prop], given[prop] = labdata.target_value(text, prop), opt
             lab_s3 = _lab_biaxial_targets(targets, given, lab_biaxial)
             if not targets:
-                raise ValueError("give at least one target: --ucs, --young, --tensile, --brazilian, --poisson or a "
-                                 "--lab-* file")  # fmt: skip
+                raise ValueError("give at least one target: --ucs, --young, --tensile, --brazilian, --poisson, "
+                                 "--friction-angle or a --lab-* file")  # fmt: skip
             check_targets(targets)
             test_raw, fj_p = split_parameters(parse_sets(sets))
             conf = _envelope_confinements(targets, confining, lab_s3, test_raw)

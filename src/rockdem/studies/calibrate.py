@@ -54,10 +54,12 @@ RESULT_KEY = {"young": "young_pa", "ucs": "ucs_pa", "tensile": "tensile_pa", "br
               "cohesion": "cohesion_pa"}  # fmt: skip
 PARAM_BOUNDS = {"fj_emod": (1e6, 1e13), "fj_coh": (1e3, 1e10), "fj_ten": (1e3, 1e10), "fj_kratio": (1.0, 10.0),
                 "fj_fa": (0.5, 85.0)}  # fmt: skip
-# the envelope's friction angle phi [deg] against fj_fa [deg]: the line phi = FRICTION_PHI0 + FRICTION_SLOPE fj_fa
-# fitted to the small study of docs/studies.md section 2 (a first guess and a first step, not a law: the secant
-# steps take over from the second simulation)
-FRICTION_PHI0, FRICTION_SLOPE = 10.0, 0.5  # PLACEHOLDER until the study
+# The envelope's friction angle phi [deg] against fj_fa [deg] (the small study of docs/studies.md section 2): flat
+# (phi near 0) up to fj_fa ~ 20 deg, rising about FRICTION_SLOPE deg per deg around fj_fa = 30 deg, then steeply
+# (and the confined strength with it). The first step is (target - phi) / FRICTION_SLOPE, then secant steps, each
+# move of fj_fa at most FRICTION_MAX_STEP (the response is too curved for a long secant step to be trusted).
+FRICTION_SLOPE = 2.0  # PLACEHOLDER until the study
+FRICTION_MAX_STEP = 10.0  # [deg of fj_fa]
 
 
 def check_targets(targets):
@@ -95,13 +97,6 @@ def check_envelope_targets(targets):
     if c is not None and u is not None:
         raise ValueError(f"the UCS, friction-angle and cohesion targets contradict: the UCS follows from c and phi as "
                          f"2 c cos(phi) / (1 - sin(phi)) = {implied_ucs(c, phi) / 1e6:.4g} MPa; give two of the three")
-
-
-def friction_first_guess(phi):
-    """fj_fa [deg] whose envelope's friction angle is ``phi`` [deg] on the small study's line phi =
-    FRICTION_PHI0 + FRICTION_SLOPE fj_fa (docs/studies.md section 2), within PARAM_BOUNDS."""
-    lo, hi = PARAM_BOUNDS["fj_fa"]
-    return float(min(max((phi - FRICTION_PHI0) / FRICTION_SLOPE, lo), hi))
 
 
 class BudgetSpent(Exception):
@@ -174,7 +169,7 @@ class Calibration:
     def __init__(self, evaluate, targets, params, tol=0.01, max_sims=30, progress=None):
         if not targets:
             raise ValueError("calibration: give at least one target (--ucs, --young, --tensile, --brazilian, "
-                             "--poisson)")  # fmt: skip
+                             "--poisson, --friction-angle)")  # fmt: skip
         for k, v in targets.items():
             if k not in PROPERTIES:
                 raise ValueError(f"calibration: unknown target {k!r}; known: {sorted(PROPERTIES)}")
@@ -199,8 +194,8 @@ class Calibration:
     # ----------------------------------------------------------- helpers
     def starting_values(self):
         """The thesis's start: fj_emod = E, fj_ten = sigma_t (or the Brazilian strength), fj_coh = UCS / 2.5
-        (with a cohesion target: the UCS of the target envelope, 2 c cos phi / (1 - sin phi)); fj_fa from the
-        target friction angle by :func:`friction_first_guess` (fj_kratio as given)."""
+        (with a cohesion target: the UCS of the target envelope, 2 c cos phi / (1 - sin phi)); fj_kratio and fj_fa
+        as given (no proportional guess exists for fj_fa: FRICTION_SLOPE)."""
         t = self.targets
         if "young" in t:
             self.params["fj_emod"] = t["young"]
@@ -211,8 +206,6 @@ class Calibration:
             self.params["fj_coh"] = t["ucs"] / 2.5
         if "cohesion" in t:
             self.params["fj_coh"] = implied_ucs(t["cohesion"], t["friction_angle"]) / 2.5
-        if "friction_angle" in t:
-            self.params["fj_fa"] = friction_first_guess(t["friction_angle"])
         return dict(self.params)
 
     def _props_at(self, params):
@@ -265,6 +258,8 @@ class Calibration:
             else:
                 # nu falls as kratio falls (nu ~ (1 - 1/k) / (3 + 1/k) for a lattice): local slope guess
                 x = x * (1.0 + 2.0 * (target - y) / max(y, 1e-3))
+            if prop == "friction_angle":
+                x = xs[-1] + min(max(x - xs[-1], -FRICTION_MAX_STEP), FRICTION_MAX_STEP)
             if not (lo <= x <= hi):
                 x = min(max(x, lo), hi)
                 if x == xs[-1]:

@@ -1,9 +1,9 @@
 """Friction-angle and cohesion targets (rockdem.studies.envelope_target) and the Brazilian and biaxial lab CSV
 targets (rockdem.studies.labdata), on fake evaluators and written files; the command line's refusals.
 
-The fake material below has an envelope that responds to fj_fa analytically (phi = PHI0 + SLOPE fj_fa, a slope
-unlike the calibration's first-guess FRICTION_SLOPE, so the secant steps must find it) and a cohesion
-proportional to fj_coh (weakly coupled to fj_fa); its UCS is the envelope's C_0 = 2 c cos phi / (1 - sin phi),
+The fake material below has an envelope that responds to fj_fric analytically (phi = PHI_REF (fj_fric /
+0.5)^EXPO, an exponent unlike the calibration's first-step 0.3, so the secant steps must find it) and a cohesion
+proportional to fj_coh (weakly coupled to fj_fric); its UCS is the envelope's C_0 = 2 c cos phi / (1 - sin phi),
 so a UCS and a friction-angle target are consistent with a cohesion as they are for a fitted envelope.
 """
 
@@ -15,18 +15,18 @@ import pytest
 from helpers import invoke as cli
 from rockdem.analysis.envelope import mohr_coulomb_fit
 from rockdem.studies import labdata
-from rockdem.studies.calibrate import FRICTION_MAX_STEP, FRICTION_SLOPE, Calibration, check_targets
+from rockdem.studies.calibrate import FRICTION_MAX_FACTOR, PROPERTIES, Calibration, check_targets
 from rockdem.studies.calibration_run import make_evaluator, task_for
 from rockdem.studies.envelope_target import envelope_properties, implied_ucs, parse_calibration_confinements
 
-PHI0, SLOPE = 14.0, 0.55  # the fake material's phi(fj_fa) [deg]
-TRUE = {"fj_emod": 14e9, "fj_coh": 12e6, "fj_ten": 4.5e6, "fj_fa": 38.0}
+PHI_REF, EXPO = 50.0, 0.2  # the fake material's phi(fj_fric) [deg]
+TRUE = {"fj_emod": 14e9, "fj_coh": 12e6, "fj_ten": 4.5e6, "fj_fric": 0.8}
 START = {"fj_emod": 14e9, "fj_kratio": 2.5, "fj_coh": 3e6, "fj_ten": 4.5e6, "fj_fa": 30.0, "fj_fric": 0.5}
 
 
 def fake(test, p):
-    phi = PHI0 + SLOPE * p["fj_fa"]
-    c = 0.4 * p["fj_coh"] * (1.0 + 0.004 * (p["fj_fa"] - 30.0))
+    phi = PHI_REF * (p["fj_fric"] / 0.5) ** EXPO
+    c = 0.4 * p["fj_coh"] * (1.0 + 0.1 * (p["fj_fric"] - 0.5))
     if test == "envelope":
         return {"friction_angle_deg": phi, "cohesion_pa": c, "valid": {"friction_angle_deg": True, "cohesion_pa": True}}
     if test == "ucs":
@@ -49,37 +49,37 @@ def run(cal, mode):
 
 @pytest.mark.parametrize("mode", ["sequential", "joint"])
 @pytest.mark.parametrize("with_ucs", [True, False])
-def test_envelope_target_moves_fj_fa_and_converges(mode, with_ucs):
-    """--friction-angle with --ucs (or with --cohesion): fj_fa and fj_coh reach the fake material's values."""
+def test_envelope_target_moves_fj_fric_and_converges(mode, with_ucs):
+    """--friction-angle with --ucs (or with --cohesion): fj_fric and fj_coh reach the fake material's values."""
     t = {"friction_angle": fake("envelope", TRUE)["friction_angle_deg"]}
     t.update({"ucs": fake("ucs", TRUE)["ucs_pa"]} if with_ucs else {"cohesion": fake("envelope", TRUE)["cohesion_pa"]})
     ev = Counting()
     res = run(Calibration(ev, t, START, tol=0.01, max_sims=40), mode)
     assert res["converged"], res
-    assert res["parameters"]["fj_fa"] == pytest.approx(TRUE["fj_fa"], rel=0.02)
+    assert res["parameters"]["fj_fric"] == pytest.approx(TRUE["fj_fric"], rel=0.06)  # phi ~ fric^0.2: 1% -> 5%
     assert res["parameters"]["fj_coh"] == pytest.approx(TRUE["fj_coh"], rel=0.03)
-    for k in ("fj_emod", "fj_ten", "fj_fric", "fj_kratio"):  # nothing else moves
+    for k in ("fj_emod", "fj_ten", "fj_fa", "fj_kratio"):  # nothing else moves
         assert res["parameters"][k] == START[k]
     assert {test for test, _ in ev.calls} == ({"envelope", "ucs"} if with_ucs else {"envelope"})
     assert len(ev.calls) == len(set(ev.calls)) == res["simulations"]
 
 
-def test_friction_steps_follow_the_study_slope_then_secants_each_move_bounded():
-    """fj_fa starts as given; the first move is (target - phi) / FRICTION_SLOPE, then secant steps (on the fake's
-    line a secant lands on the root), no move larger than FRICTION_MAX_STEP."""
-    for true_fa in (38.0, 75.0):
+def test_friction_steps_follow_the_study_exponent_then_secants_each_move_bounded():
+    """fj_fric starts as given; the first move is x (target / phi)^(1 / 0.3), then log-space secant steps (on the
+    fake's power law a secant lands on the root), no move by more than FRICTION_MAX_FACTOR."""
+    for true_fric in (0.8, 4.0):
         ev = Counting()
-        target = PHI0 + SLOPE * true_fa
+        target = PHI_REF * (true_fric / 0.5) ** EXPO
         cal = Calibration(ev, {"friction_angle": target}, START, tol=0.001, max_sims=12)
         res = cal.run_sequential()
         assert res["converged"], res
-        fas = [dict(p)["fj_fa"] for _, p in ev.calls]
-        assert fas[0] == START["fj_fa"]
-        step = (target - (PHI0 + SLOPE * fas[0])) / FRICTION_SLOPE
-        assert fas[1] == pytest.approx(fas[0] + min(step, FRICTION_MAX_STEP), rel=1e-12)
-        assert all(abs(b - a) <= FRICTION_MAX_STEP + 1e-12 for a, b in zip(fas, fas[1:]))
-        assert res["parameters"]["fj_fa"] == pytest.approx(true_fa, rel=1e-3)
-    assert len(fas) > 5  # 45 deg of fj_fa in steps of at most 10
+        frics = [dict(p)["fj_fric"] for _, p in ev.calls]
+        assert frics[0] == START["fj_fric"]
+        first = frics[0] * (target / (PHI_REF * (frics[0] / 0.5) ** EXPO)) ** (1.0 / PROPERTIES["friction_angle"][2])
+        assert frics[1] == pytest.approx(min(first, FRICTION_MAX_FACTOR * frics[0]), rel=1e-12)
+        assert all(1 / FRICTION_MAX_FACTOR - 1e-12 <= b / a <= FRICTION_MAX_FACTOR + 1e-12 for a, b in zip(frics, frics[1:]))
+        assert res["parameters"]["fj_fric"] == pytest.approx(true_fric, rel=5e-3)
+    assert len(frics) >= 4  # a factor 8 in moves of at most 2
 
 
 @pytest.mark.parametrize(
@@ -258,7 +258,7 @@ def lab_files(tmp_path_factory):
      (["--ucs", "30MPa", "--friction-angle", "35deg", "--confining", "0,5MPa"], "lists 0"),
      (["--ucs", "30MPa", "--confining", "2,5MPa"], "only with a friction-angle"),
      (["--ucs", "30MPa", "--friction-angle", "35deg", "-s", "confining=1MPa"], "--set confining"),
-     (["--ucs", "30MPa", "--friction-angle", "35deg", "-s", "fj_fa=20"], "--set fj_fa"),
+     (["--ucs", "30MPa", "--friction-angle", "35deg", "-s", "fj_fric=0.3"], "--set fj_fric"),
      (["--lab-brazilian", "{lab}/braz.csv"], "--lab-diameter"),
      (["--ucs", "30MPa", "--lab-diameter", "5cm"], "only with --lab-brazilian"),
      (["--lab-brazilian", "{lab}/braz.csv", "--lab-diameter", "5cm", "--lab-thickness", "2cm", "--brazilian", "3MPa"],
@@ -283,8 +283,8 @@ def test_bad_envelope_cli_input(tmp_path, lab_files, args, word):
 def test_envelope_calibration_end_to_end(tmp_path):
     """Two envelope evaluations on a ~170-ball specimen: the UCS test and biaxial tests at 1, 2, 4 MPa per
     evaluation (run files and results on disk), the friction angle the Mohr-Coulomb fit of those runs' points,
-    the second evaluation fj_fa moved by (target - phi) / FRICTION_SLOPE and nothing else; a second start
-    runs nothing new."""
+    the second evaluation's fj_fric moved by (target / phi)^(1 / 0.3), at most a factor FRICTION_MAX_FACTOR, and
+    nothing else; a second start runs nothing new."""
     import csv
     import json
 
@@ -294,7 +294,7 @@ def test_envelope_calibration_end_to_end(tmp_path):
     spec = tmp_path / "spec.h5"
     save_specimen(flat_specimen(width=0.006, height=0.012), spec)
     out = tmp_path / "cal"
-    args = ("calibrate", "--specimen", spec, "--friction-angle", "12deg", "--confining", "1,2,4MPa", "-s",
+    args = ("calibrate", "--specimen", spec, "--friction-angle", "2deg", "--confining", "1,2,4MPa", "-s",
             "speed=20mm/s", "--max-sims", 2, "-o", out, "--json")  # fmt: skip
     r = cli(*args)
     assert r.exit_code in (0, 1), r.output
@@ -302,16 +302,16 @@ def test_envelope_calibration_end_to_end(tmp_path):
     assert [row["test"] for row in rows] == ["envelope", "envelope"]
     results = [json.loads(p.read_text()) for p in sorted((out / "results").glob("*.json"))]
     assert sorted(x["test"] for x in results) == ["biaxial"] * 6 + ["ucs"] * 2
-    first = float(rows[0]["fj_fa"])
+    first = float(rows[0]["fj_fric"])
     pts = [(x["material"].get("confining", 0.0), x["properties"]["ucs_pa"] if x["test"] == "ucs" else
-            x["properties"]["sigma1_at_peak_pa"]) for x in results if x["material"]["fj_fa"] == first]  # fmt: skip
+            x["properties"]["sigma1_at_peak_pa"]) for x in results if x["material"]["fj_fric"] == first]  # fmt: skip
     assert sorted(p[0] for p in pts) == [0.0, 1e6, 2e6, 4e6]
     phi = float(rows[0]["friction_angle_deg"])  # valid on this specimen (every point: docs/studies.md section 2)
     assert phi == pytest.approx(mohr_coulomb_fit(pts).phi_deg, rel=1e-9)
-    second = float(rows[1]["fj_fa"])
-    assert second == pytest.approx(first + min(max((12.0 - phi) / FRICTION_SLOPE, -FRICTION_MAX_STEP),
-                                               FRICTION_MAX_STEP), rel=1e-9)  # fmt: skip
-    for name in ("fj_emod", "fj_coh", "fj_ten", "fj_fric"):
+    step = (2.0 / phi) ** (1.0 / PROPERTIES["friction_angle"][2])
+    second = float(rows[1]["fj_fric"])
+    assert second == pytest.approx(first * min(max(step, 1 / FRICTION_MAX_FACTOR), FRICTION_MAX_FACTOR), rel=1e-9)
+    for name in ("fj_emod", "fj_coh", "fj_ten", "fj_fa"):
         assert rows[0][name] == rows[1][name]
     n_runs = len(list((out / "runs").glob("*.h5")))
     r2 = cli(*args)

@@ -23,7 +23,7 @@ def register(app):
         lab_tension: Optional[Path] = typer.Option(None, "--lab-tension", help="Lab tension CSV."),
         friction_angle: Optional[str] = typer.Option(None, "--friction-angle", help="Target Mohr-Coulomb friction "
                                                      "angle, e.g. 35deg: biaxial tests at --confining and the UCS "
-                                                     "test, fitted (moves fj_fa)."),
+                                                     "test, fitted (moves fj_fric)."),
         cohesion: Optional[str] = typer.Option(None, "--cohesion", help="Target Mohr-Coulomb cohesion, e.g. 7MPa "
                                                "(with --friction-angle, instead of --ucs)."),
         confining: Optional[str] = typer.Option(None, "--confining", help="Confinements of the envelope target's "
@@ -53,7 +53,7 @@ def register(app):
         scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address."),
         json_out: bool = typer.Option(False, "--json", help="Print the result as JSON only."),
     ):
-        """Calibrate fj_kratio, fj_ten, fj_emod, fj_coh (and fj_fa) to UCS, sigma_t (or the Brazilian strength), E
+        """Calibrate fj_kratio, fj_ten, fj_emod, fj_coh (and fj_fric) to UCS, sigma_t (or the Brazilian strength), E
         (nu, the friction angle and cohesion)."""
         from ..labtests.params import TEST, split_parameters
         from ..studies import labdata

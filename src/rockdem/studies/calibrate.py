@@ -7,7 +7,8 @@ mortar's tensile strength was measured), ``poisson`` (nu), ``friction_angle`` [d
 confinements: rockdem.studies.envelope_target). Parameters adjusted: fj_emod (for E), fj_coh
 (for UCS, or for the cohesion: one of them), fj_ten (for sigma_t or the Brazilian strength: one
 of them, they move the same parameter), fj_kratio (for nu, only when a nu target is given),
-fj_fa (for the friction angle; docs/studies.md section 2 gives the study that chose it).
+fj_fric (for the friction angle: on a packing it, not fj_fa, sets the envelope's slope; docs/studies.md
+section 2 gives the small study that chose it).
 
 Over several packings (``rockdem calibrate --seeds 1,2,3``) every simulation is one test per
 packing and the property matched is their mean (rockdem.studies.calibration_run); the result
@@ -44,7 +45,9 @@ PROPERTIES = {
     "young": ("ucs", "fj_emod", 1.0),
     "ucs": ("ucs", "fj_coh", 1.0),
     "cohesion": ("envelope", "fj_coh", 1.0),  # c = C_0 / (2 sqrt q), C_0 ~ fj_coh as the UCS is
-    "friction_angle": ("envelope", "fj_fa", None),  # not proportional: FRICTION_SLOPE, below
+    # phi ~ fj_fric^0.3 on the small study's packing (docs/studies.md section 2): a first step and the joint mode's
+    # starting Jacobian, then secant steps in log space, each move at most FRICTION_MAX_FACTOR
+    "friction_angle": ("envelope", "fj_fric", 0.3),
 }
 ORDER = ("poisson", "tensile", "brazilian", "young", "ucs", "cohesion", "friction_angle")
 # the simulated property each target is matched with: nu before crack initiation (the ISRM tangent of a
@@ -53,13 +56,10 @@ RESULT_KEY = {"young": "young_pa", "ucs": "ucs_pa", "tensile": "tensile_pa", "br
               "poisson": "poisson_elastic", "friction_angle": "friction_angle_deg",
               "cohesion": "cohesion_pa"}  # fmt: skip
 PARAM_BOUNDS = {"fj_emod": (1e6, 1e13), "fj_coh": (1e3, 1e10), "fj_ten": (1e3, 1e10), "fj_kratio": (1.0, 10.0),
-                "fj_fa": (0.5, 85.0)}  # fmt: skip
-# The envelope's friction angle phi [deg] against fj_fa [deg] (the small study of docs/studies.md section 2): flat
-# (phi near 0) up to fj_fa ~ 20 deg, rising about FRICTION_SLOPE deg per deg around fj_fa = 30 deg, then steeply
-# (and the confined strength with it). The first step is (target - phi) / FRICTION_SLOPE, then secant steps, each
-# move of fj_fa at most FRICTION_MAX_STEP (the response is too curved for a long secant step to be trusted).
-FRICTION_SLOPE = 2.0  # PLACEHOLDER until the study
-FRICTION_MAX_STEP = 10.0  # [deg of fj_fa]
+                "fj_fric": (0.01, 10.0)}  # fmt: skip
+# the friction angle's response to fj_fric curves (phi 44, 56, 73 deg at fj_fric 0.2, 0.5, 1.0 in the small study):
+# a move of fj_fric is at most this factor, up or down
+FRICTION_MAX_FACTOR = 2.0
 
 
 def check_targets(targets):
@@ -194,8 +194,8 @@ class Calibration:
     # ----------------------------------------------------------- helpers
     def starting_values(self):
         """The thesis's start: fj_emod = E, fj_ten = sigma_t (or the Brazilian strength), fj_coh = UCS / 2.5
-        (with a cohesion target: the UCS of the target envelope, 2 c cos phi / (1 - sin phi)); fj_kratio and fj_fa
-        as given (no proportional guess exists for fj_fa: FRICTION_SLOPE)."""
+        (with a cohesion target: the UCS of the target envelope, 2 c cos phi / (1 - sin phi)); fj_kratio and
+        fj_fric as given (neither has a proportional guess)."""
         t = self.targets
         if "young" in t:
             self.params["fj_emod"] = t["young"]
@@ -253,13 +253,11 @@ class Calibration:
                 x = finv(x1 + (f(target) - y1) / slope) if slope != 0 else xs[-1] * 1.1
             elif expo:
                 x = x * (target / y) ** (1.0 / expo)  # near-proportional first guess
-            elif prop == "friction_angle":
-                x = x + (target - y) / FRICTION_SLOPE  # the small study's slope d phi / d fj_fa
             else:
                 # nu falls as kratio falls (nu ~ (1 - 1/k) / (3 + 1/k) for a lattice): local slope guess
                 x = x * (1.0 + 2.0 * (target - y) / max(y, 1e-3))
             if prop == "friction_angle":
-                x = xs[-1] + min(max(x - xs[-1], -FRICTION_MAX_STEP), FRICTION_MAX_STEP)
+                x = min(max(x, xs[-1] / FRICTION_MAX_FACTOR), xs[-1] * FRICTION_MAX_FACTOR)
             if not (lo <= x <= hi):
                 x = min(max(x, lo), hi)
                 if x == xs[-1]:
@@ -300,8 +298,7 @@ class Calibration:
             if p == "poisson" and not (jacobian and (p, names[i]) in jacobian):
                 J[i, i] = 0.5  # nu grows slower than kratio
             if p == "friction_angle" and not (jacobian and (p, names[i]) in jacobian):
-                # d log phi / d log fj_fa of the small study's line at the start
-                J[i, i] = FRICTION_SLOPE * self.params["fj_fa"] / self.targets[p]
+                J[i, i] = PROPERTIES[p][2]  # phi ~ fj_fric^0.3
         logt = np.log([self.targets[p] for p in props])
         x = np.log([self.params[n] for n in names])
         prev = None

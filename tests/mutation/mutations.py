@@ -23,6 +23,7 @@ LABAN = "src/rockdem/labtests/analysis.py"
 STRESS = "src/rockdem/measure/stress.py"
 CIRCLE = "src/rockdem/measure/circle.py"
 CAL = "src/rockdem/studies/calibrate.py"
+PRIOR = "src/rockdem/studies/prior.py"
 LAWS = "src/rockdem/kernels/laws.py"
 FORCES = "src/rockdem/kernels/forces.py"
 INTEGRATE = "src/rockdem/kernels/integrate.py"
@@ -34,6 +35,7 @@ T_ANALYSIS = "tests/test_analysis.py"
 T_COMP = "tests/test_labtests_compression.py"
 T_TENS = "tests/test_labtests_tension.py"
 T_CAL = "tests/test_calibrate.py"
+T_PRIOR = "tests/test_prior.py"
 T_REF = "tests/test_kernels_reference.py"
 T_SJ = "tests/test_smooth_joint.py"
 
@@ -127,6 +129,13 @@ MUTATIONS = [
     Mutation("broyden-sign", "Broyden's update with the predicted change added instead of subtracted",
              ((CAL, "J += np.outer(dy - J @ dx, dx) / (dx @ dx)", "J += np.outer(dy + J @ dx, dx) / (dx @ dx)"),),
              (f"{T_CAL}::test_secant_step_lands_on_the_root_of_a_power_law",)),
+    Mutation("prior-scale-sign", "the response surface's d ln P / d ln p of a property's own parameter -1 instead of +1",
+             ((PRIOR, "                    d += 1.0", "                    d -= 1.0"),),
+             (f"{T_PRIOR}::test_calibration_from_the_prior_converges_at_once",)),
+    Mutation("prior-slope-sign", "the response surface's slopes with the wrong sign",
+             ((PRIOR, "d = (self._interp(prop, up) - self._interp(prop, dn)) / (2 * STEP)",
+               "d = (self._interp(prop, dn) - self._interp(prop, up)) / (2 * STEP)"),),
+             (f"{T_PRIOR}::test_jacobian_equals_the_analytic_derivatives",)),
     # ------------------------------------------------------------------ contact laws and integration (kernels)
     Mutation("fj-ks-times-kratio", "flat-joint k_s = k_n x kappa instead of k_n / kappa",
              ((LAWS, "return kn, kn / kratio", "return kn, kn * kratio"),),

@@ -32,7 +32,11 @@ def register(app):
         sets: List[str] = typer.Option([], "--set", "-s", help="name=value: fixed flat-joint or test parameter."),
         tol: float = typer.Option(0.01, "--tol", help="Relative tolerance on every property, in (0, 0.5)."),
         max_sims: int = typer.Option(30, "--max-sims", help="Simulation budget."),
-        mode: str = typer.Option("sequential", "--mode", help="sequential (thesis order) or joint (Broyden)."),
+        mode: Optional[str] = typer.Option(None, "--mode", help="sequential (thesis order; the default) or joint "
+                                           "(Broyden; the default with --prior)."),
+        prior: Optional[Path] = typer.Option(None, "--prior", help="A finished parametric study's directory: its "
+                                             "table as a response surface for the first guess and the Jacobian "
+                                             "(implies --mode joint)."),
         executor: str = typer.Option("local", "--executor", help="local or dask."),
         scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address."),
         json_out: bool = typer.Option(False, "--json", help="Print the result as JSON only."),
@@ -53,8 +57,12 @@ def register(app):
 
         try:
             check_output_dir(out)
-            if mode not in ("sequential", "joint"):
+            if mode is not None and mode not in ("sequential", "joint"):
                 raise ValueError(f"--mode: {mode!r} is not sequential or joint")
+            if prior is not None and mode == "sequential":
+                raise ValueError("--prior: the study's surface gives a Jacobian for the joint mode; drop --mode "
+                                 "sequential (--prior implies --mode joint)")  # fmt: skip
+            mode = mode or ("joint" if prior is not None else "sequential")
             if seed is not None and seeds is not None:
                 raise ValueError("give --seed or --seeds, not both")
             seed_list = parse_seeds(seeds, "--seeds") if seeds is not None else [parse_seed(1 if seed is None else seed)]
@@ -105,6 +113,11 @@ def register(app):
                                      "rectangle")  # fmt: skip
                 if disk is not None and disk.shape != "disk":
                     raise ValueError(f"--disk-specimen: a {disk.shape} specimen, not a disk")
+            surface = None
+            if prior is not None:
+                from ..studies.prior import ResponseSurface
+
+                surface = ResponseSurface(prior, targets)
             ex = make_executor(executor, len(seed_list), scheduler)
         except ValueError as e:
             fail(str(e))
@@ -118,7 +131,12 @@ def register(app):
                                   progress=None if json_out else _progress)  # fmt: skip
                 warm_jit_cache()
                 cal.ev.evaluate = make_evaluator(out, paths if seeds is not None else paths[seed_list[0]], ex)
-                result = cal.run_sequential() if mode == "sequential" else cal.run_joint()
+                prior_record = None
+                if surface is not None:
+                    jac, guess, prior_record = _prior(surface, cal, json_out)
+                    result = cal.run_joint(jacobian=jac, start=guess)
+                else:
+                    result = cal.run_sequential() if mode == "sequential" else cal.run_joint()
         except ValueError as e:
             fail(str(e))
         finally:
@@ -126,9 +144,12 @@ def register(app):
                 ex.close()
         fj_names = set(spec.fj_params)
         result["parameters"] = {k: v for k, v in result["parameters"].items() if k in fj_names}
+        result["parameter_sets"] = len({tuple(sorted(r["params"].items())) for r in cal.ev.records})
+        if prior_record is not None:
+            result["prior"] = prior_record
         write_outputs(out, cal, result)
-        summary = {k: result[k] for k in ("converged", "simulations", "parameters", "properties", "errors", "message",
-                                          "spread")}  # fmt: skip
+        summary = {k: result[k] for k in ("converged", "simulations", "parameter_sets", "parameters", "properties",
+                                          "errors", "message", "spread", "prior") if k in result}  # fmt: skip
         if json_out:
             emit_json(json.loads(json.dumps(summary)))
         else:
@@ -142,6 +163,25 @@ def register(app):
         if not result["converged"]:
             typer.echo(f"error: the calibration did not converge: {result['message']}", err=True)
             raise typer.Exit(1)
+
+
+def _prior(surface, cal, quiet):
+    """(Jacobian, first guess, record for calibration.json) from a study's response surface."""
+    from ..studies.calibrate import PROPERTIES
+
+    start = cal.starting_values()
+    guess, predicted = surface.first_guess(cal.targets, start)
+    names = [PROPERTIES[p][1] for p in cal.targets]
+    jac = surface.jacobian({**start, **guess}, names)
+    record = surface.record(cal.targets, start, guess, predicted, jac)
+    if not quiet:
+        g = ", ".join(f"{k} {v:.4g}" for k, v in guess.items())
+        e = ", ".join(f"{k} {100 * v:+.2f}%" for k, v in record["predicted_errors"].items())
+        typer.echo(f"[prior] first guess from {surface.study}: {g} (surface errors: {e})", err=True)
+        if record["outside_grid"]:
+            typer.echo(f"[prior] outside the study's grid (edge values held): {', '.join(record['outside_grid'])}",
+                       err=True)  # fmt: skip
+    return jac, guess, record
 
 
 def _checked_specimen(path, what):

@@ -101,7 +101,8 @@ def _seeds(seeds, seed=None):
 
 OUT = typer.Option(..., "-o", "--out", help="Study directory (created, or resumed if it exists).")
 SEEDS = typer.Option(None, "--seeds", help="Packing seeds, comma-separated: replicates of every material.")
-TESTS = typer.Option(None, "--tests", help="Comma-separated: ucs, tension.")
+TESTS = typer.Option(None, "--tests", help="Comma-separated: ucs, tension, brazilian (on a disk the study makes: "
+                     "preset P-disk, or P as a disk), biaxial.")
 EXECUTOR = typer.Option("local", "--executor", help="local (process pool) or dask.")
 WORKERS = typer.Option(None, "--workers", help="Worker processes (default: the fastest split of the cores).")
 SCHEDULER = typer.Option(None, "--scheduler", help="Dask scheduler address (tcp://host:8786).")

@@ -19,8 +19,9 @@ Two modes:
   budget is spent.
 - ``joint``: all parameters at once by a Broyden method in log space: log(property)
   ~ J log(parameter), J starting diagonal (the near-proportional relations E ~ fj_emod,
-  UCS ~ fj_coh, sigma_t ~ fj_ten) or fitted to a parametric-study table, and updated
-  from every new simulation.
+  UCS ~ fj_coh, sigma_t ~ fj_ten) or taken, with the first guess, from a parametric
+  study's response surface (``--prior``, rockdem.studies.prior), and updated from every
+  new simulation.
 
 Both go through :class:`Evaluations`, which caches every simulation by (test,
 parameters): a compression test yields E, nu and UCS at once and is never run twice
@@ -247,9 +248,14 @@ class Calibration:
         return self.result("sequential")
 
     # ------------------------------------------------------------ joint
-    def run_joint(self, jacobian=None):
-        """Broyden iterations in log space; ``jacobian``: optional {(prop, param): d log prop / d log param}."""
-        self.starting_values()
+    def run_joint(self, jacobian=None, start=None):
+        """Broyden iterations in log space; ``jacobian``: optional {(prop, param): d log prop / d log param};
+        ``start``: optional {param: value} to begin from (a study's first guess, rockdem.studies.prior) instead of
+        the thesis's start."""
+        if start:
+            self.params.update(start)
+        else:
+            self.starting_values()
         props = [p for p in ORDER if p in self.targets]
         names = [PROPERTIES[p][1] for p in props]
         J = np.eye(len(props))

@@ -4,7 +4,11 @@ A :class:`StudyDesign` expands into *points*: one per grid combination and packi
 point has a material id (``m003``: the combination, the same for every seed), its seed, the
 genesis overrides that make its specimen, the flat-joint overrides and the test parameters of
 its lab tests. Points whose genesis part and seed agree share one specimen (``specimen_id``:
-a hash of the validated genesis configuration). Everything is validated by
+a hash of the validated genesis configuration). A study with Brazilian tests on a genesis
+configuration makes a second specimen per point for them, a disk (``disk_specimen``): the preset
+``P-disk`` where there is one (thesis-calibration -> thesis-calibration-disk, the mortar's
+cylinders), else the base configuration made as a disk of diameter its width, with the point's
+genesis overrides and seed (as ``rockdem calibrate --brazilian --preset P`` makes it). Everything is validated by
 :meth:`StudyDesign.check` before any work: every distinct specimen configuration is built
 (names, ranges, rods that must fit, sizes), the seeds must not repeat.
 """
@@ -54,6 +58,7 @@ class Point:
     fj: dict
     test: dict
     specimen: str = None  # specimen id (hash), or "specimen" for a study on one saved file
+    disk_specimen: str = None  # the Brazilian test's disk (specimen id), when the study runs Brazilian tests
     values: dict = field(default_factory=dict)  # the grid values of the point (as in the table)
 
     @property
@@ -114,9 +119,40 @@ class StudyDesign:
         preset = self.base if isinstance(self.base, str) else None
         return validate(merge_raw(None, self.genesis_raw(overrides, seed)), preset=preset)
 
+    @property
+    def disk_preset(self):
+        """The preset of the Brazilian tests' disk: ``P-disk`` where there is one, else the base preset P (made as a
+        disk); None for a base that is not a preset name."""
+        if not isinstance(self.base, str):
+            return None
+        return f"{self.base}-disk" if f"{self.base}-disk" in preset_names() else self.base
+
+    def disk_raw(self, overrides, seed):
+        """The raw configuration of a point's Brazilian disk (module docstring)."""
+        disk = self.disk_preset
+        raw = base_raw(disk if disk is not None else self.base)
+        if raw.get("specimen", {}).get("shape", "rectangle") != "disk":
+            raw.setdefault("specimen", {})["shape"] = "disk"  # diameter = the base's width
+        for k, v in overrides.items():
+            apply_set(raw, k, v)
+        raw["seed"] = seed
+        return raw
+
+    def disk_config(self, overrides, seed):
+        return validate(merge_raw(None, self.disk_raw(overrides, seed)), preset=self.disk_preset)
+
+    @property
+    def needs_disk(self):
+        """Whether the points get a separate disk specimen (Brazilian tests on a genesis configuration whose own
+        specimen is not a disk)."""
+        if "brazilian" not in self.tests or self.base is None:
+            return False
+        return base_raw(self.base).get("specimen", {}).get("shape", "rectangle") != "disk"
+
     def points(self):
         """Every point, material by material, seed by seed."""
         out = []
+        disk = self.needs_disk
         for i, values in enumerate(self.grid.points()):
             gen = {k: v for k, v in values.items() if kind_of(k) == "genesis"}
             fj = {k: v for k, v in values.items() if kind_of(k) == "material"}
@@ -124,6 +160,8 @@ class StudyDesign:
             for seed in self.seeds:
                 p = Point(material=f"m{i:03d}", seed=seed, genesis=gen, fj=fj, test=test, values=values)
                 p.specimen = "specimen" if self.base is None else specimen_id(self.genesis_config(gen, seed))
+                if disk:
+                    p.disk_specimen = specimen_id(self.disk_config(gen, seed))
                 out.append(p)
         return out
 
@@ -132,6 +170,7 @@ class StudyDesign:
         if self.base is None:
             return
         seen = set()
+        configs = [self.genesis_config] + ([self.disk_config] if self.needs_disk else [])
         for values in self.grid.points():
             gen = {k: v for k, v in values.items() if kind_of(k) == "genesis"}
             for seed in self.seeds:
@@ -139,15 +178,17 @@ class StudyDesign:
                 if key in seen:
                     continue
                 seen.add(key)
-                try:
-                    cfg = self.genesis_config(gen, seed)
-                    position_rule(cfg, cfg.seed)  # rods that cannot be placed fail here, not in a worker
-                except ValueError as exc:
-                    where = ", ".join(f"{k} = {v!r}" for k, v in gen.items())
-                    raise ValueError(f"{exc}{f' (at {where})' if where else ''}") from None
-                problem = "" if force else size_problem(cfg)
-                if problem:
-                    raise ValueError(problem + " (or force it: --force)")
+                for make in configs:
+                    try:
+                        cfg = make(gen, seed)
+                        position_rule(cfg, cfg.seed)  # rods that cannot be placed fail here, not in a worker
+                    except ValueError as exc:
+                        where = ", ".join(f"{k} = {v!r}" for k, v in gen.items())
+                        disk = " (the Brazilian disk)" if make != self.genesis_config else ""
+                        raise ValueError(f"{exc}{disk}{f' (at {where})' if where else ''}") from None
+                    problem = "" if force else size_problem(cfg)
+                    if problem:
+                        raise ValueError(problem + " (or force it: --force)")
 
     # ------------------------------------------------------------ files
     def to_dict(self):

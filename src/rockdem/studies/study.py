@@ -4,7 +4,8 @@ Layout::
 
     DIR/study.json           the definition (rockdem.studies.design.StudyDesign), version
     DIR/specimen.h5          the shared packing (a study on one saved specimen), or
-    DIR/specimens/ID.h5      one specimen per distinct genesis point (ID = a hash of its configuration)
+    DIR/specimens/ID.h5      one specimen per distinct genesis point (ID = a hash of its configuration), and
+                             its disk for the Brazilian tests (rockdem.studies.design)
     DIR/runs/ID.h5           one run file per simulation (ID = m###[-s#]-ucs | ...-tension)
     DIR/results/ID.json      one result per finished task (written last, atomically)
     DIR/locks/ID.lock        held while a task runs
@@ -45,6 +46,7 @@ class Study:
             target = self.dir / "specimen.h5"
             src = Path(specimen_path)
             spec = load_specimen(src)  # validates before anything is written
+            _check_shape(spec, design.tests)
             if target.exists() and src.resolve() != target.resolve():
                 if load_specimen(target).content_hash() != spec.content_hash():
                     raise ValueError(f"{self.dir} already holds a study on another specimen; use a new -o")
@@ -80,14 +82,15 @@ class Study:
     def genesis_tasks(self):
         """One task per distinct specimen to make (none for a study on one saved specimen)."""
         out, seen = [], set()
-        for p in self.design.points():
-            if p.specimen in seen or p.specimen == "specimen":
-                continue
-            seen.add(p.specimen)
-            raw = self.design.genesis_raw(p.genesis, p.seed)
-            out.append(self._task(p.specimen, "genesis", raw=raw, preset=self.design.base
-                                  if isinstance(self.design.base, str) else None,
-                                  specimen_file=str(self.specimen_file(p.specimen))))  # fmt: skip
+        d = self.design
+        preset = d.base if isinstance(d.base, str) else None
+        for p in d.points():
+            for sid, raw, pre in ((p.specimen, d.genesis_raw, preset), (p.disk_specimen, d.disk_raw, d.disk_preset)):
+                if sid is None or sid in seen or sid == "specimen":
+                    continue
+                seen.add(sid)
+                out.append(self._task(sid, "genesis", raw=raw(p.genesis, p.seed), preset=pre,
+                                      specimen_file=str(self.specimen_file(sid))))  # fmt: skip
         return out
 
     def lab_tasks(self):
@@ -96,8 +99,9 @@ class Study:
         for p in self.design.points():
             for test in self.tests:
                 tid = f"{p.id}-{test}"
+                sid = p.disk_specimen if test == "brazilian" and p.disk_specimen else p.specimen
                 out.append(self._task(tid, "labtest", test=test, material={**p.fj, **p.test}, point=p.id,
-                                      specimen=str(self.specimen_file(p.specimen)),
+                                      specimen=str(self.specimen_file(sid)),
                                       run_file=str(self.dir / "runs" / f"{tid}.h5")))  # fmt: skip
         return out
 
@@ -149,6 +153,19 @@ class Study:
             if r is not None:
                 out[t["id"]] = r
         return out
+
+
+def _check_shape(spec, tests):
+    """ValueError when a test cannot run on the one saved specimen of a study (a Brazilian test needs a disk,
+    the others a rectangle)."""
+    from ..labtests.job import TESTS as LAB
+
+    for test in tests:
+        try:
+            LAB[test].check_specimen(spec)
+        except ValueError as exc:
+            raise ValueError(f"--tests {test}: {exc}; a study on one saved specimen runs every test on it (with "
+                             "--preset P the study makes the Brazilian tests' disk itself)") from None
 
 
 def _split_skipped(todo, bad_specimens):

@@ -48,7 +48,11 @@ def register(app):
         sets: List[str] = typer.Option([], "--set", "-s", help="name=value: fixed flat-joint or test parameter."),
         tol: float = typer.Option(0.01, "--tol", help="Relative tolerance on every property, in (0, 0.5)."),
         max_sims: int = typer.Option(30, "--max-sims", help="Simulation budget."),
-        mode: str = typer.Option("sequential", "--mode", help="sequential (thesis order) or joint (Broyden)."),
+        mode: Optional[str] = typer.Option(None, "--mode", help="sequential (thesis order; the default) or joint "
+                                           "(Broyden; the default with --prior)."),
+        prior: Optional[Path] = typer.Option(None, "--prior", help="A finished parametric study's directory: its "
+                                             "table as a response surface for the first guess and the Jacobian "
+                                             "(implies --mode joint)."),
         executor: str = typer.Option("local", "--executor", help="local or dask."),
         scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address."),
         json_out: bool = typer.Option(False, "--json", help="Print the result as JSON only."),
@@ -70,8 +74,12 @@ def register(app):
 
         try:
             check_output_dir(out)
-            if mode not in ("sequential", "joint"):
+            if mode is not None and mode not in ("sequential", "joint"):
                 raise ValueError(f"--mode: {mode!r} is not sequential or joint")
+            if prior is not None and mode == "sequential":
+                raise ValueError("--prior: the study's surface gives a Jacobian for the joint mode; drop --mode "
+                                 "sequential (--prior implies --mode joint)")  # fmt: skip
+            mode = mode or ("joint" if prior is not None else "sequential")
             if seed is not None and seeds is not None:
                 raise ValueError("give --seed or --seeds, not both")
             seed_list = parse_seeds(seeds, "--seeds") if seeds is not None else [parse_seed(1 if seed is None else seed)]
@@ -128,6 +136,11 @@ def register(app):
                 if disk is not None and disk.shape != "disk":
                     raise ValueError(f"--disk-specimen: a {disk.shape} specimen, not a disk")
             parallel = len(seed_list) * (len(conf) + 1 if "envelope" in tests else 1)  # an envelope's tests at once
+            surface = None
+            if prior is not None:
+                from ..studies.prior import ResponseSurface
+
+                surface = ResponseSurface(prior, targets)
             ex = make_executor(executor, min(parallel, cores()) if executor == "local" else parallel, scheduler)
         except ValueError as e:
             fail(str(e))
@@ -142,7 +155,12 @@ def register(app):
                 warm_jit_cache()
                 cal.ev.evaluate = make_evaluator(out, paths if seeds is not None else paths[seed_list[0]], ex,
                                                  confining=conf)  # fmt: skip
-                result = cal.run_sequential() if mode == "sequential" else cal.run_joint()
+                prior_record = None
+                if surface is not None:
+                    jac, guess, prior_record = _prior(surface, cal, json_out)
+                    result = cal.run_joint(jacobian=jac, start=guess)
+                else:
+                    result = cal.run_sequential() if mode == "sequential" else cal.run_joint()
         except ValueError as e:
             fail(str(e))
         finally:
@@ -150,9 +168,12 @@ def register(app):
                 ex.close()
         fj_names = set(spec.fj_params)
         result["parameters"] = {k: v for k, v in result["parameters"].items() if k in fj_names}
+        result["parameter_sets"] = len({tuple(sorted(r["params"].items())) for r in cal.ev.records})
+        if prior_record is not None:
+            result["prior"] = prior_record
         write_outputs(out, cal, result)
-        summary = {k: result[k] for k in ("converged", "simulations", "parameters", "properties", "errors", "message",
-                                          "spread")}  # fmt: skip
+        summary = {k: result[k] for k in ("converged", "simulations", "parameter_sets", "parameters", "properties",
+                                          "errors", "message", "spread", "prior") if k in result}  # fmt: skip
         if json_out:
             emit_json(json.loads(json.dumps(summary)))
         else:
@@ -228,6 +249,25 @@ def _envelope_confinements(targets, text, lab_s3, test_raw):
     if len(lab_s3) >= 2:
         return list(lab_s3)
     return list(DEFAULT_CONFINING)
+
+
+def _prior(surface, cal, quiet):
+    """(Jacobian, first guess, record for calibration.json) from a study's response surface."""
+    from ..studies.calibrate import PROPERTIES
+
+    start = cal.starting_values()
+    guess, predicted = surface.first_guess(cal.targets, start)
+    names = [PROPERTIES[p][1] for p in cal.targets]
+    jac = surface.jacobian({**start, **guess}, names)
+    record = surface.record(cal.targets, start, guess, predicted, jac)
+    if not quiet:
+        g = ", ".join(f"{k} {v:.4g}" for k, v in guess.items())
+        e = ", ".join(f"{k} {100 * v:+.2f}%" for k, v in record["predicted_errors"].items())
+        typer.echo(f"[prior] first guess from {surface.study}: {g} (surface errors: {e})", err=True)
+        if record["outside_grid"]:
+            typer.echo(f"[prior] outside the study's grid (edge values held): {', '.join(record['outside_grid'])}",
+                       err=True)  # fmt: skip
+    return jac, guess, record
 
 
 def _checked_specimen(path, what):

@@ -1,16 +1,41 @@
 """UCS against joint dip on the thesis-calibration specimen with one joint, compared with Jaeger's curve.
 
-    python benchmarks/jaeger.py [--dips 0,15,30,40,45,50,55,60] [--speed 5mm/s] [--stiff] [--preset thesis-calibration]
+    python benchmarks/jaeger.py [--dips 0,15,30,40,45,50,55,60] [--speed 5mm/s] [--kn 10GPa/m] [--coh 1.6MPa]
+                                [--stiff] [--preset thesis-calibration]
 
 The specimen (seed 1, its preset material) is cut through its centre by one bonded smooth joint at
-each dip b (the angle between the load and the joint normal): sj_coh 3 MPa, sj_fa 20 deg, residual
-friction tan 20 deg, sj_ten 3 MPa and a rock joint's stiffness sj_kn 100 GPa/m, sj_ks 50 GPa/m
-(``--stiff``: also with the stiffness of the rock's contacts, sj_kn = fj_emod / (2 R_mean), which
-fails progressively below the curve; tests/test_jaeger.py explains why). Jaeger's strength
-2 c_j / ((1 - mu_j cot b) sin 2b) uses c_j = sj_coh sum A / L (the joint's contacts' strength per
-unit trace length) and mu_j = tan(sj_fa) (rockdem.analysis.jaeger). Rows: one JSON object per run,
-then a summary (intact UCS, the dips where the joint governs, the largest relative deviation there,
-the weakest dip simulated (vertex of a parabola through the three lowest) and predicted, wall time).
+each dip b (the angle between the load and the joint normal): sj_fa 20 deg, residual friction
+tan 20 deg, sj_ten = sj_coh, sj_ks = sj_kn / 2. The two conditions of the comparison (docs/model.md 6,
+item 9) fix sj_coh and sj_kn from what tests/test_jaeger.py holds on the 1 x 2 cm ``small`` specimen
+(sj_coh 3 MPa, sj_kn 100 GPa/m), each a dimensionless number kept the same:
+
+The joint's strength: Jaeger's min(joint, intact) treats the blocks as intact (elastic) up to the
+joint's slip; a joint whose curve lies near the intact strength makes the specimen fail through the
+rock below both (tests/test_jaeger.py). The test's curve is least at 0.47-0.49 of its intact UCS; by
+default sj_coh is chosen (after the intact run) so that the curve's least value,
+2 c_j (sqrt(1 + mu_j^2) + mu_j), is the same fraction of this specimen's intact UCS (1.6 MPa on the
+thesis-calibration specimen, whose intact UCS is 18 MPa against the small specimen's 31 MPa);
+``--coh`` gives it instead (``--coh 3MPa``: the earlier setup, the curve at 0.8-0.9 of the intact).
+
+The joint's stiffness (docs/model.md 2.3, "The joint as a rock joint"): Jaeger's criterion assumes
+the joint's strength is mobilised along the whole plane at once, which needs a joint compliant
+against the blocks on either side, k_j W / E << 1 (k_j = sj_kn sum A / (L t) the joint's normal
+stiffness per unit area, W the specimen width, E the rock's modulus). tests/test_jaeger.py holds it
+at about 0.08 on the 1 cm wide ``small`` specimen with sj_kn = 100 GPa/m; by default this benchmark
+keeps the same number, sj_kn = 100 GPa/m x (1 cm / W) (10 GPa/m on the 10 cm specimen: the scale
+effect of rock-joint stiffness, which falls with the joint's length). ``--kn`` gives sj_kn instead
+(``--kn 100GPa/m``: the stiff-joint finding, k_j W / E ~ 0.8, which fails progressively below the
+curve); ``--stiff`` adds runs with the stiffness of the rock's contacts, sj_kn = fj_emod / (2 R_mean).
+
+Jaeger's strength 2 c_j / ((1 - mu_j cot b) sin 2b) uses c_j = sj_coh sum A / L (the joint's contacts'
+strength per unit trace length) and mu_j = tan(sj_fa) (rockdem.analysis.jaeger). It describes two
+blocks free to slide along the joint: where the trace runs from platen to platen (tan b > H / W, b >
+63.4 deg on a 1:2 specimen) each block bears on both platens and cannot slide without shortening
+against them, so such dips are reported (``trace``: "platens") but not compared.
+
+Rows: one JSON object per run (with wall and CPU seconds), then a summary (intact UCS, the dips where
+the joint governs, the largest relative deviation there, the weakest dip simulated (vertex of a
+parabola through the three lowest) and predicted, wall and CPU time).
 """
 
 import argparse
@@ -30,65 +55,100 @@ from rockdem.analysis.jaeger import joint_slip_stress, weakest_angle  # noqa: E4
 from rockdem.genesis import make_preset_specimen  # noqa: E402
 from rockdem.genesis.fractures import explicit_network, joint_area_per_length, with_fractures  # noqa: E402
 from rockdem.labtests import run_labtest  # noqa: E402
+from rockdem.model.params import SMOOTH_JOINT  # noqa: E402
 
-COH, FA = 3e6, 20.0
+FA = 20.0
 MU = math.tan(math.radians(FA))
+KN_REF, W_REF = 1e11, 0.01  # tests/test_jaeger.py: sj_kn 100 GPa/m on the 1 cm wide small specimen
+JOINT_SHARE = 0.49  # tests/test_jaeger.py: the curve's least value / the intact UCS (sum A / L at 45 deg)
 
 
-def joint(kn, ks):
-    return dict(sj_kn=kn, sj_ks=ks, sj_bonded=1, sj_ten=COH, sj_coh=COH, sj_fa=FA, sj_fric=MU)
+def joint(kn, ks, coh):
+    return dict(sj_kn=kn, sj_ks=ks, sj_bonded=1, sj_ten=coh, sj_coh=coh, sj_fa=FA, sj_fric=MU)
+
+
+def jointed(base, dip, kn, ks, coh):
+    """The specimen cut through its centre by one through-going joint at ``dip`` [deg]."""
+    w, h = base.width, base.height
+    return with_fractures(base, explicit_network([dict(x=w / 2, y=h / 2, dip=float(dip), length=10 * h,
+                                                       **joint(kn, ks, coh))], "rectangle", w, h))  # fmt: skip
+
+
+def scaled_coh(base, intact_ucs):
+    """sj_coh [Pa] whose Jaeger curve is least at JOINT_SHARE x ``intact_ucs`` (sum A / L of a 45 deg joint)."""
+    apl = joint_area_per_length(jointed(base, 45.0, KN_REF, KN_REF, 1.0))
+    return JOINT_SHARE * intact_ucs / (2.0 * apl * (math.sqrt(1.0 + MU * MU) + MU))
+
+
+def scaled_kn(width):
+    """sj_kn [Pa/m] with the k_j W / E of tests/test_jaeger.py on a specimen of width ``width`` [m]."""
+    return KN_REF * W_REF / width
+
+
+def trace_exit(dip, width, height):
+    """"sides" where the trace through the centre leaves through the free sides, "platens" where it does not."""
+    return "platens" if math.tan(math.radians(dip)) * width > height else "sides"
 
 
 def run_one(spec, params):
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     load = machine_load()
     job = run_labtest("ucs", spec, params)
     s = job.summary()
     modes = job.main.sim.cracks["mode"]
     return {"ucs_pa": s["ucs_pa"], "valid": s["valid"]["ucs_pa"], "stop_reason": s["stop_reason"],
-            "steps": s["steps"], "seconds": round(time.perf_counter() - t0, 1),
+            "young_pa": s["young_pa"], "steps": s["steps"], "seconds": round(time.perf_counter() - t0, 1),
+            "cpu_seconds": round(time.process_time() - c0, 1),
             "smooth_joint_cracks": int(np.sum(modes >= 3)), "flat_joint_cracks": int(np.sum(modes < 3)),
             **machine_load(load, 2)}  # fmt: skip
 
 
-def jaeger_benchmark(preset="thesis-calibration", dips=(0, 15, 30, 40, 45, 50, 55, 60), speed="5mm/s", stiff=False,
-                     seed=1):  # fmt: skip
-    t_all = time.perf_counter()
+def jaeger_benchmark(preset="thesis-calibration", dips=(0, 15, 30, 40, 45, 50, 55, 60), speed="5mm/s", kn=None,
+                     coh=None, stiff=False, seed=1):  # fmt: skip
+    t_all, c_all = time.perf_counter(), time.process_time()
     base = make_preset_specimen(preset, seed=seed)
     w, h = base.width, base.height
     params = {"speed": speed}
     intact = run_one(base, params)
     yield {"run": "intact", **intact}
-    stiffnesses = [("compliant", 1e11, 5e10)]
+    kn = scaled_kn(w) if kn is None else kn
+    coh = scaled_coh(base, intact["ucs_pa"]) if coh is None else coh
+    stiffnesses = [("joint", kn, 0.5 * kn)]
     if stiff:
         p = base.fj_params
-        kn = float(np.mean(p["fj_emod"]) / (2.0 * np.mean(base.radius)))
-        stiffnesses.append(("stiff", kn, kn / float(np.mean(p["fj_kratio"]))))
-    summary = {"preset": preset, "balls": base.n_balls, "intact_ucs_pa": intact["ucs_pa"], "speed": speed}
-    for label, kn, ks in stiffnesses:
+        k = float(np.mean(p["fj_emod"]) / (2.0 * np.mean(base.radius)))
+        stiffnesses.append(("stiff", k, k / float(np.mean(p["fj_kratio"]))))
+    summary = {"preset": preset, "balls": base.n_balls, "intact_ucs_pa": intact["ucs_pa"],
+               "young_pa": intact["young_pa"], "speed": speed, "sj_coh": coh}  # fmt: skip
+    for label, k_n, k_s in stiffnesses:
         rows = []
         for dip in dips:
-            spec = with_fractures(base, explicit_network([dict(x=w / 2, y=h / 2, dip=float(dip), length=10 * h,
-                                                               **joint(kn, ks))], "rectangle", w, h))  # fmt: skip
-            c_j = COH * joint_area_per_length(spec)
+            spec = jointed(base, dip, k_n, k_s, coh)
+            apl = joint_area_per_length(spec)
+            c_j = coh * apl
             curve = joint_slip_stress(float(dip), c_j, MU)
             r = run_one(spec, params)
-            row = {"run": label, "dip": dip, "sj_kn": kn, "c_j_pa": c_j, "curve_pa": curve, **r,
-                   "governs": "joint" if curve < intact["ucs_pa"] else "intact",
+            trace = trace_exit(float(dip), w, h)
+            row = {"run": label, "dip": dip, "sj_kn": k_n, "sj_coh": coh, "kjW_over_E": k_n * apl * w / intact["young_pa"],
+                   "trace": trace, "c_j_pa": c_j, "curve_pa": curve, **r,
+                   "governs": "joint" if curve < intact["ucs_pa"] and trace == "sides" else
+                              ("intact" if trace == "sides" else "not compared (platens)"),
                    "ratio": r["ucs_pa"] / curve if math.isfinite(curve) else None,
                    "joint_broken": r["smooth_joint_cracks"] / spec.n_smooth}  # fmt: skip
             rows.append(row)
             yield row
         gov = [r for r in rows if r["governs"] == "joint"]
-        low = sorted(rows, key=lambda r: r["ucs_pa"])[:3]
+        low = sorted((r for r in rows if r["trace"] == "sides"), key=lambda r: r["ucs_pa"])[:3]
         vertex = None
         if len(low) == 3 and len({r["dip"] for r in low}) == 3:
             a, b, _ = np.polyfit([r["dip"] for r in low], [r["ucs_pa"] for r in low], 2)
             vertex = -b / (2 * a) if a > 0 else None
-        summary[label] = {"joint_governs_at": [r["dip"] for r in gov],
+        summary[label] = {"sj_kn": k_n, "joint_governs_at": [r["dip"] for r in gov],
+                          "ratios": {str(r["dip"]): round(r["ratio"], 3) for r in gov},
                           "max_deviation": max((abs(r["ratio"] - 1) for r in gov), default=None),
                           "weakest_dip_simulated": vertex, "weakest_dip_predicted": weakest_angle(FA)}  # fmt: skip
     summary["wall_seconds"] = round(time.perf_counter() - t_all, 1)
+    summary["cpu_seconds"] = round(time.process_time() - c_all, 1)
     yield summary
 
 
@@ -97,10 +157,18 @@ def main(argv=None):
     ap.add_argument("--preset", default="thesis-calibration")
     ap.add_argument("--dips", default="0,15,30,40,45,50,55,60")
     ap.add_argument("--speed", default="5mm/s")
+    ap.add_argument("--kn", default=None, help="sj_kn (default: 100GPa/m x 1cm / W, see the docstring)")
+    ap.add_argument("--coh", default=None, help="sj_coh (default: scaled with the intact UCS, see the docstring)")
     ap.add_argument("--stiff", action="store_true")
     a = ap.parse_args(argv)
     dips = [float(d) for d in a.dips.split(",")]
-    for row in jaeger_benchmark(a.preset, dips, a.speed, a.stiff):
+    try:
+        kn = None if a.kn is None else SMOOTH_JOINT["sj_kn"].parse(a.kn, "--kn ")
+        coh = None if a.coh is None else SMOOTH_JOINT["sj_coh"].parse(a.coh, "--coh ")
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        sys.exit(2)
+    for row in jaeger_benchmark(a.preset, dips, a.speed, kn, coh, a.stiff):
         print(json.dumps(row), flush=True)
 
 

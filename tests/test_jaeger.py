@@ -15,6 +15,13 @@ of tests/test_smooth_joint.py). A joint as stiff as the rock's contacts (sj_kn 2
 contacts' loads from the granular force chains instead (the most loaded ones at 1.8x the mean); its
 brittle contacts then fail progressively and the specimen fails at 0.55-0.7 of the curve (measured on
 this specimen at b = 30-60 deg; benchmarks/jaeger.py reports both).
+
+Why a joint well below the intact strength: Jaeger's min(joint, intact) treats the blocks as intact
+(elastic) up to the joint's slip. Here the curve's least value is 0.47 of the intact UCS. A joint
+whose curve lies near the intact strength (sj_coh 5 MPa: 0.78 of it at b = 55 deg) does not reach the
+curve: the specimen fails through the rock at about 0.65 of the intact UCS while hardly any of the
+joint's contacts break (measured 0.84 of the curve, 2% broken). The comparison with the curve is a
+comparison only where the joint clearly governs (docs/model.md 6, item 9).
 """
 
 import math
@@ -49,6 +56,16 @@ def runs():
             "joint_broken": float(np.sum(modes >= 3)) / spec.n_smooth,
             "valid": job.summary()["valid"]["ucs_pa"],
         }
+    strong = dict(JOINT, sj_coh=5e6, sj_ten=5e6)
+    spec = with_fractures(base, explicit_network([dict(x=w / 2, y=h / 2, dip=55.0, length=1.0, **strong)],
+                                                 "rectangle", w, h))  # fmt: skip
+    job = run_labtest("ucs", spec, TEST)
+    out["strong"] = {
+        "ucs": job.summary()["ucs_pa"],
+        "curve": joint_slip_stress(55.0, 5e6 * joint_area_per_length(spec), MU),
+        "joint_broken": float(np.sum(job.main.sim.cracks["mode"] >= 3)) / spec.n_smooth,
+        "valid": job.summary()["valid"]["ucs_pa"],
+    }
     return out
 
 
@@ -74,3 +91,11 @@ def test_below_the_friction_angle_it_fails_through_the_intact_material(runs):
     assert math.isinf(r["curve"])  # b < phi_j: the joint cannot slip
     assert r["joint_broken"] < 0.1  # the joint holds; the flat joints break
     assert 0.75 * runs["intact"] < r["ucs"] < 1.1 * runs["intact"]  # (the compliant joint weakens it a little)
+
+
+def test_a_joint_near_the_intact_strength_fails_through_the_rock_below_the_curve(runs):
+    r = runs["strong"]
+    assert r["valid"]
+    assert 0.7 * runs["intact"] < r["curve"] < runs["intact"]  # Jaeger: the joint would still govern
+    assert r["ucs"] < 0.9 * r["curve"]  # but the specimen fails below the curve,
+    assert r["joint_broken"] < 0.2  # through the rock, with the joint (nearly) intact

@@ -1,6 +1,6 @@
 """UCS against joint dip on the thesis-calibration specimen with one joint, compared with Jaeger's curve.
 
-    python benchmarks/jaeger.py [--dips 0,15,30,40,45,50,55,60] [--speed 5mm/s] [--kn 10GPa/m] [--coh 1.6MPa]
+    python benchmarks/jaeger.py [--dips 0,15,30,40,45,50,55,60] [--speed 5mm/s] [--kn 10GPa/m] [--coh 1.65MPa]
                                 [--stiff] [--preset thesis-calibration]
 
 The specimen (seed 1, its preset material) is cut through its centre by one bonded smooth joint at
@@ -13,7 +13,7 @@ The joint's strength: Jaeger's min(joint, intact) treats the blocks as intact (e
 joint's slip; a joint whose curve lies near the intact strength makes the specimen fail through the
 rock below both (tests/test_jaeger.py). The test's curve is least at 0.47-0.49 of its intact UCS; by
 default sj_coh is chosen (after the intact run) so that the curve's least value,
-2 c_j (sqrt(1 + mu_j^2) + mu_j), is the same fraction of this specimen's intact UCS (1.6 MPa on the
+2 c_j (sqrt(1 + mu_j^2) + mu_j), is the same fraction of this specimen's intact UCS (1.65 MPa on the
 thesis-calibration specimen, whose intact UCS is 18 MPa against the small specimen's 31 MPa);
 ``--coh`` gives it instead (``--coh 3MPa``: the earlier setup, the curve at 0.8-0.9 of the intact).
 
@@ -24,8 +24,10 @@ stiffness per unit area, W the specimen width, E the rock's modulus). tests/test
 at about 0.08 on the 1 cm wide ``small`` specimen with sj_kn = 100 GPa/m; by default this benchmark
 keeps the same number, sj_kn = 100 GPa/m x (1 cm / W) (10 GPa/m on the 10 cm specimen: the scale
 effect of rock-joint stiffness, which falls with the joint's length). ``--kn`` gives sj_kn instead
-(``--kn 100GPa/m``: the stiff-joint finding, k_j W / E ~ 0.8, which fails progressively below the
-curve); ``--stiff`` adds runs with the stiffness of the rock's contacts, sj_kn = fj_emod / (2 R_mean).
+(``--kn 100GPa/m``: k_j W / E ~ 0.85, a few percent below the curve, 0.93-0.95 at b = 45-60 deg with
+sj_coh scaled, in about a third of the steps: the compliant joint lowers the jointed specimen's modulus
+several times over, so its runs are the long ones); ``--stiff`` adds runs with the stiffness of the
+rock's contacts, sj_kn = fj_emod / (2 R_mean).
 
 Jaeger's strength 2 c_j / ((1 - mu_j cot b) sin 2b) uses c_j = sj_coh sum A / L (the joint's contacts'
 strength per unit trace length) and mu_j = tan(sj_fa) (rockdem.analysis.jaeger). It describes two
@@ -129,8 +131,9 @@ def jaeger_benchmark(preset="thesis-calibration", dips=(0, 15, 30, 40, 45, 50, 5
             curve = joint_slip_stress(float(dip), c_j, MU)
             r = run_one(spec, params)
             trace = trace_exit(float(dip), w, h)
-            row = {"run": label, "dip": dip, "sj_kn": k_n, "sj_coh": coh, "kjW_over_E": k_n * apl * w / intact["young_pa"],
-                   "trace": trace, "c_j_pa": c_j, "curve_pa": curve, **r,
+            row = {"run": label, "dip": dip, "sj_kn": k_n, "sj_coh": coh,
+                   "kjW_over_E": k_n * apl * w / intact["young_pa"], "trace": trace,
+                   "c_j_pa": c_j, "curve_pa": curve, **r,
                    "governs": "joint" if curve < intact["ucs_pa"] and trace == "sides" else
                               ("intact" if trace == "sides" else "not compared (platens)"),
                    "ratio": r["ucs_pa"] / curve if math.isfinite(curve) else None,

@@ -24,6 +24,7 @@ STRESS = "src/rockdem/measure/stress.py"
 CIRCLE = "src/rockdem/measure/circle.py"
 CAL = "src/rockdem/studies/calibrate.py"
 PRIOR = "src/rockdem/studies/prior.py"
+SERVO = "src/rockdem/kernels/servo.py"
 LAWS = "src/rockdem/kernels/laws.py"
 FORCES = "src/rockdem/kernels/forces.py"
 INTEGRATE = "src/rockdem/kernels/integrate.py"
@@ -191,4 +192,8 @@ MUTATIONS = [
     Mutation("sj-shear-stiffness-kn", "smooth-joint shear force from sj_kn instead of sj_ks",
              ((LAWS, "f_try = fs - ks * area * ds", "f_try = fs - kn * area * ds"),),
              (f"{T_SJ}::test_joint_stiffness_is_kn_ks_times_the_summed_areas",), "issue 12"),
+    # ------------------------------------------------------------------ the servo walls (issue 11)
+    Mutation("servo-integral-sign", "a servo integral term that unlearns the velocity the specimen needs",
+             ((SERVO, "sv.integ[s] + v / sv.isteps[s]", "sv.integ[s] - v / sv.isteps[s]"),),
+             ("tests/test_biaxial.py::test_following_a_moving_specimen",), "issue 11"),
 ]

@@ -218,3 +218,25 @@ def test_mean_over_packings_is_valid_only_where_every_packing_is():
                          2: {"ucs_pa": 4.0, "valid": {"ucs_pa": False}, "not_valid_because": {"ucs_pa": "max_strain"}}})
     assert m["ucs_pa"] == 3.0 and m["valid"] == {"ucs_pa": False} and "seed 2: max_strain" in m["not_valid_because"]["ucs_pa"]
     assert "stop_reason" not in m and set(m["per_seed"]) == {"1", "2"}
+
+
+# ---------------------------------------------------------------- a step into an invalid region
+def crushing_disk(test, p):
+    """sigma_B = 3.41 MPa (fj_ten / 5 MPa)^2 (steeper than the joint mode's first Jacobian, so its first step
+    overshoots); above fj_ten = 6.5 MPa the disk crushes at the platens: the strength is not valid."""
+    ok = p["fj_ten"] <= 6.5e6
+    return {"brazilian_pa": 3.41e6 * (p["fj_ten"] / 5e6) ** 2, "valid": {"brazilian_pa": ok},
+            "not_valid_because": {} if ok else {"brazilian_pa": "the disk did not split from its centre"}}
+
+
+def test_joint_mode_backs_off_from_a_step_that_gave_an_invalid_property():
+    """The first step (log sigma_B off by 0.77 with slope 1 assumed, slope 2 true) lands at fj_ten 7.33 MPa, where
+    the test is not valid: the step is halved in log space from the last valid point (5.0 MPa: the root) instead of
+    the calibration stopping there."""
+    cal = Calibration(crushing_disk, {"brazilian": 3.41e6}, {"fj_ten": 1e6}, tol=0.01, max_sims=10)
+    res = cal.run_joint()
+    tens = [r["params"]["fj_ten"] for r in cal.ev.records]
+    assert tens[1] > 6.5e6 and not cal.ev.records[1]["properties"]["valid"]["brazilian_pa"]  # the overshoot
+    assert res["converged"], res
+    assert res["parameters"]["fj_ten"] == pytest.approx(5e6, rel=0.01)
+    assert tens[2] == pytest.approx(math.sqrt(tens[0] * tens[1]), rel=1e-9)  # half the step in log space

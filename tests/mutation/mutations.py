@@ -196,4 +196,7 @@ MUTATIONS = [
     Mutation("servo-integral-sign", "a servo integral term that unlearns the velocity the specimen needs",
              ((SERVO, "sv.integ[s] + v / sv.isteps[s]", "sv.integ[s] - v / sv.isteps[s]"),),
              ("tests/test_biaxial.py::test_following_a_moving_specimen",), "issue 11"),
+    Mutation("calibration-no-backoff", "a joint-mode calibration that stops at the first invalid simulation",
+             ((CAL, "MAX_BACKOFFS = 3 ", "MAX_BACKOFFS = 0 "),),
+             (f"{T_CAL}::test_joint_mode_backs_off_from_a_step_that_gave_an_invalid_property",), "issue 11"),
 ]

@@ -56,6 +56,7 @@ ORDER = ("poisson", "tensile", "brazilian", "young", "ucs", "cohesion", "frictio
 RESULT_KEY = {"young": "young_pa", "ucs": "ucs_pa", "tensile": "tensile_pa", "brazilian": "brazilian_pa",
               "poisson": "poisson_elastic", "friction_angle": "friction_angle_deg",
               "cohesion": "cohesion_pa"}  # fmt: skip
+MAX_BACKOFFS = 3  # joint mode: halvings of a step that gave an invalid property before the calibration stops
 PARAM_BOUNDS = {"fj_emod": (1e6, 1e13), "fj_coh": (1e3, 1e10), "fj_ten": (1e3, 1e10), "fj_kratio": (1.0, 10.0),
                 "fj_fric": (0.01, 10.0)}  # fmt: skip
 # the friction angle's response to fj_fric curves (phi 44, 56, 73 deg at fj_fric 0.2, 0.5, 1.0 in the small study):
@@ -308,11 +309,22 @@ class Calibration:
         logt = np.log([self.targets[p] for p in props])
         x = np.log([self.params[n] for n in names])
         prev = None
+        backoffs = 0
         try:
             for _ in range(50):
                 before = self.ev.count
                 self.params.update({n: float(np.exp(v)) for n, v in zip(names, x)})
-                values = self._props_at(self.params)
+                try:
+                    values = self._props_at(self.params)
+                except InvalidProperty:
+                    if prev is None or backoffs >= MAX_BACKOFFS:
+                        raise
+                    # the step led where a test does not reach its defining state (e.g. a disk that crushes):
+                    # half of it, in log space, from the last valid parameters
+                    backoffs += 1
+                    x = prev[0] + 0.5 * (x - prev[0])
+                    continue
+                backoffs = 0
                 self._report("joint", values)
                 if self._ok(values) or (prev is not None and self.ev.count == before):
                     break  # converged, or the step led back to evaluated parameters: stuck

@@ -273,29 +273,38 @@ def as_flag(value):
     return value
 
 
+def _smooth_joint_checked(raw, parse, default, require, unknown_prefix, missing):
+    """The checks :func:`smooth_joint_values` and :func:`smooth_joint_arrays` share: unknown names raise
+    (``unknown_prefix``); each given name is ``parse(param, value)``; with ``require`` a missing name takes
+    ``default(param)`` and a missing required one, or sj_ten / sj_coh of a bonded joint, raises
+    ``missing(name, why)``."""
+    raw = {k: as_flag(v) if k == "sj_bonded" else v for k, v in dict(raw).items()}
+    err = unknown_names(SMOOTH_JOINT, raw)
+    if err:
+        raise ValueError(f"{unknown_prefix}: {err}")
+    out = {}
+    for name, p in SMOOTH_JOINT.items():
+        if name in raw:
+            out[name] = parse(p, raw[name])
+        elif require:
+            if p.required:
+                raise ValueError(missing(name, p.doc))
+            out[name] = default(p)
+    if require and np.any(np.asarray(out["sj_bonded"]) == 1):
+        need = [k for k in SJ_BONDED_NEEDS if k not in raw]
+        if need:
+            raise ValueError(missing(need[0], "a bonded smooth joint needs sj_ten and sj_coh"))
+    return out
+
+
 def smooth_joint_values(raw, where="", require=True):
     """Validated smooth-joint values {sj_*: SI value} from ``raw`` (sj_bonded as 0/1, angles in degrees).
 
     With ``require`` missing names take their defaults and a missing sj_kn or sj_ks raises; a
     bonded joint (sj_bonded = 1) must be given sj_ten and sj_coh. Unknown names raise.
     """
-    raw = {k: as_flag(v) if k == "sj_bonded" else v for k, v in dict(raw).items()}
-    err = unknown_names(SMOOTH_JOINT, raw)
-    if err:
-        raise ValueError(f"{where}smooth joint: {err}")
-    out = {}
-    for name, p in SMOOTH_JOINT.items():
-        if name in raw:
-            out[name] = p.parse(raw[name], where)
-        elif require:
-            if p.required:
-                raise ValueError(f"{where}{name}: missing ({p.doc})")
-            out[name] = p.default
-    if require and out["sj_bonded"] == 1:
-        missing = [k for k in SJ_BONDED_NEEDS if k not in raw]
-        if missing:
-            raise ValueError(f"{where}{missing[0]}: missing (a bonded smooth joint needs sj_ten and sj_coh)")
-    return out
+    return _smooth_joint_checked(raw, lambda p, v: p.parse(v, where), lambda p: p.default, require,
+                                 f"{where}smooth joint", lambda name, why: f"{where}{name}: missing ({why})")
 
 
 def smooth_joint_arrays(params, n, require_all=True):
@@ -305,26 +314,10 @@ def smooth_joint_arrays(params, n, require_all=True):
     ``params`` maps names to scalars, unit strings or arrays of n. With ``require_all`` missing
     optional names take their defaults, and sj_kn, sj_ks (and sj_ten, sj_coh where bonded) must be given.
     """
-    params = {k: as_flag(v) if k == "sj_bonded" else v for k, v in dict(params).items()}
-    err = unknown_names(SMOOTH_JOINT, params)
-    if err:
-        raise ValueError(f"smooth joints: {err}")
-    out = {}
-    for name, p in SMOOTH_JOINT.items():
-        if name in params:
-            out[name] = p.parse_array(params[name], n)
-        elif require_all:
-            if p.required:
-                raise ValueError(f"missing smooth-joint parameter {name} ({p.doc})")
-            out[name] = p.parse_array(p.default, n)
-        if name in out:
-            out[name] = compact(out[name])
-    if require_all and n and np.any(out["sj_bonded"] == 1):
-        missing = [k for k in SJ_BONDED_NEEDS if k not in params]
-        if missing:
-            raise ValueError(f"missing smooth-joint parameter {missing[0]} (a bonded smooth joint needs sj_ten and "
-                             f"sj_coh)")  # fmt: skip
-    return out
+    out = _smooth_joint_checked(params, lambda p, v: p.parse_array(v, n), lambda p: p.parse_array(p.default, n),
+                                require_all, "smooth joints",
+                                lambda name, why: f"missing smooth-joint parameter {name} ({why})")
+    return {k: compact(v) for k, v in out.items()}
 
 
 def positive_array(name, value, n, dimension="dimensionless", allow_zero=False):

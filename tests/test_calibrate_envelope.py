@@ -17,7 +17,8 @@ from rockdem.analysis.envelope import mohr_coulomb_fit
 from rockdem.studies import labdata
 from rockdem.studies.calibrate import FRICTION_MAX_FACTOR, PROPERTIES, Calibration, check_targets
 from rockdem.studies.calibration_run import make_evaluator, task_for
-from rockdem.studies.envelope_target import envelope_properties, implied_ucs, parse_calibration_confinements
+from rockdem.analysis.envelope import implied_ucs
+from rockdem.studies.envelope_target import envelope_properties, parse_calibration_confinements
 
 PHI_REF, EXPO = 50.0, 0.2  # the fake material's phi(fj_fric) [deg]
 TRUE = {"fj_emod": 14e9, "fj_coh": 12e6, "fj_ten": 4.5e6, "fj_fric": 0.8}

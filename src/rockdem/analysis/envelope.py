@@ -133,6 +133,12 @@ class HoekBrownFit:
                 "seeds": self.seeds, "valid": self.valid, "not_valid_because": self.not_valid_because}  # fmt: skip
 
 
+def implied_ucs(cohesion, friction_angle_deg):
+    """The UCS [Pa] of a Mohr-Coulomb envelope, its intercept C_0 = 2 c cos(phi) / (1 - sin(phi))."""
+    phi = math.radians(friction_angle_deg)
+    return 2.0 * cohesion * math.cos(phi) / (1.0 - math.sin(phi))
+
+
 def mohr_coulomb_fit(points, seeds=None):
     """The Mohr-Coulomb fit of ``points`` (sigma_3, sigma_1) [Pa]; ``seeds``: one label per point (kept)."""
     s3, s1, seeds = _points(points, seeds)

@@ -36,7 +36,7 @@ import math
 
 import numpy as np
 
-from .envelope_target import implied_ucs
+from ..analysis.envelope import implied_ucs
 
 # property -> (test that measures it, parameter that moves it, first-guess exponent)
 PROPERTIES = {

@@ -76,9 +76,3 @@ def envelope_properties(ucs_props, biaxial_props):
     out["valid"] = {FRICTION_KEY: not why, COHESION_KEY: not why}
     out["not_valid_because"] = {FRICTION_KEY: why, COHESION_KEY: why} if why else {}
     return out
-
-
-def implied_ucs(cohesion, friction_angle_deg):
-    """The UCS [Pa] of a Mohr-Coulomb envelope: C_0 = 2 c cos(phi) / (1 - sin(phi))."""
-    phi = math.radians(friction_angle_deg)
-    return 2.0 * cohesion * math.cos(phi) / (1.0 - math.sin(phi))

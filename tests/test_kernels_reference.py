@@ -295,6 +295,19 @@ def test_gather_and_integrate(seed, alpha, gravity):
     assert np.any(fix == 0) and np.any(fix == 1) and np.any(fix == 2) and np.any(fix == 3)
 
 
+def test_smooth_joint_ends_list_each_end_once_in_gather_order():
+    """Ball i's ends (SmoothJoints.end_slot) are its joints as a in row order, then as b in trans_idx order."""
+    sj = random_system(0).sj
+    assert sj.a.size > 10
+    n = sj.row_start.size - 1
+    for i in range(n):
+        want = [2 * c for c in range(sj.row_start[i], sj.row_start[i + 1])]
+        want += [2 * c + 1 for c in sj.trans_idx[sj.trans_start[i]:sj.trans_start[i + 1]]]
+        assert sj.end_slot[sj.end_start[i]:sj.end_start[i + 1]].tolist() == want
+    state = System.from_state_dict(random_system(0).state_dict()).sj  # derived again on loading
+    np.testing.assert_array_equal(state.end_slot, sj.end_slot)
+
+
 def test_gather_and_integrate_flags_moved_and_bad_balls():
     sim = random_system(1, bonded_every=2)
     dt = sim.dt

@@ -104,8 +104,27 @@ def _make_sj(a, b, n):
     return S.SmoothJoints(
         a=a, b=b, normal=np.zeros((s, 2)), kn=z(), ks=z(), area=z(), ten=z(), coh=z(), tanfa=z(), fric=z(),
         tanda=z(), un=z(), ud=z(), fs=z(), bonded=np.zeros(s, np.uint8), event=np.zeros(s, np.int8),
-        out=np.zeros((s, 4)), row_start=row, trans_start=tstart, trans_idx=tidx,
+        out=np.zeros((s, 4)), row_start=row, trans_start=tstart, trans_idx=tidx, **_sj_derived(row, tstart, tidx),
     )  # fmt: skip
+
+
+def _sj_derived(row_start, trans_start, trans_idx):
+    """The SmoothJoints fields S.SJ_DERIVED from the rows: each ball's joint ends in the gather's order.
+
+    Ball i's ends are its joints as a (row order: slots row_start[i]..), then as b (trans_idx order),
+    coded 2 c + 0 and 2 c + 1: one loop per ball instead of two.
+    """
+    n = row_start.size - 1
+    na, nb = np.diff(row_start), np.diff(trans_start)
+    end_start = np.zeros(n + 1, np.int64)
+    np.cumsum(na + nb, out=end_start[1:])
+    end_slot = np.empty(end_start[-1], np.int64)
+    ball_a = np.repeat(np.arange(n), na)
+    ball_b = np.repeat(np.arange(n), nb)
+    # the k-th end of ball i as a sits at end_start[i] + k; as b at end_start[i] + na[i] + k
+    end_slot[end_start[ball_a] + np.arange(ball_a.size) - row_start[ball_a]] = 2 * np.arange(ball_a.size)
+    end_slot[end_start[ball_b] + na[ball_b] + np.arange(ball_b.size) - trans_start[ball_b]] = 2 * trans_idx + 1
+    return {"end_start": end_start, "end_slot": end_slot}
 
 
 def _pairs(name, pairs, n):
@@ -826,7 +845,8 @@ class System:
             groups.append(("sj", self.sj))
         for group, tup in groups:
             for name, arr in tup._asdict().items():
-                out[f"{group}/{name}"] = arr.copy()
+                if not (group == "sj" and name in S.SJ_DERIVED):
+                    out[f"{group}/{name}"] = arr.copy()
         for name, arr in self.fj_params.items():
             out[f"fj_params/{name}"] = arr.copy()
         if self.sj.a.size:
@@ -866,7 +886,11 @@ class System:
         self.fj_params = {k.split("/", 1)[1]: compact(np.array(v)) for k, v in state.items()
                           if k.startswith("fj_params/")}  # fmt: skip
         n = self.balls.pos.shape[0]
-        self.sj = get("sj", S.SmoothJoints) if "sj/a" in state else _empty_sj(n)
+        if "sj/a" in state:
+            sj = {f: np.array(state[f"sj/{f}"]) for f in S.SmoothJoints._fields if f not in S.SJ_DERIVED}
+            self.sj = S.SmoothJoints(**sj, **_sj_derived(sj["row_start"], sj["trans_start"], sj["trans_idx"]))
+        else:
+            self.sj = _empty_sj(n)
         self.sj_params = {k.split("/", 1)[1]: compact(np.array(v)) for k, v in state.items()
                           if k.startswith("sj_params/")}  # fmt: skip
         self.sj_tag = np.array(state["sj_tag"], np.int64) if "sj_tag" in state else np.full(self.sj.a.size, -1)

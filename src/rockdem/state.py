@@ -101,8 +101,12 @@ SmoothJoints = namedtuple(
         "row_start",  # (N+1,) smooth joints with a == i are row_start[i]:row_start[i+1]
         "trans_start",  # (N+1,) smooth joints with b == i are trans_idx[trans_start[i]:...]
         "trans_idx",  # (S,) int64
+        "end_start",  # (N+1,) ball i's ends are end_slot[end_start[i]:end_start[i+1]] (derived; not saved)
+        "end_slot",  # (2S,) int64 2 c + 0 for joint c's end a, 2 c + 1 for its end b: a's ends, then b's
     ],
 )
+
+SJ_DERIVED = ("end_start", "end_slot")  # SmoothJoints fields rebuilt from the others (not in a state dict)
 
 Linear = namedtuple(
     "Linear",

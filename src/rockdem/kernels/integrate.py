@@ -70,9 +70,8 @@ def gather_and_integrate(balls, fj, lin, sj, wc, dt, alpha, gx, gy, has_ext, hal
         lin.trans_start,
         lin.trans_idx,
         sj.out,
-        sj.row_start,
-        sj.trans_start,
-        sj.trans_idx,
+        sj.end_start,
+        sj.end_slot,
         wc.out,
         wc.start,
         dt,
@@ -110,9 +109,8 @@ def _gather_and_integrate(
     ltstart,
     ltidx,
     sout,
-    srow,
-    ststart,
-    stidx,
+    sstart,
+    sslot,
     wout,
     wstart,
     dt,
@@ -131,8 +129,15 @@ def _gather_and_integrate(
     for i in prange(n):
         fx, fy, m = _gather_pairs(0.0, 0.0, 0.0, i, fout, frow, ftstart, ftidx)
         fx, fy, m = _gather_pairs(fx, fy, m, i, lout, lrow, ltstart, ltidx)
-        if has_sj:
-            fx, fy, m = _gather_pairs(fx, fy, m, i, sout, srow, ststart, stidx)
+        if has_sj:  # one loop over the ends: as a (-F, M_a), then as b (+F, M_b); (-1) x is exact
+            for k in range(np.uint64(sstart[i]), np.uint64(sstart[i + 1])):
+                e = np.uint64(sslot[k])
+                c = e >> np.uint64(1)
+                r = e & np.uint64(1)
+                sign = 2.0 * np.float64(r) - 1.0
+                fx += sign * sout[c, 0]
+                fy += sign * sout[c, 1]
+                m += sout[c, np.uint64(2) + r]
         for k in range(np.uint64(wstart[i]), np.uint64(wstart[i + 1])):
             fx += wout[k, 0]
             fy += wout[k, 1]

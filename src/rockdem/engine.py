@@ -23,6 +23,7 @@ import numpy as np
 from . import heap
 from . import state as S
 from .kernels import loop
+from .kernels.jit import get_threads
 from .kernels.laws import fj_geometry, fj_stiffness, linear_pair_stiffness, sj_area, wall_normal_stiffness
 from .kernels.forces import mark_intact, spread_intact
 from .kernels.neighbors import candidate_pairs, find_in_rows, wall_candidates
@@ -732,6 +733,7 @@ class System:
                 self.auto_dt,
                 self.blow_frac,
                 has_ext,
+                get_threads(),
             )
             done += k
             if status == loop.BLOWUP:

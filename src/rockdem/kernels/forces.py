@@ -11,8 +11,9 @@ results do not depend on the thread count. Families (docs/model.md 2):
 - smooth joints (``SmoothJoints``): :func:`.laws.smooth_joint_law` in the joint's frame;
 - ball-wall candidates (``WallContacts``): :func:`.laws.linear_law`, the wall as body b.
 
-:func:`contact_forces` runs all four in one ``prange`` over F + C + S + K slots (one
-parallel region per step); :func:`flat_joint_forces`, :func:`linear_forces`,
+:func:`contact_forces` runs all four in one parallel region per step, thread t of T taking
+the t-th of T equal, contiguous shares of every family (so a family of costlier slots, such as
+the smooth joints, is spread over all threads); :func:`flat_joint_forces`, :func:`linear_forces`,
 :func:`smooth_joint_forces` and :func:`wall_forces` run one family (the tests use them).
 Each slot function is the one home of its family's loop body.
 
@@ -229,9 +230,10 @@ def _wall_slot(k, pos, vel, radius, omega, p0, p1, wvel, cball, cwall, ckn, cks,
 
 # ----------------------------------------------------------------- all families, one region
 @njit
-def contact_forces(balls, walls, fj, lin, sj, wc, dt):
+def contact_forces(balls, walls, fj, lin, sj, wc, dt, nthreads):
     """Every contact slot over one step (flat joints, linear pairs, smooth joints, ball-wall).
 
+    ``nthreads``: the Numba threads in use (kernels.jit.get_threads), one share of each family each.
     Returns (breaks: flat-joint elements plus smooth joints, flat joints deleted).
     """
     return _contact_forces(
@@ -241,7 +243,7 @@ def contact_forces(balls, walls, fj, lin, sj, wc, dt):
         lin.a, lin.b, lin.kn, lin.ks, lin.mu, lin.fs, lin.out,
         sj.a, sj.b, sj.normal, sj.kn, sj.ks, sj.area, sj.ten, sj.coh, sj.tanfa, sj.fric, sj.tanda, sj.un, sj.ud,
         sj.fs, sj.bonded, sj.event, sj.out,
-        walls.p0, walls.p1, walls.vel, wc.ball, wc.wall, wc.kn, wc.ks, wc.mu, wc.fs, wc.out, dt,
+        walls.p0, walls.p1, walls.vel, wc.ball, wc.wall, wc.kn, wc.ks, wc.mu, wc.fs, wc.out, dt, max(nthreads, 1),
     )  # fmt: skip
 
 
@@ -251,27 +253,31 @@ def _contact_forces(pos, vel, radius, theta, omega, fa, fb, active, intact, gc0,
                     la, lb, llkn, llks, llmu, lfs, lout,
                     sa, sb, snormal, skn, sks, sarea, sten, scoh, stanfa, sfric, standa, sun, sud, sfs, sbonded, sevent,
                     sout,
-                    p0, p1, wvel, cball, cwall, ckn, cks, cmu, cfs, cout, dt):  # fmt: skip
+                    p0, p1, wvel, cball, cwall, ckn, cks, cmu, cfs, cout, dt, nt):  # fmt: skip
     nf = fa.shape[0]
     nl = la.shape[0]
-    nfl = nf + nl
-    nfls = nfl + sa.shape[0]
+    ns = sa.shape[0]
+    nw = cball.shape[0]
     nbreak = 0
     ndel = 0
-    for k in prange(nfls + cball.shape[0]):
-        if k < nf:
+    for t in prange(nt):  # thread t takes the t-th share of every family: balanced whatever the mix
+        nb_t = 0
+        nd_t = 0
+        for k in range(np.uint64(nf * t // nt), np.uint64(nf * (t + 1) // nt)):
             kin = _joint_kinematics(k, pos, vel, radius, theta, omega, fa, fb, dt)
             nb, nd = _fj_slot(k, kin, active, intact, gc0, dth0, fkn, fks, ften, fcoh, ftanfa, ffric, frbar, fle, fnr,
                               lkn, lks, lmu, fbonded, ffse, fs1, fevent, fflag, fout)  # fmt: skip
-            nbreak += nb
-            ndel += nd
-        elif k < nfl:
-            _linear_slot(k - nf, pos, vel, radius, omega, la, lb, llkn, llks, llmu, lfs, lout, dt)
-        elif k < nfls:
-            nbreak += _sj_slot(k - nfl, pos, vel, radius, omega, sa, sb, snormal, skn, sks, sarea, sten, scoh, stanfa,
-                               sfric, standa, sun, sud, sfs, sbonded, sevent, sout, dt)  # fmt: skip
-        else:
-            _wall_slot(k - nfls, pos, vel, radius, omega, p0, p1, wvel, cball, cwall, ckn, cks, cmu, cfs, cout, dt)
+            nb_t += nb
+            nd_t += nd
+        for k in range(np.uint64(nl * t // nt), np.uint64(nl * (t + 1) // nt)):
+            _linear_slot(k, pos, vel, radius, omega, la, lb, llkn, llks, llmu, lfs, lout, dt)
+        for k in range(np.uint64(ns * t // nt), np.uint64(ns * (t + 1) // nt)):
+            nb_t += _sj_slot(k, pos, vel, radius, omega, sa, sb, snormal, skn, sks, sarea, sten, scoh, stanfa, sfric,
+                             standa, sun, sud, sfs, sbonded, sevent, sout, dt)  # fmt: skip
+        for k in range(np.uint64(nw * t // nt), np.uint64(nw * (t + 1) // nt)):
+            _wall_slot(k, pos, vel, radius, omega, p0, p1, wvel, cball, cwall, ckn, cks, cmu, cfs, cout, dt)
+        nbreak += nb_t
+        ndel += nd_t
     return nbreak, ndel
 
 

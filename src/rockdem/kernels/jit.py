@@ -31,6 +31,11 @@ def pjit(func=None, **kw):
 prange = numba.prange
 
 
+def get_threads():
+    """The number of Numba threads in use (called outside the kernels: inside one it would stop caching)."""
+    return numba.get_num_threads()
+
+
 def set_threads(n=None):
     """Use ``n`` Numba threads (None: all; at most NUMBA_NUM_THREADS); returns the count in use.
 

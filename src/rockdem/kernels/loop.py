@@ -40,19 +40,20 @@ DONE, REBUILD, BLOWUP = 0, 1, 2
 
 
 @njit
-def run_steps(nsteps, balls, walls, fj, lin, sj, wc, sv, sim, istate, ci, cf, auto_dt, blow_frac, has_ext):
+def run_steps(nsteps, balls, walls, fj, lin, sj, wc, sv, sim, istate, ci, cf, auto_dt, blow_frac, has_ext, nthreads):
     """Advance up to ``nsteps`` steps.
 
     ``sv``: the servo-controlled walls (rockdem.state.Servos; may be empty); ``sim``: float
     parameters/state (see rockdem.state.SIM_*); ``istate``:
-    [step, crack count]; ``has_ext``: any external force, moment or gravity; ``ci``, ``cf``:
+    [step, crack count]; ``has_ext``: any external force, moment or gravity; ``nthreads``: the Numba
+    threads in use (kernels.jit.get_threads: each takes a share of every contact family); ``ci``, ``cf``:
     the crack-record buffers (grown here when full). Returns (steps done, status, bad ball
     or -1, ci, cf), status DONE, REBUILD (neighbour lists are stale) or BLOWUP.
     """
     dt = sim[SIM_DT]
     half_skin = 0.5 * sim[SIM_SKIN]
     for s in range(nsteps):
-        nbreak, ndel = contact_forces(balls, walls, fj, lin, sj, wc, dt)
+        nbreak, ndel = contact_forces(balls, walls, fj, lin, sj, wc, dt, nthreads)
         wall_reactions(walls, wc)
         if sv.wall.shape[0] > 0:
             servo_walls(walls, wc, sv, dt)

@@ -1,6 +1,6 @@
 """UCS against joint dip on the thesis-calibration specimen with one joint, compared with Jaeger's curve.
 
-    python benchmarks/jaeger.py [--dips 0,15,30,40,45,50,55,60] [--speed 5mm/s] [--kn 10GPa/m] [--coh 1.65MPa]
+    python benchmarks/jaeger.py [--dips 0,15,30,40,45,50,55,60] [--speed 5mm/s] [--kn 100GPa/m|scaled] [--coh 1.65MPa]
                                 [--stiff] [--preset thesis-calibration]
 
 The specimen (seed 1, its preset material) is cut through its centre by one bonded smooth joint at
@@ -21,13 +21,14 @@ The joint's stiffness (docs/model.md 2.3, "The joint as a rock joint"): Jaeger's
 the joint's strength is mobilised along the whole plane at once, which needs a joint compliant
 against the blocks on either side, k_j W / E << 1 (k_j = sj_kn sum A / (L t) the joint's normal
 stiffness per unit area, W the specimen width, E the rock's modulus). tests/test_jaeger.py holds it
-at about 0.08 on the 1 cm wide ``small`` specimen with sj_kn = 100 GPa/m; by default this benchmark
-keeps the same number, sj_kn = 100 GPa/m x (1 cm / W) (10 GPa/m on the 10 cm specimen: the scale
-effect of rock-joint stiffness, which falls with the joint's length). ``--kn`` gives sj_kn instead
-(``--kn 100GPa/m``: k_j W / E ~ 0.85, a few percent below the curve, 0.93-0.95 at b = 45-60 deg with
-sj_coh scaled, in about a third of the steps: the compliant joint lowers the jointed specimen's modulus
-several times over, so its runs are the long ones); ``--stiff`` adds runs with the stiffness of the
-rock's contacts, sj_kn = fj_emod / (2 R_mean).
+at about 0.08 on the 1 cm wide ``small`` specimen with sj_kn = 100 GPa/m. ``--kn scaled`` keeps
+the same number here, sj_kn = 100 GPa/m x (1 cm / W) (10 GPa/m on the 10 cm specimen: the scale
+effect of rock-joint stiffness, which falls with the joint's length), but the compliant joint lowers
+the jointed specimen's modulus several times over and roughly triples the steps (a run passed 580
+CPU-s unfinished), so it has not been measured at full size. The default is the measured one,
+sj_kn = 100 GPa/m (k_j W / E ~ 0.85): a few percent below the curve, 0.93-0.95 at b = 45-60 deg with
+sj_coh scaled (docs/model.md 6, item 9). ``--kn`` gives any other sj_kn; ``--stiff`` adds runs with
+the stiffness of the rock's contacts, sj_kn = fj_emod / (2 R_mean).
 
 Jaeger's strength 2 c_j / ((1 - mu_j cot b) sin 2b) uses c_j = sj_coh sum A / L (the joint's contacts'
 strength per unit trace length) and mu_j = tan(sj_fa) (rockdem.analysis.jaeger). It describes two
@@ -113,7 +114,7 @@ def jaeger_benchmark(preset="thesis-calibration", dips=(0, 15, 30, 40, 45, 50, 5
     params = {"speed": speed}
     intact = run_one(base, params)
     yield {"run": "intact", **intact}
-    kn = scaled_kn(w) if kn is None else kn
+    kn = scaled_kn(w) if kn == "scaled" else KN_REF if kn is None else kn
     coh = scaled_coh(base, intact["ucs_pa"]) if coh is None else coh
     stiffnesses = [("joint", kn, 0.5 * kn)]
     if stiff:
@@ -160,13 +161,13 @@ def main(argv=None):
     ap.add_argument("--preset", default="thesis-calibration")
     ap.add_argument("--dips", default="0,15,30,40,45,50,55,60")
     ap.add_argument("--speed", default="5mm/s")
-    ap.add_argument("--kn", default=None, help="sj_kn (default: 100GPa/m x 1cm / W, see the docstring)")
+    ap.add_argument("--kn", default=None, help="sj_kn, or 'scaled': 100GPa/m x 1cm / W (default: 100GPa/m; see the docstring)")
     ap.add_argument("--coh", default=None, help="sj_coh (default: scaled with the intact UCS, see the docstring)")
     ap.add_argument("--stiff", action="store_true")
     a = ap.parse_args(argv)
     dips = [float(d) for d in a.dips.split(",")]
     try:
-        kn = None if a.kn is None else SMOOTH_JOINT["sj_kn"].parse(a.kn, "--kn ")
+        kn = a.kn if a.kn in (None, "scaled") else SMOOTH_JOINT["sj_kn"].parse(a.kn, "--kn ")
         coh = None if a.coh is None else SMOOTH_JOINT["sj_coh"].parse(a.coh, "--coh ")
     except ValueError as exc:
         print(f"error: {exc}", file=sys.stderr)

@@ -41,22 +41,45 @@ def collect_cracks(balls, fj, sj, step, time, stress, strain, ci, cf, n):
     return _collect_smooth_joint_cracks(balls, sj, step, time, stress, strain, ci, cf, n)
 
 
+@njit(inline="always")
+def _contact_frame(pos, radius, ia, ib):
+    """(x, y, n_x, n_y, t_x, t_y): the contact point of balls a and b (a's lever arm along the
+    line of centres, docs/model.md 2.1) and the contact's normal and direction."""
+    dx = pos[ib, 0] - pos[ia, 0]
+    dy = pos[ib, 1] - pos[ia, 1]
+    d = math.sqrt(dx * dx + dy * dy)
+    nx, ny, tx, ty = unit_normal(dx, dy, d)
+    ra, _ = lever_arms(radius[ia], radius[ib], d - radius[ia] - radius[ib])
+    return pos[ia, 0] + ra * nx, pos[ia, 1] + ra * ny, nx, ny, tx, ty
+
+
+@njit(inline="always")
+def _record(ci, cf, n, step, mode, ia, ib, c, e, time, x, y, ang, length, stress, strain):
+    """Write crack record n (the columns of :func:`collect_cracks`)."""
+    ci[n, 0] = step
+    ci[n, 1] = mode
+    ci[n, 2] = ia
+    ci[n, 3] = ib
+    ci[n, 4] = c
+    ci[n, 5] = e
+    cf[n, 0] = time
+    cf[n, 1] = x
+    cf[n, 2] = y
+    cf[n, 3] = ang
+    cf[n, 4] = length
+    cf[n, 5] = stress
+    cf[n, 6] = strain
+
+
 @njit
 def _collect_flat_joint_cracks(balls, fj, step, time, stress, strain, ci, cf, n):
-    pos = balls.pos
     for c in range(fj.a.shape[0]):
         if fj.flag[c] == 0:
             continue
         fj.flag[c] = 0
         ia = fj.a[c]
         ib = fj.b[c]
-        dx = pos[ib, 0] - pos[ia, 0]
-        dy = pos[ib, 1] - pos[ia, 1]
-        d = math.sqrt(dx * dx + dy * dy)
-        nx, ny, tx, ty = unit_normal(dx, dy, d)
-        ra, _ = lever_arms(balls.radius[ia], balls.radius[ib], d - balls.radius[ia] - balls.radius[ib])
-        cx = pos[ia, 0] + ra * nx
-        cy = pos[ia, 1] + ra * ny
+        cx, cy, _, _, tx, ty = _contact_frame(balls.pos, balls.radius, ia, ib)
         ang = _direction_deg(tx, ty)
         nr = fj.nr[c]
         le = 2.0 * fj.rbar[c] / nr
@@ -65,27 +88,14 @@ def _collect_flat_joint_cracks(balls, fj, step, time, stress, strain, ci, cf, n)
             if mode == 0:
                 continue
             fj.event[c, e] = 0
-            xi = -fj.rbar[c] + (e + 0.5) * le
-            ci[n, 0] = step
-            ci[n, 1] = mode
-            ci[n, 2] = ia
-            ci[n, 3] = ib
-            ci[n, 4] = c
-            ci[n, 5] = e
-            cf[n, 0] = time
-            cf[n, 1] = cx + xi * tx
-            cf[n, 2] = cy + xi * ty
-            cf[n, 3] = ang
-            cf[n, 4] = le
-            cf[n, 5] = stress
-            cf[n, 6] = strain
+            xi = -fj.rbar[c] + (e + 0.5) * le  # the element's centroid along t
+            _record(ci, cf, n, step, mode, ia, ib, c, e, time, cx + xi * tx, cy + xi * ty, ang, le, stress, strain)
             n += 1
     return n
 
 
 @njit
 def _collect_smooth_joint_cracks(balls, sj, step, time, stress, strain, ci, cf, n):
-    pos = balls.pos
     for c in range(sj.a.shape[0]):
         mode = sj.event[c]
         if mode == 0:
@@ -93,24 +103,9 @@ def _collect_smooth_joint_cracks(balls, sj, step, time, stress, strain, ci, cf, 
         sj.event[c] = 0
         ia = sj.a[c]
         ib = sj.b[c]
-        dx = pos[ib, 0] - pos[ia, 0]
-        dy = pos[ib, 1] - pos[ia, 1]
-        d = math.sqrt(dx * dx + dy * dy)
-        nx, ny, _, _ = unit_normal(dx, dy, d)
-        ra, _ = lever_arms(balls.radius[ia], balls.radius[ib], d - balls.radius[ia] - balls.radius[ib])
-        ci[n, 0] = step
-        ci[n, 1] = mode + SJ_MODE_OFFSET
-        ci[n, 2] = ia
-        ci[n, 3] = ib
-        ci[n, 4] = c
-        ci[n, 5] = 0
-        cf[n, 0] = time
-        cf[n, 1] = pos[ia, 0] + ra * nx
-        cf[n, 2] = pos[ia, 1] + ra * ny
-        cf[n, 3] = _direction_deg(-sj.normal[c, 1], sj.normal[c, 0])
-        cf[n, 4] = sj.area[c]
-        cf[n, 5] = stress
-        cf[n, 6] = strain
+        cx, cy, _, _, _, _ = _contact_frame(balls.pos, balls.radius, ia, ib)
+        ang = _direction_deg(-sj.normal[c, 1], sj.normal[c, 0])  # the plane's t_j
+        _record(ci, cf, n, step, mode + SJ_MODE_OFFSET, ia, ib, c, 0, time, cx, cy, ang, sj.area[c], stress, strain)
         n += 1
     return n
 

@@ -1,6 +1,6 @@
 """UCS against joint dip on the thesis-calibration specimen with one joint, compared with Jaeger's curve.
 
-    python benchmarks/jaeger.py [--dips 0,15,30,40,45,50,55,60] [--speed 5mm/s] [--kn 100GPa/m|scaled] [--coh 1.65MPa]
+    python benchmarks/jaeger.py [--dips 0,15,30,40,45,50,55,60] [--speed 5mm/s] [--kn 100GPa/m|scaled] [--coh 2.7MPa]
                                 [--stiff] [--preset thesis-calibration]
 
 The specimen (seed 1, its preset material) is cut through its centre by one bonded smooth joint at
@@ -13,8 +13,8 @@ The joint's strength: Jaeger's min(joint, intact) treats the blocks as intact (e
 joint's slip; a joint whose curve lies near the intact strength makes the specimen fail through the
 rock below both (tests/test_jaeger.py). The test's curve is least at 0.47-0.49 of its intact UCS; by
 default sj_coh is chosen (after the intact run) so that the curve's least value,
-2 c_j (sqrt(1 + mu_j^2) + mu_j), is the same fraction of this specimen's intact UCS (1.65 MPa on the
-thesis-calibration specimen, whose intact UCS is 18 MPa against the small specimen's 31 MPa);
+2 c_j (sqrt(1 + mu_j^2) + mu_j), is the same fraction of this specimen's intact UCS (2.71 MPa on the
+thesis-calibration specimen, whose intact UCS is 29.5 MPa against the small specimen's 31 MPa);
 ``--coh`` gives it instead (``--coh 3MPa``: the earlier setup, the curve at 0.8-0.9 of the intact).
 
 The joint's stiffness (docs/model.md 2.3, "The joint as a rock joint"): Jaeger's criterion assumes
@@ -24,10 +24,10 @@ stiffness per unit area, W the specimen width, E the rock's modulus). tests/test
 at about 0.08 on the 1 cm wide ``small`` specimen with sj_kn = 100 GPa/m. ``--kn scaled`` keeps
 the same number here, sj_kn = 100 GPa/m x (1 cm / W) (10 GPa/m on the 10 cm specimen: the scale
 effect of rock-joint stiffness, which falls with the joint's length), but the compliant joint lowers
-the jointed specimen's modulus several times over and roughly triples the steps (a run passed 580
-CPU-s unfinished), so it has not been measured at full size. The default is the measured one,
-sj_kn = 100 GPa/m (k_j W / E ~ 0.85): a few percent below the curve, 0.93-0.95 at b = 45-60 deg with
-sj_coh scaled (docs/model.md 6, item 9). ``--kn`` gives any other sj_kn; ``--stiff`` adds runs with
+the jointed specimen's modulus about fivefold and roughly triples the steps (about 700,000, 440 CPU-s
+a run). The default is sj_kn = 100 GPa/m (k_j W / E ~ 0.8), measured at every dip: 0.85-0.91 of the
+curve at b = 40-60 deg, 2026-12-15; ``--kn scaled`` gave 0.95 at 55 deg but 1.12 at 45 deg, where the
+rock failed first with the joint intact (docs/model.md 6, item 9: neither is within 10% everywhere). ``--kn`` gives any other sj_kn; ``--stiff`` adds runs with
 the stiffness of the rock's contacts, sj_kn = fj_emod / (2 R_mean).
 
 Jaeger's strength 2 c_j / ((1 - mu_j cot b) sin 2b) uses c_j = sj_coh sum A / L (the joint's contacts'
@@ -99,7 +99,8 @@ def run_one(spec, params):
     job = run_labtest("ucs", spec, params)
     s = job.summary()
     modes = job.main.sim.cracks["mode"]
-    return {"ucs_pa": s["ucs_pa"], "valid": s["valid"]["ucs_pa"], "stop_reason": s["stop_reason"],
+    return {"ucs_pa": s["ucs_pa"], "sigma_ci_pa": s["sigma_ci_pa"], "valid": s["valid"]["ucs_pa"],
+            "stop_reason": s["stop_reason"],
             "young_pa": s["young_pa"], "steps": s["steps"], "seconds": round(time.perf_counter() - t0, 1),
             "cpu_seconds": round(time.process_time() - c0, 1),
             "smooth_joint_cracks": int(np.sum(modes >= 3)), "flat_joint_cracks": int(np.sum(modes < 3)),

@@ -1,0 +1,115 @@
+"""rockdem.heap: glibc's mmap threshold fixed for specimens of LARGE balls or more; values never change.
+
+Each check runs in a fresh interpreter: the threshold belongs to the process, and the test
+process may already have fixed it (any test with a large System does).
+"""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from rockdem import heap
+
+GLIBC = sys.platform.startswith("linux") and subprocess.run(
+    [sys.executable, "-c", "import ctypes; ctypes.CDLL(None).mallopt"], capture_output=True
+).returncode == 0
+needs_glibc = pytest.mark.skipif(not GLIBC, reason="mallopt is glibc's (not this C library)")
+
+
+def _child(code):
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stdout + r.stderr
+    return json.loads(r.stdout.strip().splitlines()[-1])
+
+
+def test_threshold_maps_every_per_ball_array():
+    assert heap.threshold_for(heap.LARGE - 1) is None  # small specimens: glibc's own threshold
+    for n in (heap.LARGE, 10_030, 32_767, 32_768, 100_092, 1_000_266):
+        t = heap.threshold_for(n)
+        assert heap.SMALLEST <= t <= heap.THRESHOLD
+        assert np.zeros(n).nbytes >= t  # an array of n float64 values (one per ball) is mapped
+    assert heap.threshold_for(10_030) == 80_240
+    assert heap.threshold_for(1_000_266) == heap.THRESHOLD
+
+
+@needs_glibc
+def test_system_fixes_the_threshold_from_large_balls_on_and_it_only_goes_down():
+    got = _child(
+        """
+import json, numpy as np
+from rockdem import System, heap
+def grid(n):
+    k = int(np.ceil(np.sqrt(n)))
+    i = np.arange(n)
+    return np.c_[i % k, i // k] * 2.0e-3, np.full(n, 1.0e-3)
+out = [heap.threshold()]
+for n in (500, heap.LARGE - 1, 10_030, 40_000, 9_000):
+    pos, r = grid(n)
+    System(pos, r, 2600.0)
+    out.append(heap.threshold())
+print(json.dumps(out))
+"""
+    )
+    assert got == [None, None, None, 80_240, 80_240, 72_000]
+
+
+@needs_glibc
+def test_a_freed_temporary_leaves_the_process():
+    """glibc's moving threshold keeps a freed 2 MB block resident (the 2nd of its size); a fixed one unmaps it."""
+    code = """
+import json, sys, numpy as np
+from rockdem import heap
+def rss():
+    with open("/proc/self/statm") as f:
+        return int(f.read().split()[1]) * 4096
+if sys.argv[1] == "fixed":
+    heap.for_balls(10_030)
+m = 2_000_000 // 8
+a = np.ones(m); del a  # a first block: mapped; glibc then raises its moving threshold to its size
+before = rss()
+b = np.ones(m)  # touched: resident
+held = rss() - before
+del b
+print(json.dumps({"held": held, "kept": rss() - before}))
+"""
+    fixed = subprocess.run([sys.executable, "-c", code, "fixed"], capture_output=True, text=True, timeout=120)
+    moving = subprocess.run([sys.executable, "-c", code, "moving"], capture_output=True, text=True, timeout=120)
+    assert fixed.returncode == 0 and moving.returncode == 0, fixed.stderr + moving.stderr
+    fixed, moving = json.loads(fixed.stdout), json.loads(moving.stdout)
+    assert fixed["held"] > 1.5e6 and moving["held"] > 1.5e6
+    assert fixed["kept"] < 0.25e6  # unmapped when freed
+    assert moving["kept"] > 1.5e6  # (the behaviour the module removes: the check can tell the two apart)
+
+
+RUN = """
+import hashlib, json, sys
+import numpy as np
+from rockdem import heap
+if sys.argv[1] == "fixed":
+    heap.map_large_arrays(4096)  # a small system's arrays are mapped too
+sys.path.insert(0, sys.argv[2])
+from helpers import platen_lattice_system
+from rockdem.kernels.jit import set_threads
+set_threads(1)
+sim = platen_lattice_system(speed=2.0)
+sim.run(400)
+h = hashlib.sha256()
+for k, v in sorted(sim.state_dict().items()):
+    h.update(k.encode() + np.ascontiguousarray(v).tobytes())
+print(json.dumps({"threshold": heap.threshold(), "cracks": int(sim.n_cracks), "digest": h.hexdigest()}))
+"""
+
+
+@needs_glibc
+def test_mapped_arrays_give_bit_identical_results():
+    runs = {}
+    for mode in ("fixed", "moving"):
+        r = subprocess.run([sys.executable, "-c", RUN, mode, str(Path(__file__).parent)], capture_output=True, text=True, timeout=300)
+        assert r.returncode == 0, r.stdout + r.stderr
+        runs[mode] = json.loads(r.stdout.strip().splitlines()[-1])
+    assert runs["fixed"]["threshold"] == 4096 and runs["moving"]["threshold"] is None
+    assert runs["fixed"]["digest"] == runs["moving"]["digest"]

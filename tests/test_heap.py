@@ -1,4 +1,4 @@
-"""rockdem.heap: glibc's mmap threshold fixed for specimens of LARGE balls or more; values never change.
+"""rockdem.heap: glibc's mmap threshold is fixed for specimens of LARGE balls or more; values never change.
 
 Each check runs in a fresh interpreter: the threshold belongs to the process, and the test
 process may already have fixed it (any test with a large System does).
@@ -26,18 +26,8 @@ def _child(code):
     return json.loads(r.stdout.strip().splitlines()[-1])
 
 
-def test_threshold_maps_every_per_ball_array():
-    assert heap.threshold_for(heap.LARGE - 1) is None  # small specimens: glibc's own threshold
-    for n in (heap.LARGE, 10_030, 32_767, 32_768, 100_092, 1_000_266):
-        t = heap.threshold_for(n)
-        assert heap.SMALLEST <= t <= heap.THRESHOLD
-        assert np.zeros(n).nbytes >= t  # an array of n float64 values (one per ball) is mapped
-    assert heap.threshold_for(10_030) == 80_240
-    assert heap.threshold_for(1_000_266) == heap.THRESHOLD
-
-
 @needs_glibc
-def test_system_fixes_the_threshold_from_large_balls_on_and_it_only_goes_down():
+def test_system_fixes_the_threshold_from_large_balls_on():
     got = _child(
         """
 import json, numpy as np
@@ -47,14 +37,17 @@ def grid(n):
     i = np.arange(n)
     return np.c_[i % k, i // k] * 2.0e-3, np.full(n, 1.0e-3)
 out = [heap.threshold()]
-for n in (500, heap.LARGE - 1, 10_030, 40_000, 9_000):
+for n in (500, heap.LARGE - 1, heap.LARGE):
     pos, r = grid(n)
     System(pos, r, 2600.0)
     out.append(heap.threshold())
+out.append(heap.map_large_arrays(4096))  # only ever lowered
+out.append(heap.map_large_arrays())
 print(json.dumps(out))
 """
     )
-    assert got == [None, None, None, 80_240, 80_240, 72_000]
+    assert got == [None, None, None, heap.THRESHOLD, 4096, 4096]
+    assert np.zeros(heap.LARGE).nbytes >= heap.THRESHOLD  # from LARGE balls on, a per-ball float64 array is mapped
 
 
 @needs_glibc
@@ -67,7 +60,7 @@ def rss():
     with open("/proc/self/statm") as f:
         return int(f.read().split()[1]) * 4096
 if sys.argv[1] == "fixed":
-    heap.for_balls(10_030)
+    heap.for_balls(heap.LARGE)
 m = 2_000_000 // 8
 a = np.ones(m); del a  # a first block: mapped; glibc then raises its moving threshold to its size
 before = rss()

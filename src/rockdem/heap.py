@@ -6,41 +6,35 @@ After the first few temporaries of a large specimen are freed, the next ones (0.
 at 1e4 - 1e6 balls) come from the heap, and a freed heap block stays resident: the process's
 peak then counts every temporary that was ever alive, not the most alive at once.
 
-:func:`for_balls` fixes the threshold (fixing it switches the raising off) at
-:func:`threshold_for` n balls: the size of an array of n float64 values (8 n bytes), at most
-:data:`THRESHOLD`, so that the per-ball and per-joint arrays and their temporaries are mapped
-when made and unmapped when freed. Below :data:`LARGE` balls nothing is set (glibc's own
-moving threshold, 128 KiB at first): a per-ball array is then under 64 KiB, and mapping such
-small blocks would cost page faults for little memory. Measured by benchmarks/memory.py at
-1e4 balls (10,030; the peak above the baseline of loading, building and running): 1,090 bytes
-per ball with glibc's moving threshold, 958 with 256 KiB fixed, 847-856 with 32-64 KiB
-(docs/performance.md). Only the memory layout changes, never a value. Called by System,
-genesis and specimen loading; a no-op where the C library has no ``mallopt`` (not glibc).
+:func:`map_large_arrays` fixes the threshold at :data:`THRESHOLD` (fixing it switches the
+raising off): larger arrays are mapped when made and unmapped when freed. Only the memory
+layout changes, never a value. Called for specimens of :data:`LARGE` balls or more (System,
+genesis, loading); a no-op where the C library has no ``mallopt`` (not glibc).
+
+*Why not below LARGE* (measured, docs/performance.md "Memory"): a mapped block costs a page
+fault for every page each time it is made, a heap block that is reused costs none. At 1e4
+balls a threshold fixed at the size of a per-ball array (80 kB) brings the peak of loading,
+building and running (benchmarks/memory.py) from about 1,080 to 810 bytes per ball, but the
+lab tests of the ~11,500-ball stand-in specimen, whose snapshots and measurements make
+per-ball temporaries all the time, take 14 times the page faults (34,000 instead of 2,400 in
+6,000 steps of direct tension) and were 4-6% slower, genesis at 1e4 balls 2-3%. Where the
+memory of such a specimen matters more than its speed, call :func:`map_large_arrays` first.
 """
 
 import ctypes
 import sys
 
 M_MMAP_THRESHOLD = -3  # glibc's mallopt parameter
-THRESHOLD = 256 * 1024  # [bytes]: the largest threshold set (an array of 32,768 float64 values)
-SMALLEST = 64 * 1024  # [bytes]: the smallest threshold set (an array of 8,192 float64 values)
-LARGE = SMALLEST // 8  # [balls]: from here on the threshold is fixed
+THRESHOLD = 256 * 1024  # [bytes]: an array of 32,768 float64 values
+LARGE = 32_768  # [balls]: per-ball arrays of float64 are larger than THRESHOLD from here on
 
 _state = {"threshold": None, "unsupported": False}
-
-
-def threshold_for(n):
-    """The mmap threshold [bytes] for a specimen of ``n`` balls: min(8 n, THRESHOLD), or None below LARGE balls."""
-    n = int(n)
-    return min(8 * n, THRESHOLD) if n >= LARGE else None
 
 
 def map_large_arrays(threshold=THRESHOLD):
     """Fix glibc's mmap threshold at ``threshold`` bytes unless it is already fixed at that or lower.
 
-    The threshold only goes down in a process (a larger specimen after a smaller one keeps the
-    smaller threshold: more blocks mapped, none kept). Returns the threshold now fixed [bytes],
-    or None where it cannot be set (not glibc).
+    Returns the threshold now fixed [bytes], or None where it cannot be set (not glibc).
     """
     cur = _state["threshold"]
     if _state["unsupported"] or (cur is not None and cur <= threshold):
@@ -59,12 +53,11 @@ def map_large_arrays(threshold=THRESHOLD):
 
 
 def threshold():
-    """The mmap threshold this module fixed [bytes], or None (not fixed: glibc's moving threshold, or not glibc)."""
+    """The mmap threshold fixed in this process [bytes], or None (glibc's moving threshold, or not glibc)."""
     return _state["threshold"]
 
 
 def for_balls(n):
-    """:func:`map_large_arrays` at :func:`threshold_for` ``n`` balls (nothing below LARGE balls)."""
-    t = threshold_for(n)
-    if t is not None:
-        map_large_arrays(t)
+    """:func:`map_large_arrays` when ``n`` balls make arrays beyond the threshold (n >= LARGE)."""
+    if n >= LARGE:
+        map_large_arrays()

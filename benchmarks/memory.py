@@ -2,7 +2,7 @@
 
     python benchmarks/memory.py make N spec.h5      # genesis of about N balls (as scaling.py), saved
     python benchmarks/memory.py run spec.h5         # load it, build the System, 2 platens, run
-    [--steps 300] [--json] [--tracemalloc] [--keep-specimen]
+    [--steps 300] [--json] [--tracemalloc] [--keep-specimen] [--warm-io]
 
 Each stage is timed and metered: ``start`` and ``end`` (the resident memory when it starts and
 ends), ``peak`` (the highest resident memory while it ran: Linux's VmHWM, reset at each stage
@@ -12,16 +12,24 @@ arrays to tracemalloc, Numba's own allocations are not seen). All are bytes per 
 the **baseline**: the process after its imports and the JIT warm-up, before the specimen is
 made or read. Stages nest (a stage's peak includes its inner stages'); the wrapped functions
 are those named in the rows. The last line gives the process's peak (ru_maxrss) in total and
-above the baseline. Linux only.
+above the baseline. ``--warm-io``: the baseline is taken after the warm-up specimen has also
+been saved, loaded, moved into its System and run (``run``; ``make``: saved and loaded) and
+what it freed has been given back (glibc's ``malloc_trim``, so the specimen cannot reuse it),
+so that what a process pays once whatever the size (the HDF5 library's code pages, first-call
+caches) is in the baseline and not counted per ball: at 1e3 balls those one-time costs are
+most of the increment. Linux (glibc) only.
 """
 
 import argparse
 import contextlib
+import ctypes
 import functools
+import gc
 import json
 import math
 import resource
 import sys
+import tempfile
 import time
 import tracemalloc
 from pathlib import Path
@@ -196,6 +204,23 @@ def run(path, steps, threads, meter, keep_specimen=False):
     return sim.n
 
 
+def _warm_io(spec, run_it, steps, threads):
+    """The warm-up specimen saved and loaded again (and, with ``run_it``, run as ``run`` runs a specimen)."""
+    from scaling import run_specimen
+
+    from rockdem.io.specimen_file import load_specimen, save_specimen
+
+    with tempfile.TemporaryDirectory() as d:
+        path = Path(d) / "warm.h5"
+        save_specimen(spec, path)
+        if run_it:
+            run_specimen(path, steps, 1, threads)
+        else:
+            load_specimen(path)
+    gc.collect()
+    ctypes.CDLL(None).malloc_trim(0)  # what the warm-up freed leaves the heap: the specimen cannot reuse it
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="benchmarks/memory.py", description=__doc__.splitlines()[0])
     ap.add_argument("what", choices=("make", "run"))
@@ -204,6 +229,8 @@ def main(argv=None):
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--tracemalloc", action="store_true")
+    ap.add_argument("--warm-io", action="store_true", help="the baseline after a round trip of the warm-up "
+                    "specimen (save, load and, for run, System and steps): one-time costs are not counted per ball")
     ap.add_argument("--keep-specimen", action="store_true", help="run: Specimen.to_system, the specimen kept "
                     "(as a lab test keeps it), instead of Specimen.into_system")
     a = ap.parse_args(argv)
@@ -214,7 +241,10 @@ def main(argv=None):
 
     set_threads(a.threads)
     warm_jit_cache()
-    make_specimen("small", seed=1, overrides={"width": 0.02, "height": 0.04})  # JIT warm-up of genesis
+    warm = make_specimen("small", seed=1, overrides={"width": 0.02, "height": 0.04})  # JIT warm-up of genesis
+    if a.warm_io:
+        _warm_io(warm, a.what == "run", a.steps, a.threads)
+    del warm
     meter = Meter(a.tracemalloc)
     if a.what == "make":
         _genesis_stages(meter)

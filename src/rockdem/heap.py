@@ -11,14 +11,15 @@ raising off): larger arrays are mapped when made and unmapped when freed. Only t
 layout changes, never a value. Called for specimens of :data:`LARGE` balls or more (System,
 genesis, loading); a no-op where the C library has no ``mallopt`` (not glibc).
 
-*Why not below LARGE* (measured, docs/performance.md "Memory"): a mapped block costs a page
-fault for every page each time it is made, a heap block that is reused costs none. At 1e4
-balls a threshold fixed at the size of a per-ball array (80 kB) brings the peak of loading,
-building and running (benchmarks/memory.py) from about 1,080 to 810 bytes per ball, but the
-lab tests of the ~11,500-ball stand-in specimen, whose snapshots and measurements make
-per-ball temporaries all the time, take 14 times the page faults (34,000 instead of 2,400 in
-6,000 steps of direct tension) and were 4-6% slower, genesis at 1e4 balls 2-3%. Where the
-memory of such a specimen matters more than its speed, call :func:`map_large_arrays` first.
+*Why not below LARGE* (measured 2026-12-15, docs/performance.md "Memory"): a mapped block
+costs a page fault for every page each time it is made, a reused heap block none. At 1e4
+balls a threshold fixed at the size of a per-ball array (80 kB) brought the peak of loading,
+building and running (benchmarks/memory.py --warm-io) from 1,069-1,090 to 807-823 bytes per
+ball, but the lab tests of the ~11,500-ball stand-in specimen, whose snapshots and
+measurements make per-ball temporaries all the time, took 14 times the page faults (34,000
+instead of 2,400 in 6,000 steps of direct tension: 2.17-2.21 s against 2.09 s on an idle
+machine) and genesis at 1e4 balls 3-6 times (2.50-2.53 s against 2.46 s). Where the memory
+of such a specimen matters more than its speed, call ``map_large_arrays(8 * n)`` first.
 """
 
 import ctypes

@@ -183,3 +183,48 @@ def test_joints_installed_in_any_order_and_batches_are_the_same(spec):
         assert np.array_equal(one.fj_params[k], two.fj_params[k]), k
     p, r, a, b = spec.positions, spec.radius, one.fj.a, one.fj.b
     assert np.array_equal(one.fj.gc0, np.linalg.norm(p[b] - p[a], axis=1) - r[a] - r[b])
+
+
+def test_flat_joints_installed_with_a_saved_state(spec):
+    """add_flat_joints(state=...) is the joints installed as new and their state written over afterwards (what
+    Specimen.to_system did before), bit for bit: taken over (take_state), copied, in another order, or wider
+    than fj_nr (the extra elements dropped); only for a System's first flat joints."""
+    from rockdem.engine import System
+
+    def system():
+        return System(spec.positions, spec.radius, spec.density, lin_emod=spec.lin_emod,
+                      lin_kratio=spec.lin_kratio, lin_fric=spec.lin_fric)  # fmt: skip
+
+    rng = np.random.default_rng(7)
+    k = spec.n_bonds
+    state = {"gc0": spec.gc0 + 1e-6 * rng.random(k), "dth0": rng.normal(0.0, 1e-3, k),
+             "bonded": (rng.random((k, 4)) < 0.7).astype(np.uint8), "fse": rng.normal(0.0, 1e3, (k, 4))}  # fmt: skip
+    mat = {n: v for n, v in spec.fj_params.items()}
+    for nr in (4, 3):
+        p = {**mat, "fj_nr": nr}
+        want = system()
+        want.add_flat_joints(spec.pairs, **p)  # the joints as new, then their state written over
+        want.fj.gc0[:] = state["gc0"]
+        want.fj.dth0[:] = state["dth0"]
+        want.fj.bonded[:] = state["bonded"][:, :nr]
+        want.fj.fse[:] = state["fse"][:, :nr]
+        taken = {n: v.copy() for n, v in state.items()}
+        perm = rng.permutation(k)
+        ways = {"copied": (spec.pairs, state, False, p), "taken": (spec.pairs, taken, True, p),
+                "shuffled": (spec.pairs[perm][:, ::-1], {n: v[perm] for n, v in state.items()}, False,
+                             {n: v[perm] if np.ndim(v) else v for n, v in p.items()})}  # fmt: skip
+        for way, (pairs, st, take, params) in ways.items():
+            got = system()
+            got.add_flat_joints(pairs, state=st, take_state=take, **params)
+            for name in want.fj._fields:
+                x, y = getattr(want.fj, name), getattr(got.fj, name)
+                assert x.dtype == y.dtype and np.array_equal(x, y), (nr, way, name)
+            if way == "taken":
+                assert np.shares_memory(got.fj.fse, taken["fse"]) == (nr == 4)  # (k, 4) is the System's layout
+            else:
+                assert not np.shares_memory(got.fj.fse, st["fse"])
+    again = system()
+    again.add_flat_joints(spec.pairs[:10], **{n: v[:10] for n, v in mat.items()})
+    with pytest.raises(ValueError, match="first flat joints"):
+        again.add_flat_joints(spec.pairs[10:], state={n: v[10:] for n, v in state.items()},
+                              **{n: v[10:] for n, v in mat.items()})  # fmt: skip

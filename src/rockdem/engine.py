@@ -56,9 +56,13 @@ def _empty_fj(n):
     return _make_fj(np.zeros(0, np.int64), np.zeros(0, np.int64), n, 1)
 
 
-def _make_fj(a, b, n, nrmax):
-    """Flat-joint arrays for sorted pairs (a, b), parameters zero, all elements unbonded."""
+def _make_fj(a, b, n, nrmax, given=None):
+    """Flat-joint arrays for sorted pairs (a, b), parameters zero, all elements unbonded.
+
+    ``given``: {name: array} used as those fields instead of new zeros (gc0, dth0, bonded, fse).
+    """
     f = a.size
+    given = given or {}
     z = lambda: np.zeros(f)  # noqa: E731
     row, tstart, tidx = S.csr_transpose(a, b, n)
     return S.FlatJoints(
@@ -73,15 +77,15 @@ def _make_fj(a, b, n, nrmax):
         rbar=z(),
         le=z(),
         nr=np.zeros(f, np.int64),
-        gc0=z(),
-        dth0=z(),
+        gc0=given["gc0"] if "gc0" in given else z(),
+        dth0=given["dth0"] if "dth0" in given else z(),
         active=np.ones(f, np.uint8),
         intact=np.zeros(f, np.uint8),
         lkn=z(),
         lks=z(),
         lmu=z(),
-        bonded=np.zeros((f, nrmax), np.uint8),
-        fse=np.zeros((f, nrmax)),
+        bonded=given["bonded"] if "bonded" in given else np.zeros((f, nrmax), np.uint8),
+        fse=given["fse"] if "fse" in given else np.zeros((f, nrmax)),
         fs1=np.zeros(f),
         event=np.zeros((f, nrmax), np.int8),
         flag=np.zeros(f, np.uint8),
@@ -135,6 +139,21 @@ def _merged_pairs(old_a, old_b, a, b, n, kind):
         i = int(np.argmax(same))
         raise ValueError(f"pairs: {[int(sa[i]), int(sb[i])]} is given twice or already has a {kind} joint")
     return all_a, all_b, order
+
+
+def _state_taken(state, order, f, nrmax, take):
+    """The ``state`` arrays that can be the System's own as they are (only with ``take`` and the pairs in order)."""
+    if not take or order is not None:
+        return {}
+    want = {"gc0": ((f,), np.float64), "dth0": ((f,), np.float64), "bonded": ((f, nrmax), np.uint8),
+            "fse": ((f, nrmax), np.float64)}  # fmt: skip
+    out = {}
+    for name, (shape, dtype) in want.items():
+        a = state[name]
+        if (isinstance(a, np.ndarray) and a.shape == shape and a.dtype == dtype and a.flags.c_contiguous
+                and a.flags.writeable and a.flags.owndata):  # fmt: skip
+            out[name] = a
+    return out
 
 
 def _take(arr, order):
@@ -444,13 +463,20 @@ class System:
             self._apply_sj_params()
         self._stale = True
 
-    def add_flat_joints(self, pairs, **params):
+    def add_flat_joints(self, pairs, state=None, take_state=False, **params):
         """Install flat joints between ball pairs (k, 2), all elements bonded.
 
         ``params``: the fj_* parameters (scalars, unit strings or one value per
         pair; see rockdem.model.params.FLAT_JOINT). Installation records
         the current gap g_c0 and relative rotation, so a new joint carries no force.
         A pair that already has a joint (flat or smooth) raises ValueError.
+
+        ``state`` (a saved specimen's joints, for the first joints of a System only): {"gc0": (k,),
+        "dth0": (k,), "bonded": (k, r), "fse": (k, r)} in the order of ``pairs``, installed instead of
+        the gaps and rotations now and all elements bonded (elements beyond min(r, fj_nr max) unbonded,
+        zero shear). With ``take_state`` an array already in the System's layout (same shape and dtype,
+        C-contiguous, writable, owning its data) becomes the System's own, not a copy: the caller gives
+        it up (Specimen.into_system: no full-size temporaries, docs/performance.md "Memory").
         """
         pairs = np.asarray(pairs, np.int64).reshape(-1, 2)
         k = pairs.shape[0]
@@ -471,13 +497,25 @@ class System:
                 raise ValueError(f"pairs: {[int(a[i]), int(b[i])]} already has a smooth joint")
         old = self.fj
         nold = old.a.size
+        if state is not None and nold:
+            raise ValueError("state: only for the first flat joints of a System")
         all_a, all_b, order = _merged_pairs(old.a, old.b, a, b, self.n, "flat")
         nrmax = int(max(old.bonded.shape[1], p["fj_nr"].max() if k else 1))
-        fj = _make_fj(_take(all_a, order), _take(all_b, order), self.n, nrmax)
+        taken = _state_taken(state, order, k, nrmax, take_state) if state is not None else {}
+        fj = _make_fj(_take(all_a, order), _take(all_b, order), self.n, nrmax, taken)
         del all_a, all_b
         pos, rad, th = self.balls.pos, self.balls.radius, self.balls.theta
-        new_bonded = np.arange(nrmax)[None, :] < p["fj_nr"][:, None]
-        if order is None:  # the pairs keep their order: fill the new arrays in place, without temporaries
+        if state is not None:  # (nold == 0) the saved state, taken over or copied (permuted when out of order)
+            for name in ("gc0", "dth0"):
+                if name not in taken:
+                    getattr(fj, name)[:] = _take(np.asarray(state[name], np.float64).reshape(k), order)
+            for name in ("bonded", "fse"):
+                if name not in taken:
+                    arr = np.asarray(state[name]).reshape(k, -1)
+                    r = min(nrmax, arr.shape[1])
+                    getattr(fj, name)[:, :r] = _take(arr[:, :r], order)
+        elif order is None:  # the pairs keep their order: fill the new arrays in place, without temporaries
+            new_bonded = np.arange(nrmax)[None, :] < p["fj_nr"][:, None]
             fj.bonded[:nold, : old.bonded.shape[1]] = old.bonded
             fj.bonded[nold:] = new_bonded
             fj.fse[:nold, : old.fse.shape[1]] = old.fse
@@ -486,7 +524,9 @@ class System:
             fj.dth0[:nold] = old.dth0
             np.subtract(th[b], th[a], out=fj.dth0[nold:])
             fj.active[:nold] = old.active
+            del new_bonded
         else:
+            new_bonded = np.arange(nrmax)[None, :] < p["fj_nr"][:, None]
             bonded = np.zeros((nold + k, nrmax), np.uint8)
             fse = np.zeros((nold + k, nrmax))
             bonded[:nold, : old.bonded.shape[1]] = old.bonded
@@ -498,7 +538,8 @@ class System:
             fj.gc0[:] = np.concatenate([old.gc0, _gaps(pos, rad, a, b)])[order]
             fj.dth0[:] = np.concatenate([old.dth0, th[b] - th[a]])[order]
             fj.active[:] = np.concatenate([old.active, np.ones(k, np.uint8)])[order]
-        del new_bonded, a, b, pairs
+            del new_bonded
+        del a, b, pairs
         self.fj_params = {
             name: compact(_take(np.concatenate([self.fj_params.get(name, np.zeros(0, arr.dtype)), arr])
                                 if nold else arr, order))

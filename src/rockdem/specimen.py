@@ -22,13 +22,6 @@ def _buffer(a):
     return memoryview(a.reshape(-1).view(np.uint8)) if a.size else b""
 
 
-def _fits(arr, like):
-    """Whether ``arr`` can stand in for the System's array ``like``: same shape and dtype, C-contiguous, writable."""
-    a = np.asarray(arr)
-    return (a.shape == like.shape and a.dtype == like.dtype and a.flags.c_contiguous and a.flags.writeable
-            and a.flags.owndata)  # fmt: skip
-
-
 @dataclass
 class Specimen:
     """Geometry and bonds of a specimen (SI units, unit thickness).
@@ -184,22 +177,10 @@ class Specimen:
         if move:  # the System holds copies of these (or shares them): drop the specimen's references
             for name in ("positions", "radius", "density", "theta", "lin_emod", "lin_kratio", "lin_fric", "pairs"):
                 setattr(self, name, None)
-        sim.add_flat_joints(pairs, **{k: v for k, v in self.fj_params.items() if k in FLAT_JOINT})
-        del pairs
-        fj = sim.fj  # pairs are sorted (a < b), as stored
-        if move and _fits(self.gc0, fj.gc0) and _fits(self.dth0, fj.dth0):
-            sim.fj = fj = fj._replace(gc0=self.gc0, dth0=self.dth0)
-        else:
-            fj.gc0[:] = self.gc0
-            fj.dth0[:] = self.dth0
-        if move and _fits(self.bonded, fj.bonded) and _fits(self.fse, fj.fse):
-            sim.fj = fj = fj._replace(bonded=self.bonded, fse=self.fse)  # the System's zeros were never touched
-        else:
-            r = min(fj.bonded.shape[1], self.bonded.shape[1])
-            fj.bonded[:] = 0
-            fj.bonded[:, :r] = self.bonded[:, :r]
-            fj.fse[:] = 0.0
-            fj.fse[:, :r] = self.fse[:, :r]
+        state = {"gc0": self.gc0, "dth0": self.dth0, "bonded": self.bonded, "fse": self.fse}
+        sim.add_flat_joints(pairs, state=state, take_state=move,  # moved: never allocated twice, never computed
+                            **{k: v for k, v in self.fj_params.items() if k in FLAT_JOINT})  # fmt: skip
+        del pairs, state
         if move:
             self.gc0 = self.dth0 = self.bonded = self.fse = None
         if self.n_smooth:

@@ -49,7 +49,7 @@ def _check_points(name, value, n=None):
 
 def _empty_servos():
     i, f = lambda: np.zeros(0, np.int64), lambda: np.zeros(0)  # noqa: E731
-    return S.Servos(i(), i(), f(), f(), f(), i(), i(), f(), f(), np.zeros(0, np.uint8), f(), f(), f(), f())
+    return S.Servos(i(), i(), f(), f(), f(), i(), i(), f(), f(), np.zeros(0, np.uint8), f(), f(), f(), f(), f(), f())
 
 
 def _empty_fj(n):
@@ -392,7 +392,8 @@ class System:
                 raise ValueError(f"length: {length!r} must be > 0")
         wall_at = 0.5 * (self.walls.p0[wall, axis] + self.walls.p1[wall, axis])
         sign = 1.0 if float(self.balls.pos[:, axis].mean()) >= wall_at else -1.0
-        row = (wall, axis, sign, target, float(alpha), la, lb, fixed, vmax, 1, 0.0, 0.0, float(integral_steps), 0.0)
+        row = (wall, axis, sign, target, float(alpha), la, lb, fixed, vmax, 1, 0.0, 0.0, float(integral_steps), 0.0,
+               0.0, 0.0)
         sv = self.servos
         keep = sv.wall != wall
         self.servos = S.Servos(*(np.ascontiguousarray(np.append(a[keep], np.asarray([v], a.dtype)))
@@ -409,6 +410,26 @@ class System:
         """{wall: stress [Pa] measured by its servo in the last step} (compression positive)."""
         sv = self.servos
         return {int(w): float(v) for w, v in zip(sv.wall, sv.stress, strict=True)}
+
+    def servo_mean_stress(self, reset=True):
+        """{wall: its servo's mean stress [Pa] over the steps since the last reset} (compression positive).
+
+        The mean of the per-step stress sigma of :attr:`servo_stress` over those steps (the sums
+        of :mod:`rockdem.kernels.servo`); a servo that has not stepped since (or is inactive)
+        gives its last stress. ``reset``: start the next interval here.
+        """
+        sv = self.servos
+        out = {}
+        for w, last, total, n in zip(sv.wall, sv.stress, sv.stress_sum, sv.stress_steps, strict=True):
+            out[int(w)] = float(total / n) if n > 0 else float(last)
+        if reset:
+            self.reset_servo_means()
+        return out
+
+    def reset_servo_means(self):
+        """Start a new averaging interval for every servo (:meth:`servo_mean_stress`)."""
+        self.servos.stress_sum[:] = 0.0
+        self.servos.stress_steps[:] = 0.0
 
     def fix_balls(self, ids, velocity=None, omega=0.0, fix_rotation=True):
         """Prescribe the velocity [m/s] (and rotation rate [rad/s]) of balls ``ids``."""
@@ -858,7 +879,7 @@ class System:
         self.wc = get("wc", S.WallContacts)
         if "servo/wall" in state:
             sv = {f: np.array(state[f"servo/{f}"]) for f in S.Servos._fields if f"servo/{f}" in state}
-            for f in ("isteps", "integ"):  # older checkpoints: proportional servos
+            for f in ("isteps", "integ", "stress_sum", "stress_steps"):  # older checkpoints: proportional servos, no sums
                 sv.setdefault(f, np.zeros(sv["wall"].size))
             self.servos = S.Servos(**sv)
         else:

@@ -151,6 +151,8 @@ Servos = namedtuple(
         "gain",  # (S,) the gain G used in the last step [m/s/Pa] (inf: no contact on the wall)
         "isteps",  # (S,) integral time T_i in steps (0: proportional only; docs/model.md 7.3)
         "integ",  # (S,) the integral term u: the wall velocity the servo has learnt the specimen needs [m/s]
+        "stress_sum",  # (S,) sum of the wall stress over the steps since the last reset [Pa] (interval means)
+        "stress_steps",  # (S,) the steps in ``stress_sum`` (float)
     ],
 )
 

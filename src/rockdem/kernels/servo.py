@@ -17,6 +17,10 @@ into the specimen), after the wall reactions of the step are known:
   u += G (sigma - sigma_3) / T_i each step, kept within |u| <= vmax. A specimen that pushes
   the wall at a steady speed v_w leaves a proportional servo the error v_w / G; u learns
   v_w instead, and the error decays over about T_i steps.
+- the interval sums: ``stress_sum`` += sigma and ``stress_steps`` += 1 every step of an active
+  servo, so sum / steps is the mean wall stress over the steps since the reader last reset
+  them (:meth:`rockdem.engine.System.servo_mean_stress`; the biaxial test's sample-interval
+  mean, docs/model.md 7.3). They do not feed back into the velocity.
 
 The velocity is used by the wall motion of the same step (:func:`.integrate.move_walls`).
 """
@@ -60,3 +64,5 @@ def servo_walls(walls, wc, sv, dt):
         walls.vel[w, ax] = -sign * v
         sv.stress[s] = sigma
         sv.gain[s] = g
+        sv.stress_sum[s] += sigma
+        sv.stress_steps[s] += 1.0

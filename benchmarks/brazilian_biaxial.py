@@ -30,8 +30,8 @@ KEYS = {
     "brazilian": ("brazilian_pa", "force_peak_n", "strain_at_peak", "first10_r_over_d", "first5pct_r_over_d",
                   "cracks_centre_at_peak", "split_from_centre"),
     "biaxial": ("peak_deviatoric_pa", "sigma1_at_peak_pa", "young_pa", "poisson", "strain_at_peak",
-                "lateral_stress_error_pre_peak", "lateral_stress_error_max", "dilatancy_onset_strain", "consolidated",
-                "consolidation_steps"),
+                "lateral_stress_error_pre_peak", "lateral_stress_error_max", "lateral_stress_error_pre_peak_instant",
+                "lateral_stress_error_max_instant", "dilatancy_onset_strain", "consolidated", "consolidation_steps"),
 }  # fmt: skip
 PRESET = {"brazilian": "thesis-calibration-disk", "biaxial": "thesis-calibration"}
 

@@ -127,6 +127,67 @@ def test_servo_checks_and_state():
     np.testing.assert_array_equal(again.servos.stress, sim.servos.stress)
 
 
+def test_the_interval_mean_of_an_oscillating_wall_stress_is_its_mean():
+    """Balls held and driven in a triangle wave against a (nearly) still servo wall: the wall stress is K d / L,
+    d the overlap, so over whole periods its mean is the stress at the mean overlap, while the last step's stress
+    is at one end of the swing. The kernel's interval sums give the mean of the per-step stresses; the reset starts
+    a new interval (docs/model.md 7.3, "What the lateral stress is")."""
+    k, length, d0, amp, half = 10 * 2 * 10e9, 0.02, 1e-7, 4e-8, 25  # K [N/m], L [m], overlaps [m], steps
+    sim = held_row(0.5, overlap=d0 - amp, max_speed=1e-12)  # the wall moves < 1e-17 m in the whole test
+    vb = 2 * amp / (half * 1e-7)  # balls up and down by 2 amp over each half period
+    sim.servo_mean_stress()  # no steps yet: the last stress (0), and the interval starts here
+    per_step = []
+    for _ in range(4):  # two periods, starting at the bottom of the swing
+        for v in (vb, -vb):
+            sim.fix_balls(np.arange(10), velocity=(0.0, v))
+            for _ in range(half):
+                sim.run(1)
+                per_step.append(sim.servos.stress[0])
+    mean = sim.servo_mean_stress()[0]
+    assert mean == pytest.approx(np.mean(per_step), rel=1e-12)  # the sums are of every step
+    assert mean == pytest.approx(k * d0 / length, rel=1e-6)  # the mean overlap d0 (a whole number of periods)
+    last = k * (d0 - amp + 2 * amp / half) / length  # the last step's force: one step above the swing's bottom
+    assert per_step[-1] == pytest.approx(last, rel=1e-6) and abs(mean / last - 1) > 0.5
+    assert sim.servos.stress_steps[0] == 0.0 and sim.servos.stress_sum[0] == 0.0  # reset by the read
+    sim.run(3)
+    sim.servo_mean_stress(reset=False)
+    assert sim.servos.stress_steps[0] == 3.0  # not reset
+
+
+def test_biaxial_samples_the_mean_of_every_step_of_each_interval():
+    """The series' side-wall means are the means of the servo's per-step stresses over each sample interval (read
+    one step at a time), the first interval starting at the end of the consolidation; the instantaneous columns
+    are the last step's."""
+    spec = make_preset_specimen("hex-lattice", overrides={"width": "3mm", "height": "6mm"})
+    job = make_job("biaxial", spec, {"confining": "1MPa", "speed": "20mm/s", "sample_every": 7, "max_steps": 3000},
+                   {"fj_ten": "1GPa", "fj_coh": "1GPa"})  # fmt: skip
+    t = job.main
+    sim, run, steps = t.sim, t.sim.run, []
+
+    def one_at_a_time(n):
+        for _ in range(int(n)):
+            run(1)
+            if t.series["step"]:  # the axial loading (consolidation: no samples yet)
+                steps.append((sim.step, *(sim.servo_stress[t.geom[k]] for k in ("left_wall", "right_wall"))))
+
+    sim.run = one_at_a_time
+    job.run()
+    s, per = t.series_arrays(), np.array(steps)
+    assert s["step"].size > 50 and s["step"][0] == t.geom["consolidation_steps"]
+    assert s["stress_left_mean"][0] == s["stress_left"][0]  # row 0: nothing averaged yet
+    for i in range(1, s["step"].size):
+        block = per[(per[:, 0] > s["step"][i - 1]) & (per[:, 0] <= s["step"][i])]
+        assert block.shape[0] == s["step"][i] - s["step"][i - 1]
+        assert s["stress_left_mean"][i] == pytest.approx(block[:, 1].mean(), rel=1e-12)
+        assert s["stress_right_mean"][i] == pytest.approx(block[:, 2].mean(), rel=1e-12)
+        assert s["stress_left"][i] == block[-1, 1] and s["stress_right"][i] == block[-1, 2]
+    dev = np.maximum(abs(s["stress_left_mean"] - 1e6), abs(s["stress_right_mean"] - 1e6))
+    np.testing.assert_array_equal(s["lateral_stress_deviation_mean"], dev)
+    out, inst = job.summary(), np.maximum(abs(s["stress_left"] - 1e6), abs(s["stress_right"] - 1e6))
+    assert out["lateral_stress_error_max"] == dev.max() / 1e6  # the 1% rule reads the interval means
+    assert out["lateral_stress_error_max_instant"] == inst.max() / 1e6  # and the last steps' are reported
+
+
 # ------------------------------------------------------------------ elastic biaxial on the lattice
 def test_hex_lattice_biaxial_elastic_constants():
     spec = make_preset_specimen("hex-lattice")
@@ -136,6 +197,7 @@ def test_hex_lattice_biaxial_elastic_constants():
     ks = kn / float(spec.fj_params["fj_kratio"][0])
     assert job.main.sim.n_cracks == 0 and out["consolidated"]
     assert out["lateral_stress_error_max"] < 0.01 and out["valid"]["lateral_stress_error_max"]
+    assert out["lateral_stress_error_max_instant"] < 0.01  # elastic: the last step's stress is held as well
     s = job.main.series_arrays()
     np.testing.assert_allclose(s["stress_deviatoric"], s["stress_platen"] - s["stress_lateral"], rtol=0, atol=1.0)
     assert abs(s["stress_lateral"][0] / 2e6 - 1) <= 0.01  # consolidated to sigma_3 within 1%

@@ -25,6 +25,7 @@ CIRCLE = "src/rockdem/measure/circle.py"
 CAL = "src/rockdem/studies/calibrate.py"
 PRIOR = "src/rockdem/studies/prior.py"
 SERVO = "src/rockdem/kernels/servo.py"
+BIAX = "src/rockdem/labtests/biaxial.py"
 LAWS = "src/rockdem/kernels/laws.py"
 FORCES = "src/rockdem/kernels/forces.py"
 INTEGRATE = "src/rockdem/kernels/integrate.py"
@@ -196,6 +197,17 @@ MUTATIONS = [
     Mutation("servo-integral-sign", "a servo integral term that unlearns the velocity the specimen needs",
              ((SERVO, "sv.integ[s] + v / sv.isteps[s]", "sv.integ[s] - v / sv.isteps[s]"),),
              ("tests/test_biaxial.py::test_following_a_moving_specimen",), "issue 11"),
+    Mutation("servo-mean-last-step", "the servo's interval mean of the wall stress taken from the last step alone",
+             ((SERVO, "sv.stress_sum[s] += sigma", "sv.stress_sum[s] = sigma"),
+              (SERVO, "sv.stress_steps[s] += 1.0", "sv.stress_steps[s] = 1.0")),
+             ("tests/test_biaxial.py::test_the_interval_mean_of_an_oscillating_wall_stress_is_its_mean",
+              "tests/test_biaxial.py::test_biaxial_samples_the_mean_of_every_step_of_each_interval"), "issue 11"),
+    Mutation("biaxial-mean-not-reset", "the biaxial sample's wall-stress mean not restarted at each sample",
+             ((BIAX, "sim.servo_mean_stress(reset=True)", "sim.servo_mean_stress(reset=False)"),),
+             ("tests/test_biaxial.py::test_biaxial_samples_the_mean_of_every_step_of_each_interval",), "issue 11"),
+    Mutation("biaxial-rule-on-instant", "the biaxial 1% rule read from the last step's wall stress, not the mean",
+             ((BIAX, 'in s else inst\n', 'in s else inst\n        dev = inst\n'),),
+             ("tests/test_biaxial.py::test_biaxial_samples_the_mean_of_every_step_of_each_interval",), "issue 11"),
     Mutation("calibration-no-backoff", "a joint-mode calibration that stops at the first invalid simulation",
              ((CAL, "MAX_BACKOFFS = 3 ", "MAX_BACKOFFS = 0 "),),
              (f"{T_CAL}::test_joint_mode_backs_off_from_a_step_that_gave_an_invalid_property",), "issue 11"),

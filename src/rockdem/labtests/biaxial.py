@@ -15,8 +15,9 @@ stress sigma = F / (L t) follows the target, L the current separation of the oth
    samples; never past ``max_steps``, which counts every step). sigma_3 = 0 needs no consolidation. Nothing is sampled meanwhile (its history:
    /geometry/consolidation_*).
 2. **Axial loading**: the platens close at ``speed`` each; the side walls stay servo-controlled,
-   at most at ``servo_max_speed`` (default 10 x speed: a cracked specimen dilates several times
-   faster than it shortens, and a wall held back by its speed limit would confine it more).
+   at most at ``servo_max_speed`` (default: the larger of 10 x speed and sigma_3 / (rho c_p), the
+   impedance speed (:meth:`BiaxialTest.servo_speed`): a crack burst asks the walls for a speed set by the
+   cracks, not by the platens, and a wall held back by its speed limit would confine the specimen more).
    The series starts here (row 0: the consolidated state), and
    strains are measured from it.
 
@@ -26,7 +27,11 @@ Series (compression positive; stresses [Pa]):
   separation (stress_top, stress_bottom; force_mismatch);
 - stress_lateral sigma_3 = the mean of the side-wall stresses (stress_left, stress_right: each
   wall's force over H_c t as its servo measured it, H_c the current platen separation);
-  lateral_stress_deviation = max over the two walls of |sigma_wall - sigma_3 target|;
+  lateral_stress_deviation = max over the two walls of |sigma_wall - sigma_3 target| (at the sample's step);
+  stress_left_mean, stress_right_mean = each side wall's stress averaged over the steps of the sample
+  interval (the servo's per-step stresses summed in the step loop, :meth:`rockdem.engine.System.servo_mean_stress`;
+  row 0: the instantaneous value), lateral_stress_deviation_mean the same max from them: what the 1%
+  rule of the validity reads (docs/model.md 7.3, "What the lateral stress is");
 - stress_deviatoric q = sigma_1 - sigma_3 (measured), also **stress_axial** (the test's stress:
   peak, E and nu, stop rule);
 - strain_axial = (H_0 - H_c) / H_0, strain_lateral = (W_0 - W_c) / W_0 (the wall separation),
@@ -49,7 +54,8 @@ from .driver import COMMON_COLUMNS, LabTest, common_summary, with_validity
 
 COLUMNS = COMMON_COLUMNS + ("strain_axial", "stress_axial", "stress_platen", "stress_top", "stress_bottom",
                             "stress_lateral", "stress_left", "stress_right", "stress_deviatoric",
-                            "lateral_stress_deviation", "strain_lateral", "strain_volumetric", "height_current",
+                            "lateral_stress_deviation", "stress_left_mean", "stress_right_mean",
+                            "lateral_stress_deviation_mean", "strain_lateral", "strain_volumetric", "height_current",
                             "width_current", "force_mismatch", "stress_circle_axial", "strain_circle_axial",
                             "strain_circle_lateral", "step_strain_rate")  # fmt: skip
 WALLS = ("bottom_wall", "top_wall", "left_wall", "right_wall")
@@ -136,15 +142,25 @@ class BiaxialTest(LabTest):
         k = float(self.params["servo_integral"])
         if k == 0.0:
             return 0.0
+        return max(1.0, k * across / self.p_wave_speed() / self.sim.dt)
+
+    def p_wave_speed(self):
+        """c_p = sqrt(E* / rho) [m/s]: E* the mean fj_emod (or the linear modulus without flat joints), rho the
+        mean ball density."""
         sim = self.sim
         emod = float(np.mean(sim.fj_params["fj_emod"])) if sim.fj.a.size else float(np.mean(sim.balls.lin_emod))
-        cp = math.sqrt(emod / float(np.mean(sim.density)))
-        return max(1.0, k * across / cp / sim.dt)
+        return math.sqrt(emod / float(np.mean(sim.density)))
 
     def servo_speed(self):
-        """The side walls' largest speed during the axial loading [m/s]: ``servo_max_speed``, else 10 x speed."""
-        v = self.params["servo_max_speed"]
-        return float(v) if v is not None else SIDE_SPEED_FACTOR * float(self.params["speed"])
+        """The side walls' largest speed during the axial loading [m/s]: ``servo_max_speed``, else the larger of
+        10 x speed and sigma_3 / (rho c_p), the speed at which a wall meeting the specimen raises its stress by
+        sigma_3 (the impedance rho c_p; *modelling choice*, docs/model.md 7.3: a crack burst asks the walls for
+        a speed set by the cracks, not by the platens)."""
+        p = self.params
+        if p["servo_max_speed"] is not None:
+            return float(p["servo_max_speed"])
+        impedance = float(np.mean(self.sim.density)) * self.p_wave_speed()
+        return max(SIDE_SPEED_FACTOR * float(p["speed"]), float(p["confining"]) / impedance)
 
     def consolidation_limit(self):
         """The step at which consolidation gives up (module docstring); never past ``max_steps``."""
@@ -211,6 +227,7 @@ class BiaxialTest(LabTest):
         sim.servo_off(g["top_wall"], (0.0, -v))
         sv = sim.servos
         sv.vmax[np.isin(sv.wall, [g["left_wall"], g["right_wall"]])] = self.servo_speed()
+        sim.reset_servo_means()  # the first sample interval starts here
         rows = np.asarray(c.rows, float).reshape(-1, 6)
         g["consolidation_step"] = rows[:, 0].astype(np.int64)
         g["consolidation_stress"] = rows[:, 1:5]
@@ -243,8 +260,9 @@ class BiaxialTest(LabTest):
         hc = float(p0[g["top_wall"], 1] - p0[g["bottom_wall"], 1])
         wc = float(p0[g["right_wall"], 0] - p0[g["left_wall"], 0])
         ft, fb = float(f[g["top_wall"], 1]), -float(f[g["bottom_wall"], 1])
-        sv = sim.servo_stress
+        sv, mean = sim.servo_stress, sim.servo_mean_stress(reset=True)
         sl, sr = sv[g["left_wall"]], sv[g["right_wall"]]
+        ml, mr = mean[g["left_wall"]], mean[g["right_wall"]]
         s3 = self.params["confining"]
         s1 = 0.5 * (ft + fb) / wc
         lat = 0.5 * (sl + sr)
@@ -252,6 +270,8 @@ class BiaxialTest(LabTest):
         row["stress_left"], row["stress_right"], row["stress_lateral"] = sl, sr, lat
         row["stress_deviatoric"] = row["stress_axial"] = s1 - lat
         row["lateral_stress_deviation"] = max(abs(sl - s3), abs(sr - s3))
+        row["stress_left_mean"], row["stress_right_mean"] = ml, mr
+        row["lateral_stress_deviation_mean"] = max(abs(ml - s3), abs(mr - s3))
         row["strain_axial"] = (g["h0"] - hc) / g["h0"]
         row["strain_lateral"] = (g["w0"] - wc) / g["w0"]
         row["strain_volumetric"] = row["strain_axial"] + row["strain_lateral"]
@@ -269,7 +289,9 @@ class BiaxialTest(LabTest):
         m, c, s, g = a["macro"], a["macro_circle"], rec.series, rec.geometry
         s3 = float(rec.parameters["confining"])
         ip = m.peak_index
-        dev = np.asarray(s["lateral_stress_deviation"], float)
+        inst = np.asarray(s["lateral_stress_deviation"], float)
+        # the interval mean (a record from before it existed: the instantaneous value)
+        dev = np.asarray(s["lateral_stress_deviation_mean"], float) if "lateral_stress_deviation_mean" in s else inst
         ref = s3 if s3 > 0 else m.peak  # sigma_3 = 0: the deviation relative to the peak deviatoric stress
         ev = np.asarray(s["strain_volumetric"], float)
         iv = int(np.argmax(ev))
@@ -287,6 +309,8 @@ class BiaxialTest(LabTest):
             "dilatancy_onset_q_pa": float(s["stress_axial"][iv]) if reversed_ else math.nan,
             "lateral_stress_error_max": float(dev.max() / ref) if ref > 0 else math.nan,
             "lateral_stress_error_pre_peak": float(dev[: ip + 1].max() / ref) if ref > 0 else math.nan,
+            "lateral_stress_error_max_instant": float(inst.max() / ref) if ref > 0 else math.nan,
+            "lateral_stress_error_pre_peak_instant": float(inst[: ip + 1].max() / ref) if ref > 0 else math.nan,
             "consolidated": bool(g["consolidated"]),
             "consolidation_steps": int(g["consolidation_steps"]),
             "consolidation_strain_axial": float(g["consolidation_strain_axial"]),

@@ -14,9 +14,9 @@
 | quasi_static_limit | - | 1.1e-8 x 0.1 m / H | step strain rate above which the run warns (refused above 100x) |
 | stop_rule | - | auto | post_peak (stop_fraction after the peak), split (tension: the grips in two fragments, or bridged by a chain carrying <= 10% of the peak at >= 2 x its strain); auto: post_peak for compression, split for tension |
 | confining | Pa | - | biaxial: the confining stress sigma_3, in [0, 1 GPa] (required for a biaxial test) |
-| servo_alpha | - | 0.5 | biaxial: fraction of the wall-stress error one step may correct, in (0, 1] (docs/model.md 7.3) |
+| servo_alpha | - | 1 | biaxial: fraction of the wall-stress error one step may correct, in (0, 1] (docs/model.md 7.3) |
 | servo_integral | - | 10 | biaxial: the servos' integral time T_i in multiples of the P-wave crossing time of the specimen (W / c_p for the side walls, H / c_p for the platens, c_p = sqrt(E*/rho)); 0: a proportional servo (docs/model.md 7.3) |
-| servo_max_speed | m/s | 10 x speed | biaxial: largest speed of the servo-controlled side walls during the axial loading (consolidation: the platens at most `speed`, the side walls W/H of it) |
+| servo_max_speed | m/s | max(10 x speed, sigma_3 / (rho c_p)) | biaxial: largest speed of the servo-controlled side walls during the axial loading (consolidation: the platens at most `speed`, the side walls W/H of it); the default's second term is the impedance speed (docs/model.md 7.3) |
 | consolidation_tolerance | - | 0.01 | biaxial: every wall stress within this fraction of sigma_3 ends the consolidation, in (0, 0.5) |
 | consolidation_ratio | - | 1e-3 | biaxial: ... and the unbalanced-force ratio below this ("quiet") |
 | consolidation_max_steps | steps | 0 | biaxial: give up consolidating after this many steps (0: automatic, docs/labtests.md) |
@@ -49,12 +49,12 @@ TEST = schema(
           "1.1e-8 x 0.1 m / H)", lo=0, lo_open=True),
     Param("stop_rule", None, "auto", "what ends the test after the peak", choices=("auto", "post_peak", "split")),
     Param("confining", "pressure", None, "biaxial: confining stress sigma_3 [Pa]", lo=0, hi=CONFINING_MAX),
-    Param("servo_alpha", "dimensionless", 0.5, "biaxial: fraction of the wall-stress error one step may correct",
+    Param("servo_alpha", "dimensionless", 1.0, "biaxial: fraction of the wall-stress error one step may correct",
           lo=0, hi=1, lo_open=True),
     Param("servo_integral", "dimensionless", 10.0, "biaxial: the servos' integral time in P-wave crossings of the "
           "specimen (0: proportional only)", lo=0, hi=1e6),
     Param("servo_max_speed", "speed", None, "biaxial: largest side-wall speed during the axial loading [m/s] "
-          "(default: 10 x speed)", lo=0, lo_open=True),
+          "(default: the larger of 10 x speed and sigma_3 / (rho c_p))", lo=0, lo_open=True),
     Param("consolidation_tolerance", "dimensionless", 0.01, "biaxial: relative wall-stress tolerance that ends the "
           "consolidation", lo=0, hi=0.5, lo_open=True, hi_open=True),
     Param("consolidation_ratio", "dimensionless", 1e-3, "biaxial: unbalanced-force ratio below which the "

@@ -3,6 +3,10 @@
 - The servo's gain G = alpha L t / (K dt) (K the wall's contact stiffness): with the balls held,
   one step moves the wall stress by exactly alpha x the error, so the error falls by (1 - alpha)
   per step; the speed limit caps the wall; a wall without contact moves toward its target.
+- The interval mean (docs/model.md 7.3, "What the lateral stress is"): a triangle-wave wall force gives its
+  mean, not its last step; every biaxial sample is the mean of its interval's steps, and the 1% rule reads
+  it (the last step's maximum reported beside it). The side walls' default speed limit is the impedance speed
+  sigma_3 / (rho c_p), or 10 x the platen speed when that is larger.
 - Biaxial on the hex lattice with unbreakable bonds: with sigma_3 held constant the stress
   increments are uniaxial, so (plane stress) d sigma_1 / d eps_1 = E and d eps_3 / d eps_1 = -nu,
   the lattice constants of docs/model.md 6.5: E = 2 sqrt(3) K_n (K_n + K_s) / (3 K_n + K_s) / t,
@@ -236,6 +240,16 @@ def test_zero_confinement_is_the_unconfined_test():
     assert out["consolidated"] and out["consolidation_steps"] == 0 and out["stop_reason"] == "post_peak"
     assert out["peak_deviatoric_pa"] == pytest.approx(ucs, rel=0.05)
     assert 0 <= out["lateral_stress_error_max"] < 0.05  # the side walls' stress over the peak q
+
+
+def test_the_side_walls_speed_limit_is_the_impedance_speed_or_ten_platen_speeds():
+    """Default limit max(10 v, sigma_3 / (rho c_p)), rho c_p = sqrt(E* rho): the speed at which a wall meeting the
+    specimen launches a wave of amplitude sigma_3 (docs/model.md 7.3); given, it is the given one."""
+    spec = make_preset_specimen("hex-lattice", overrides={"width": "3mm", "height": "6mm"})
+    emod, rho = float(np.mean(spec.fj_params["fj_emod"])), 2400.0  # the preset's density
+    for s3, want in ((20e6, 20e6 / math.sqrt(emod * rho)), (0.0, 10 * 5e-3), (1e3, 10 * 5e-3)):
+        assert make_job("biaxial", spec, {"confining": s3}).main.servo_speed() == pytest.approx(want, rel=1e-12)
+    assert make_job("biaxial", spec, {"confining": 20e6, "servo_max_speed": "3mm/s"}).main.servo_speed() == 3e-3
 
 
 def test_max_steps_counts_the_consolidation():

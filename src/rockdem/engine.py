@@ -879,7 +879,7 @@ class System:
         self.wc = get("wc", S.WallContacts)
         if "servo/wall" in state:
             sv = {f: np.array(state[f"servo/{f}"]) for f in S.Servos._fields if f"servo/{f}" in state}
-            for f in ("isteps", "integ", "stress_sum", "stress_steps"):  # older checkpoints: proportional servos, no sums
+            for f in ("isteps", "integ", "stress_sum", "stress_steps"):  # older checkpoints: proportional, no sums
                 sv.setdefault(f, np.zeros(sv["wall"].size))
             self.servos = S.Servos(**sv)
         else:

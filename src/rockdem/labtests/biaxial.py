@@ -328,14 +328,15 @@ def _first_failure(*conds):
 def validity(out, m, c, stop_reason):
     """{summary key: (valid, why not)} of a biaxial test: the compression rules (compression.validity) for
     the deviatoric curve, plus a consolidated specimen and a lateral stress held within 1% of sigma_3
-    up to the peak (the whole test for ``lateral_stress_error_max``)."""
+    up to the peak (the whole test for ``lateral_stress_error_max``): each side wall's stress averaged over
+    every sample interval (docs/model.md 7.3, "What the lateral stress is")."""
     peak = (stop_reason == R.POST_PEAK, f"stopped by {stop_reason or 'nothing'} before the post-peak drop")
     pre, full = out["lateral_stress_error_pre_peak"], out["lateral_stress_error_max"]
     held = (math.isfinite(pre) and pre <= LATERAL_TOLERANCE,
-            f"the lateral stress strayed {100 * pre:.3g}% from sigma_3 before the peak (more than "
-            f"{100 * LATERAL_TOLERANCE:g}%): the servo could not follow the dilating specimen (crack bursts, or the "
-            "lag v_wall / G with servo_integral = 0); load more slowly (or raise servo_max_speed if the side walls "
-            "ran at it)")  # fmt: skip
+            f"the lateral stress (a side wall's mean over a sample interval) strayed {100 * pre:.3g}% from sigma_3 "
+            f"before the peak (more than {100 * LATERAL_TOLERANCE:g}%): the side walls' servo lagged the specimen's "
+            "dilation (crack bursts, or v_wall / G with servo_integral = 0; docs/model.md 7.3); a slower loading does "
+            "not shrink the bursts, a servo_max_speed below the default can clip them")  # fmt: skip
     cons = (out["consolidated"], "the specimen did not consolidate to sigma_3 (within the tolerance, quietly) before "
             "consolidation_max_steps")  # fmt: skip
     base = _first_failure(peak, cons, held)
@@ -350,7 +351,8 @@ def validity(out, m, c, stop_reason):
         "dilatancy_onset_strain": (reversal, "the volumetric strain did not reverse (no dilatancy)"),
         "dilatancy_onset_q_pa": (reversal, "the volumetric strain did not reverse (no dilatancy)"),
         "lateral_stress_error_max": (math.isfinite(full) and full <= LATERAL_TOLERANCE,
-                                     f"the lateral stress strayed {100 * full:.3g}% from sigma_3 during the test "
+                                     f"the lateral stress (a side wall's mean over a sample interval) strayed "
+                                     f"{100 * full:.3g}% from sigma_3 during the test "
                                      f"(more than {100 * LATERAL_TOLERANCE:g}%)"),  # fmt: skip
         "consolidated": cons,
     }

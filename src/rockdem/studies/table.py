@@ -50,7 +50,9 @@ _BIA = {"peak_deviatoric_pa": "peak_deviatoric_pa", "sigma1_at_peak_pa": "sigma1
         "young_elastic_pa": "biaxial_young_elastic_pa", "poisson_elastic": "biaxial_poisson_elastic",
         "strain_at_peak": "biaxial_strain_at_peak", "volumetric_strain_at_peak": "volumetric_strain_at_peak",
         "dilatancy_onset_q_pa": "dilatancy_onset_q_pa", "lateral_stress_error_max": "lateral_stress_error_max",
-        "lateral_stress_error_pre_peak": "lateral_stress_error_pre_peak", "consolidated": "consolidated",
+        "lateral_stress_error_pre_peak": "lateral_stress_error_pre_peak",
+        "lateral_stress_error_pre_peak_instant": "lateral_stress_error_pre_peak_instant",
+        "consolidated": "consolidated",
         "cracks_tension": "biaxial_cracks_tension", "cracks_shear": "biaxial_cracks_shear",
         "fragments": "biaxial_fragments"}  # fmt: skip
 MAPPINGS = {"ucs": _UCS, "tension": _TEN, "brazilian": _BRA, "biaxial": _BIA}

@@ -20,7 +20,7 @@ peak's: the post-peak drop, a consolidated specimen, the lateral stress within 1
 to the peak) and the fit is (q > 1, C_0 >= 0). Unlike the envelope study, which leaves an
 invalid point out, a calibration compares its iterations, so each must be fitted to the same
 confinements: one invalid point makes the envelope invalid (the calibration stops and says why;
-e.g. load more slowly, ``--set speed=...``, when the servo lags a dilating specimen).
+e.g. the side walls' servo lagging the crack bursts of a dilating specimen, docs/model.md 7.3).
 
 Over several packings (``--seeds``) each packing has its own envelope and the calibration
 matches the mean of their friction angles (and cohesions) (calibration_run.mean_properties).

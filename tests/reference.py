@@ -263,7 +263,8 @@ def move_walls(walls, dt):
 def servo_walls(walls, wc, sv, dt):
     """Servo walls (docs/model.md 7.3): sigma = -sign F_w[axis] / L; K = sum of k_n of the wall's loaded
     contacts; v = alpha L (sigma - target) / (K dt) + u outward, |v| <= vmax (vmax toward the target if K = 0);
-    the integral term u += alpha L (sigma - target) / (K dt T_i) when T_i > 0, |u| <= vmax."""
+    the integral term u += alpha L (sigma - target) / (K dt T_i) when T_i > 0, |u| <= vmax; the interval sums
+    stress_sum += sigma, stress_steps += 1."""
     for s in np.flatnonzero(sv.active):
         w, ax, sign = int(sv.wall[s]), int(sv.axis[s]), float(sv.sign[s])
         if sv.len_a[s] >= 0:
@@ -286,6 +287,8 @@ def servo_walls(walls, wc, sv, dt):
         walls.vel[w, ax] = -sign * float(np.clip(v, -sv.vmax[s], sv.vmax[s]))
         sv.stress[s] = sigma
         sv.gain[s] = gain
+        sv.stress_sum[s] += sigma
+        sv.stress_steps[s] += 1.0
 
 
 def ball_sums(n, fj, lin, sj, wc):

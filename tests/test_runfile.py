@@ -226,3 +226,12 @@ def test_resume_takes_the_lock_and_cleans_what_a_killed_write_left(specimen, tmp
     assert read_summary(path)[0] == "complete"
     assert not stale.exists() and not lock_path(path).exists()
     assert not list(tmp_path.glob(".*.tmp"))
+
+
+def test_every_series_column_of_every_test_has_a_unit():
+    """The run file's series carry a unit attribute for each column (labtests.driver.UNITS, docs/run-file.md)."""
+    from rockdem.labtests.driver import UNITS
+    from rockdem.labtests.job import TESTS
+
+    missing = {name: [c for c in cls.columns if c not in UNITS] for name, cls in TESTS.items()}
+    assert not any(missing.values()), missing

@@ -51,6 +51,13 @@ UNITS = {
     "strain_lateral": "-", "circle_stress": "Pa", "circle_strain": "-", "circle_strain_rate": "1/s",
     "side_strain_xx": "-", "cracks_tension": "-", "cracks_shear": "-", "cracks_total": "-", "fragments": "-",
     "bonds_intact": "-", "kinetic_energy": "J", "strain_energy": "J", "energy_ratio": "-", "step_strain_rate": "-",
+    # Brazilian
+    "force_platen": "N", "force_top": "N", "force_bottom": "N", "displacement": "m", "stress_circle_xx": "Pa",
+    "stress_circle_yy": "Pa", "contact_width_top": "m", "contact_width_bottom": "m", "cracks_centre": "-",
+    # biaxial
+    "stress_platen": "Pa", "stress_lateral": "Pa", "stress_left": "Pa", "stress_right": "Pa",
+    "stress_deviatoric": "Pa", "lateral_stress_deviation": "Pa", "stress_left_mean": "Pa", "stress_right_mean": "Pa",
+    "lateral_stress_deviation_mean": "Pa", "strain_volumetric": "-", "height_current": "m", "width_current": "m",
 }  # fmt: skip
 COMMON_COLUMNS = ("step", "time", "dt", "circle_stress", "circle_strain", "circle_strain_rate", "side_strain_xx",
                   "cracks_tension", "cracks_shear", "cracks_total", "fragments", "bonds_intact", "kinetic_energy",

@@ -555,31 +555,27 @@ class System:
                     arr = np.asarray(state[name]).reshape(k, -1)
                     r = min(nrmax, arr.shape[1])
                     getattr(fj, name)[:, :r] = _take(arr[:, :r], order)
-        elif order is None:  # the pairs keep their order: fill the new arrays in place, without temporaries
-            new_bonded = np.arange(nrmax)[None, :] < p["fj_nr"][:, None]
-            fj.bonded[:nold, : old.bonded.shape[1]] = old.bonded
-            fj.bonded[nold:] = new_bonded
-            fj.fse[:nold, : old.fse.shape[1]] = old.fse
-            fj.gc0[:nold] = old.gc0
-            fj.gc0[nold:] = _gaps(pos, rad, a, b)
-            fj.dth0[:nold] = old.dth0
-            np.subtract(th[b], th[a], out=fj.dth0[nold:])
-            fj.active[:nold] = old.active
-            del new_bonded
-        else:
-            new_bonded = np.arange(nrmax)[None, :] < p["fj_nr"][:, None]
-            bonded = np.zeros((nold + k, nrmax), np.uint8)
-            fse = np.zeros((nold + k, nrmax))
-            bonded[:nold, : old.bonded.shape[1]] = old.bonded
-            fse[:nold, : old.fse.shape[1]] = old.fse
-            bonded[nold:] = new_bonded
-            fj.bonded[:] = bonded[order]
-            fj.fse[:] = fse[order]
-            del bonded, fse
-            fj.gc0[:] = np.concatenate([old.gc0, _gaps(pos, rad, a, b)])[order]
-            fj.dth0[:] = np.concatenate([old.dth0, th[b] - th[a]])[order]
-            fj.active[:] = np.concatenate([old.active, np.ones(k, np.uint8)])[order]
-            del new_bonded
+        else:  # the old joints, then the new ones (all elements bonded, no shear, their gaps and rotations now)
+            def fill(bonded, fse, gc0, dth0, active):
+                bonded[:nold, : old.bonded.shape[1]] = old.bonded
+                bonded[nold:] = np.arange(nrmax)[None, :] < p["fj_nr"][:, None]
+                fse[:nold, : old.fse.shape[1]] = old.fse
+                gc0[:nold] = old.gc0
+                gc0[nold:] = _gaps(pos, rad, a, b)
+                dth0[:nold] = old.dth0
+                np.subtract(th[b], th[a], out=dth0[nold:])
+                active[:nold] = old.active
+                active[nold:] = 1
+
+            dest = (fj.bonded, fj.fse, fj.gc0, fj.dth0, fj.active)
+            if order is None:  # the pairs keep their order: in place, without temporaries
+                fill(*dest)
+            else:  # in the given order, then sorted
+                given = [np.zeros_like(d) for d in dest]
+                fill(*given)
+                for d, g in zip(dest, given, strict=True):
+                    d[:] = g[order]
+                del given
         del a, b, pairs
         self.fj_params = {
             name: compact(_take(np.concatenate([self.fj_params.get(name, np.zeros(0, arr.dtype)), arr])

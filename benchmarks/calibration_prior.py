@@ -1,7 +1,7 @@
 """The validation calibration from a study (``rockdem calibrate --prior``), against the same without it.
 
     python benchmarks/calibration_prior.py --out DIR [--width 3.2cm --height 6.4cm | --full] [--no-baseline]
-                                           [--jaws flat|curved]
+                                           [--jaws flat|curved] [--fa DEG]
                                            [--grid-emod 6GPa,10GPa --grid-coh 6MPa,12MPa --grid-ten 3MPa,6MPa]
 
 1. The prior study: ``rockdem study run`` of a grid around the validation case (fj_emod x fj_coh x fj_ten, two
@@ -16,7 +16,9 @@
 3. Unless ``--no-baseline``: the same calibration without ``--prior`` (the default sequential mode).
 
 ``--jaws curved`` loads every Brazilian test of the study and the calibrations with the ISRM curved jaws
-(``--set jaws=curved``; docs/labtests.md) instead of flat platens.
+(``--set jaws=curved``; docs/labtests.md) instead of flat platens. ``--fa DEG`` holds fj_fa at DEG (the study's
+[fixed] and the calibrations' ``--set``) instead of the preset's 30 deg: fj_fa sets the ratio sigma_B / UCS
+(docs/studies.md section 2, "What fj_fa does to a disk"), which the three calibrated parameters barely move.
 
 Prints one JSON line per step: wall seconds, the machine load over it (benchmarks/timing.py), and for the
 calibrations the simulations (per-test records), parameter sets, final errors and parameters, converged.
@@ -52,6 +54,8 @@ def grid_toml(args):
     lines = ['[study]', 'preset = "thesis-calibration"', 'tests = ["ucs", "brazilian"]', 'seeds = [1]', '[grid]',
              f"fj_emod = {json.dumps(args.grid_emod.split(','))}", f"fj_coh = {json.dumps(args.grid_coh.split(','))}",
              f"fj_ten = {json.dumps(args.grid_ten.split(','))}", '[fixed]', f'jaws = "{args.jaws}"']  # fmt: skip
+    if args.fa is not None:
+        lines.append(f"fj_fa = {args.fa}")
     if not args.full:
         lines += [f'width = "{args.width}"', f'height = "{args.height}"']
     return "\n".join(lines) + "\n"
@@ -88,6 +92,7 @@ def main():
     ap.add_argument("--max-sims", type=int, default=30)
     ap.add_argument("--no-baseline", action="store_true")
     ap.add_argument("--jaws", choices=("flat", "curved"), default="flat")
+    ap.add_argument("--fa", type=float, default=None, help="hold fj_fa at this angle [deg] (default: the preset's)")
     args = ap.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
     grid = args.out / "grid.toml"
@@ -98,7 +103,7 @@ def main():
                       "tasks": (res or {}).get("total"), "failed": (res or {}).get("failed")}), flush=True)
     rect, disk = study_specimens(study)
     spec = ["--specimen", rect, "--disk-specimen", disk, "--max-sims", args.max_sims, "--set", f"jaws={args.jaws}",
-            "--json"]
+            "--json", *(["--set", f"fj_fa={args.fa}"] if args.fa is not None else [])]
     print(json.dumps(calibration_row("calibrate --prior", *rockdem("calibrate", *TARGETS, *spec, "--prior", study,
                                                                   "-o", args.out / "cal-prior"))), flush=True)
     if not args.no_baseline:

@@ -240,3 +240,27 @@ def test_joint_mode_backs_off_from_a_step_that_gave_an_invalid_property():
     assert res["converged"], res
     assert res["parameters"]["fj_ten"] == pytest.approx(5e6, rel=0.01)
     assert tens[2] == pytest.approx(math.sqrt(tens[0] * tens[1]), rel=1e-9)  # half the step in log space
+
+
+def crushing_ratio(test, p):
+    """sigma_B = fj_ten / 2 and UCS = 3 fj_coh; the disk crushes (sigma_B not valid) where fj_coh / fj_ten < 1.3,
+    i.e. where sigma_B / UCS > 1 / 7.8: a higher ratio than that is beyond what splits."""
+    if test == "ucs":
+        return {"ucs_pa": 3.0 * p["fj_coh"]}
+    ok = p["fj_coh"] / p["fj_ten"] >= 1.3
+    return {"brazilian_pa": 0.5 * p["fj_ten"], "valid": {"brazilian_pa": ok},
+            "not_valid_because": {} if ok else {"brazilian_pa": "the disk did not split from its centre"}}
+
+
+@pytest.mark.parametrize("mode", ["sequential", "joint"])
+def test_a_ratio_beyond_what_splits_ends_with_the_fj_fa_hint(mode):
+    """sigma_B / UCS = 4 / 29.24 > 1 / 7.8: every parameter set that meets both targets crushes the disk, so the
+    calibration cannot converge, and its message says what moves that ratio (fj_fa, docs/studies.md section 2).
+    A reachable ratio (3.41 / 29.24) converges without the hint."""
+    start = {"fj_coh": 8e6, "fj_ten": 5e6}
+    res = getattr(Calibration(crushing_ratio, {"ucs": 29.24e6, "brazilian": 4.0e6}, start, max_sims=20),
+                  f"run_{mode}")()  # fmt: skip
+    assert not res["converged"] and "fj_fa" in res["message"] and "Brazilian test(s)" in res["message"]
+    ok = getattr(Calibration(crushing_ratio, {"ucs": 29.24e6, "brazilian": 3.41e6}, start, max_sims=20),
+                 f"run_{mode}")()  # fmt: skip
+    assert ok["converged"] and "fj_fa" not in ok["message"]

@@ -8,7 +8,9 @@ confinements: rockdem.studies.envelope_target). Parameters adjusted: fj_emod (fo
 (for UCS, or for the cohesion: one of them), fj_ten (for sigma_t or the Brazilian strength: one
 of them, they move the same parameter), fj_kratio (for nu, only when a nu target is given),
 fj_fric (for the friction angle: on a packing it, not fj_fa, sets the envelope's slope; docs/studies.md
-section 2 gives the small study that chose it).
+section 2 gives the small study that chose it). fj_fa is held (``--set fj_fa=...``): it sets the ratio of the
+Brazilian strength to the UCS, which the three above barely move (docs/studies.md section 2, "What fj_fa does
+to a disk"); a calibration whose Brazilian tests crushed says so in its message.
 
 Over several packings (``rockdem calibrate --seeds 1,2,3``) every simulation is one test per
 packing and the property matched is their mean (rockdem.studies.calibration_run); the result
@@ -376,8 +378,22 @@ class Calibration:
             f"not converged within {self.ev.max_sims} simulations (or a target is out of reach within the "
             f"parameter bounds); best result so far reported"
         )  # fmt: skip
+        crushed = 0 if ok else self._disks_crushed()
+        if crushed:
+            msg += (f"; {crushed} Brazilian test(s) did not give a valid splitting strength: if the "
+                    "targets' sigma_B / UCS lies beyond what splits at this fj_fa, hold fj_fa lower (--set fj_fa=...): "
+                    "it raises sigma_B / UCS (docs/studies.md section 2, 'What fj_fa does to a disk')")  # fmt: skip
         return {"converged": ok, "mode": mode, "simulations": self.ev.count, "parameters": params,
                 "properties": values, "errors": errs, "message": msg, "spread": self.spread(params)}  # fmt: skip
+
+    def _disks_crushed(self):
+        """The Brazilian simulations whose splitting strength is not valid (with a UCS target beside it: the
+        ratio sigma_B / UCS is then what the calibration asks of the disk)."""
+        if not {"brazilian", "ucs"} <= set(self.targets):
+            return 0
+        key = RESULT_KEY["brazilian"]
+        return sum(r["test"] == "brazilian" and r["properties"].get("valid", {}).get(key) is False
+                   for r in self.ev.records)  # fmt: skip
 
     def spread(self, params):
         """{target: {"values": per packing, "mean", "std" (n - 1), "relative_std"}} at ``params``, from the

@@ -175,6 +175,35 @@ def test_fragments_components_sizes_and_eligibility():
     assert fragments(3, [0, 1], [1, 2], [1, 1]).count == 1
 
 
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_fragments_match_scipys_connected_components(seed):
+    """The union-find (rockdem.kernels.components) against SciPy's connected components, the reference: the
+    same partition of a random graph (from the per-element (K, R) flags as from the per-pair counts), hence
+    the same canonical labels and sizes."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    rng = np.random.default_rng(seed)
+    n, k = 400, 500  # below the percolation of a random graph: many components
+    a, b = rng.integers(0, n, k), rng.integers(0, n, k)
+    per_element = (rng.random((k, 4)) < 0.3).astype(np.uint8)
+    keep = per_element.any(axis=1)
+    _, ref = connected_components(coo_matrix((np.ones(keep.sum()), (a[keep], b[keep])), shape=(n, n)),
+                                  directed=False)  # fmt: skip
+    eligible = rng.random(n) < 0.9
+    f = fragments(n, a, b, per_element, eligible)
+    assert 10 < f.count < n
+    g = fragments(n, a, b, per_element.sum(axis=1), eligible)
+    assert f.labels.tolist() == g.labels.tolist() and f.sizes.tolist() == g.sizes.tolist()
+    lab = f.labels
+    for i in rng.integers(0, n, 200):  # same fragment in one exactly when in the same SciPy component
+        for j in rng.integers(0, n, 20):
+            if eligible[i] and eligible[j]:
+                assert (lab[i] == lab[j]) == (ref[i] == ref[j])
+    assert np.all(lab[~eligible] == -1)
+    assert sorted(f.sizes.tolist()) == sorted(np.bincount(ref[eligible])[np.unique(ref[eligible])].tolist())
+
+
 def test_rosette():
     edges, counts = rosette([0.0, 5.0, 179.0, 185.0, 90.0, -10.0], bins=18)
     assert edges[0] == 0.0 and edges[-1] == 180.0 and counts.size == 18

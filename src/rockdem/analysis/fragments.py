@@ -10,8 +10,8 @@ Fragment ids are ordered by size, largest first (ties: smallest ball id first).
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
+
+from ..kernels.components import components, joined
 
 
 @dataclass
@@ -34,16 +34,16 @@ class Fragments:
 def fragments(n_balls, a, b, bonded, eligible=None):
     """Fragments of ``n_balls`` balls joined by the pairs (a[k], b[k]) with bonded[k] > 0.
 
-    bonded: (K,) number of bonded elements per pair (or a bool mask).
+    bonded: (K,) number of bonded elements per pair (or a bool mask), or (K, R) the joints' per-element
+    flags (FlatJoints.bonded: a pair with any element bonded joins its balls).
     eligible: (N,) bool, balls that can form fragments (default: every ball).
     """
     n = int(n_balls)
     a = np.asarray(a, np.int64)
     b = np.asarray(b, np.int64)
-    keep = np.asarray(bonded) > 0
-    a, b = a[keep], b[keep]
-    g = coo_matrix((np.ones(a.size, np.int8), (a, b)), shape=(n, n)).tocsr()
-    _, comp = connected_components(g, directed=False)
+    bonded = np.asarray(bonded)
+    keep = joined(np.ascontiguousarray(bonded, np.uint8)) if bonded.ndim == 2 else bonded > 0
+    comp = components(n, a, b, keep)
     ok = np.ones(n, bool) if eligible is None else np.asarray(eligible, bool)
     comp = np.where(ok, comp, -1)
     ids, first, sizes = np.unique(comp[ok], return_index=True, return_counts=True)

@@ -357,22 +357,32 @@ def mark_intact(fj):
     """Mark the joints that use the intact law: active, every element bonded, equal element shears.
 
     ``fs1`` takes their element shear force. Run before stepping (the element arrays may
-    have been changed from Python).
+    have been changed from Python). Each joint is its own (parallel; no sums).
     """
-    for c in range(fj.a.shape[0]):
-        f = fj.fse[c, 0]
-        ok = fj.active[c] != 0
-        for e in range(fj.nr[c]):
-            if fj.bonded[c, e] == 0 or fj.fse[c, e] != f:
+    _mark_intact(fj.active, fj.nr, fj.bonded, fj.fse, fj.intact, fj.fs1)
+
+
+@pjit
+def _mark_intact(active, nr, bonded, fse, intact, fs1):
+    for c in prange(active.shape[0]):
+        f = fse[c, 0]
+        ok = active[c] != 0
+        for e in range(nr[c]):
+            if bonded[c, e] == 0 or fse[c, e] != f:
                 ok = False
-        fj.intact[c] = 1 if ok else 0
-        fj.fs1[c] = f
+        intact[c] = 1 if ok else 0
+        fs1[c] = f
 
 
 @njit
 def spread_intact(fj):
     """Write each intact joint's shear force ``fs1`` into its elements (``fse`` is whole between runs)."""
-    for c in range(fj.a.shape[0]):
-        if fj.intact[c] != 0:
-            for e in range(fj.nr[c]):
-                fj.fse[c, e] = fj.fs1[c]
+    _spread_intact(fj.intact, fj.nr, fj.fs1, fj.fse)
+
+
+@pjit
+def _spread_intact(intact, nr, fs1, fse):
+    for c in prange(intact.shape[0]):
+        if intact[c] != 0:
+            for e in range(nr[c]):
+                fse[c, e] = fs1[c]

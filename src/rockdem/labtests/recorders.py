@@ -106,7 +106,7 @@ class Sampler(Recorder):
         row["cracks_tension"], row["cracks_shear"] = self.by_mode
         row["cracks_total"] = n
         if n != self.fragments_at:
-            fr = fragments(sim.n, sim.fj.a, sim.fj.b, sim.fj.bonded.sum(axis=1), g["eligible"])
+            fr = fragments(sim.n, sim.fj.a, sim.fj.b, sim.fj.bonded, g["eligible"])
             self.fragments, self.labels = fr.count, fr.labels
             self.fragments_at = n
         row["fragments"] = self.fragments

@@ -92,3 +92,17 @@ def test_momentum_conserved_through_breakage_and_collisions(offset):
         used_linear |= bool(np.any(sim.lin.out[:, :2]))
         used_deleted |= bool(np.any((sim.fj.active == 0) & np.any(sim.fj.out[:, :2] != 0, axis=1)))
     assert sim.n_cracks > 50 and used_linear and used_deleted  # every contact family took part
+
+
+def test_kinetic_energy_is_half_m_v2_plus_half_i_omega2():
+    """System.kinetic_energy (the lab tests' energy series) against its definition, ball by ball:
+    sum (1/2) m |v|^2 + (1/2) I omega^2, with m = rho pi R^2 t and I = m R^2 / 2 (a disk, t = 1 m)."""
+    rng = np.random.default_rng(3)
+    r = np.array([1e-3, 2e-3, 0.5e-3])
+    sim = System(np.array([[0.0, 0.0], [1e-2, 0.0], [0.0, 1e-2]]), r, 2500.0)
+    v, w = rng.normal(0, 0.1, (3, 2)), rng.normal(0, 50.0, 3)
+    sim.balls.vel[:] = v
+    sim.balls.omega[:] = w
+    m = 2500.0 * np.pi * r**2
+    want = sum(0.5 * m[i] * (v[i] @ v[i]) + 0.5 * (0.5 * m[i] * r[i] ** 2) * w[i] ** 2 for i in range(3))
+    assert sim.kinetic_energy() == pytest.approx(want, rel=1e-12)

@@ -33,6 +33,7 @@ TIMESTEP = "src/rockdem/kernels/timestep.py"
 CRACKS = "src/rockdem/kernels/cracks.py"
 ENGINE = "src/rockdem/engine.py"
 BRAZ = "src/rockdem/labtests/brazilian.py"
+COMPONENTS = "src/rockdem/kernels/components.py"
 
 T_ANALYSIS = "tests/test_analysis.py"
 T_COMP = "tests/test_labtests_compression.py"
@@ -115,6 +116,12 @@ MUTATIONS = [
              ((BRAZ, "JAW_RADIUS = 1.5  #", "JAW_RADIUS = 1.0  #"),),
              ("tests/test_brazilian.py::test_curved_jaws_are_the_isrm_arcs",)),
     # ------------------------------------------------------------------ measurement
+    Mutation("fragments-join-one-way", "the union-find joins two components only when the first root is the smaller",
+             ((COMPONENTS, "            elif rb < ra:\n                parent[ra] = rb\n", ""),),
+             ("tests/test_analysis.py::test_fragments_match_scipys_connected_components",)),
+    Mutation("kinetic-energy-without-spin", "the kinetic energy without its rotational part",
+             ((ENGINE, " + 0.5 * np.sum(b.inertia * (w * w)))", ")"),),
+             ("tests/test_conservation.py::test_kinetic_energy_is_half_m_v2_plus_half_i_omega2",)),
     Mutation("circle-stress-no-area", "the 1/area of the measurement-circle stress dropped (both places)",
              ((STRESS, "s = -s / (np.pi * radius * radius)", "s = -s"),
               (CIRCLE, 's = -(f.T @ c["branch"][inside]) / (np.pi * radius * radius)',

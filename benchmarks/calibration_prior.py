@@ -17,8 +17,8 @@
 
 ``--jaws curved`` loads every Brazilian test of the study and the calibrations with the ISRM curved jaws
 (``--set jaws=curved``; docs/labtests.md) instead of flat platens. ``--fa DEG`` holds fj_fa at DEG (the study's
-[fixed] and the calibrations' ``--set``) instead of the preset's 30 deg: fj_fa sets the ratio sigma_B / UCS
-(docs/studies.md section 2, "What fj_fa does to a disk"), which the three calibrated parameters barely move.
+[fixed] and the calibrations' ``--set``) instead of the preset's 30 deg: fj_fa shifts the ratio sigma_B / UCS
+and the crushing boundary of the disks (docs/studies.md section 2, "What fj_fa does to a disk").
 
 Prints one JSON line per step: wall seconds, the machine load over it (benchmarks/timing.py), and for the
 calibrations the simulations (per-test records), parameter sets, final errors and parameters, converged.

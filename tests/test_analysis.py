@@ -173,6 +173,15 @@ def test_fragments_components_sizes_and_eligibility():
     sizes, counts = f.histogram()
     assert sizes.tolist() == [1, 2, 3] and counts.tolist() == [2, 1, 1]
     assert fragments(3, [0, 1], [1, 2], [1, 1]).count == 1
+    # edge cases: no balls, no pairs (every ball its own fragment), a self-pair, per-element bool flags
+    assert fragments(0, [], [], []).count == 0
+    assert fragments(3, [], [], []).sizes.tolist() == [1, 1, 1]
+    assert fragments(2, [1], [1], [3]).sizes.tolist() == [1, 1]
+    two_d = fragments(8, a, b, np.array([[1, 0], [0, 1], [1, 1], [0, 0], [0, 0]], bool), eligible)
+    assert two_d.labels.tolist() == f.labels.tolist()
+    for bad in ((8, a, b[:-1], bonded), (8, a, b, bonded[:-1]), (5, a, b, bonded), (8, a - 1, b, bonded)):
+        with pytest.raises(ValueError, match="fragments"):
+            fragments(*bad)
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])

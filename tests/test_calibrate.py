@@ -242,25 +242,42 @@ def test_joint_mode_backs_off_from_a_step_that_gave_an_invalid_property():
     assert tens[2] == pytest.approx(math.sqrt(tens[0] * tens[1]), rel=1e-9)  # half the step in log space
 
 
-def crushing_ratio(test, p):
-    """sigma_B = fj_ten / 2 and UCS = 3 fj_coh; the disk crushes (sigma_B not valid) where fj_coh / fj_ten < 1.3,
-    i.e. where sigma_B / UCS > 1 / 7.8: a higher ratio than that is beyond what splits."""
+def crushing_ratio(test, p, crushed=None):
+    """sigma_B = fj_ten / 2 and UCS = 3 fj_coh; the disk crushes (sigma_B not valid, split_from_centre False) where
+    fj_coh / fj_ten < 1.3, i.e. where sigma_B / UCS > 1 / 7.8: a higher ratio than that is beyond what splits.
+    ``crushed``: a list that gets one entry per crushed disk."""
     if test == "ucs":
         return {"ucs_pa": 3.0 * p["fj_coh"]}
     ok = p["fj_coh"] / p["fj_ten"] >= 1.3
-    return {"brazilian_pa": 0.5 * p["fj_ten"], "valid": {"brazilian_pa": ok},
-            "not_valid_because": {} if ok else {"brazilian_pa": "the disk did not split from its centre"}}
+    if not ok and crushed is not None:
+        crushed.append(p)
+    why = {} if ok else {"brazilian_pa": "the disk did not split from its centre"}
+    return {"brazilian_pa": 0.5 * p["fj_ten"], "split_from_centre": ok,
+            "valid": {"brazilian_pa": ok, "split_from_centre": ok}, "not_valid_because": why}
+
+
+def _calibrate(mode, targets, max_sims=20, fj_fa=30.0):
+    crushed = []
+    cal = Calibration(lambda t, p: crushing_ratio(t, p, crushed), targets,
+                      {"fj_coh": 8e6, "fj_ten": 5e6, "fj_fa": fj_fa}, max_sims=max_sims)  # fmt: skip
+    return getattr(cal, f"run_{mode}")(), len(crushed)
 
 
 @pytest.mark.parametrize("mode", ["sequential", "joint"])
 def test_a_ratio_beyond_what_splits_ends_with_the_fj_fa_hint(mode):
-    """sigma_B / UCS = 4 / 29.24 > 1 / 7.8: every parameter set that meets both targets crushes the disk, so the
-    calibration cannot converge, and its message says what moves that ratio (fj_fa, docs/studies.md section 2).
-    A reachable ratio (3.41 / 29.24) converges without the hint."""
-    start = {"fj_coh": 8e6, "fj_ten": 5e6}
-    res = getattr(Calibration(crushing_ratio, {"ucs": 29.24e6, "brazilian": 4.0e6}, start, max_sims=20),
-                  f"run_{mode}")()  # fmt: skip
-    assert not res["converged"] and "fj_fa" in res["message"] and "Brazilian test(s)" in res["message"]
-    ok = getattr(Calibration(crushing_ratio, {"ucs": 29.24e6, "brazilian": 3.41e6}, start, max_sims=20),
-                 f"run_{mode}")()  # fmt: skip
+    """sigma_B / UCS = 4 / 29.24 = 0.137 > 1 / 7.8: every parameter set that meets both targets crushes the disk,
+    so the calibration cannot converge, and its message counts the crushed disks, gives the ratio asked and the
+    largest a valid split reached (at most 1 / 7.8 = 0.128), and names what moves it (fj_fa, docs/studies.md
+    section 2). No hint where no disk crushed, or without a UCS target (the ratio is then not asked)."""
+    res, n = _calibrate(mode, {"ucs": 29.24e6, "brazilian": 4.0e6}, fj_fa=27.0)
+    assert not res["converged"] and n > 0
+    msg = res["message"]
+    assert f"{n} Brazilian test(s) crushed" in msg and "sigma_B / UCS 0.137" in msg and "fj_fa 27 deg" in msg
+    reached = float(msg.split("reached at most ")[1].split(" ")[0])
+    assert 0.1 < reached <= 1 / 7.8 + 5e-4
+    ok, n = _calibrate(mode, {"ucs": 29.24e6, "brazilian": 3.41e6})  # reachable: 0.117
     assert ok["converged"] and "fj_fa" not in ok["message"]
+    short, n = _calibrate(mode, {"ucs": 29.24e6, "brazilian": 3.41e6}, max_sims=2)  # out of budget, no crush
+    assert not short["converged"] and n == 0 and "fj_fa" not in short["message"]
+    alone, n = _calibrate(mode, {"brazilian": 5.0e6})  # fj_ten 10 MPa against fj_coh 8 MPa: crushed
+    assert not alone["converged"] and n > 0 and "fj_fa" not in alone["message"]

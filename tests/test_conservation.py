@@ -106,3 +106,11 @@ def test_kinetic_energy_is_half_m_v2_plus_half_i_omega2():
     m = 2500.0 * np.pi * r**2
     want = sum(0.5 * m[i] * (v[i] @ v[i]) + 0.5 * (0.5 * m[i] * r[i] ** 2) * w[i] ** 2 for i in range(3))
     assert sim.kinetic_energy() == pytest.approx(want, rel=1e-12)
+    # bit for bit the sum it replaced (docs/performance.md, "The sample overhead"), on many balls
+    n = 1000
+    big = System(rng.random((n, 2)), rng.uniform(0.5e-3, 2e-3, n), 2500.0)
+    b = big.balls
+    b.vel[:] = rng.normal(0, 0.1, (n, 2))
+    b.omega[:] = rng.normal(0, 50.0, n)
+    old = float(0.5 * np.sum(b.mass * np.sum(b.vel**2, axis=1)) + 0.5 * np.sum(b.inertia * b.omega**2))
+    assert big.kinetic_energy() == old

@@ -42,7 +42,12 @@ def fragments(n_balls, a, b, bonded, eligible=None):
     a = np.asarray(a, np.int64)
     b = np.asarray(b, np.int64)
     bonded = np.asarray(bonded)
-    keep = joined(np.ascontiguousarray(bonded, np.uint8)) if bonded.ndim == 2 else bonded > 0
+    keep = joined(np.ascontiguousarray(bonded)) if bonded.ndim == 2 else bonded > 0
+    if not (a.shape == b.shape == keep.shape == (a.size,)):
+        raise ValueError(f"fragments: {a.size} first balls, {b.size} second balls and {keep.size} bonded flags: one "
+                         "of each per pair")  # fmt: skip
+    if a.size and (min(a.min(), b.min()) < 0 or max(a.max(), b.max()) >= n):
+        raise ValueError(f"fragments: a ball id outside 0 ... {n - 1}")
     comp = components(n, a, b, keep)
     ok = np.ones(n, bool) if eligible is None else np.asarray(eligible, bool)
     comp = np.where(ok, comp, -1)
@@ -55,16 +60,9 @@ def fragments(n_balls, a, b, bonded, eligible=None):
     return Fragments(labels=labels, sizes=sizes[order].astype(np.int64))
 
 
-def bonded_elements(sim):
-    """(a, b, bonded elements per joint) of a System's flat joints."""
-    fj = sim.fj
-    return fj.a, fj.b, fj.bonded.sum(axis=1).astype(np.int64)
-
-
 def system_fragments(sim, eligible=None):
     """:func:`fragments` of a System's current bonds."""
-    a, b, nb = bonded_elements(sim)
-    return fragments(sim.n, a, b, nb, eligible)
+    return fragments(sim.n, sim.fj.a, sim.fj.b, sim.fj.bonded, eligible)
 
 
 def bonded_balls(n_balls, a, b, bonded):

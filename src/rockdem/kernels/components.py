@@ -14,12 +14,12 @@ from .jit import njit
 
 @njit
 def joined(bonded):
-    """(K,) bool: the pairs with at least one bonded element; ``bonded`` (K, R) per element (uint8)."""
+    """(K,) bool: the pairs with at least one bonded element (> 0); ``bonded`` (K, R) per element."""
     k_n, r_n = bonded.shape
     out = np.zeros(k_n, np.bool_)
     for k in range(k_n):
         for e in range(r_n):
-            if bonded[k, e] != 0:
+            if bonded[k, e] > 0:
                 out[k] = True
                 break
     return out
@@ -36,7 +36,8 @@ def _root(parent, i):
 @njit
 def components(n, a, b, keep):
     """(n,) int64: each ball's component, named by its smallest ball id (balls joined by the pairs
-    (a[k], b[k]) with keep[k]; a ball without a kept pair is its own component)."""
+    (a[k], b[k]) with keep[k]; a ball without a kept pair is its own component). The caller checks that
+    every id is in [0, n) and that ``keep`` has one entry per pair (no bounds checks here)."""
     parent = np.arange(n)
     for k in range(a.shape[0]):
         if keep[k]:

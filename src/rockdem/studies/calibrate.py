@@ -8,9 +8,10 @@ confinements: rockdem.studies.envelope_target). Parameters adjusted: fj_emod (fo
 (for UCS, or for the cohesion: one of them), fj_ten (for sigma_t or the Brazilian strength: one
 of them, they move the same parameter), fj_kratio (for nu, only when a nu target is given),
 fj_fric (for the friction angle: on a packing it, not fj_fa, sets the envelope's slope; docs/studies.md
-section 2 gives the small study that chose it). fj_fa is held (``--set fj_fa=...``): it sets the ratio of the
-Brazilian strength to the UCS, which the three above barely move (docs/studies.md section 2, "What fj_fa does
-to a disk"); a calibration whose Brazilian tests crushed says so in its message.
+section 2 gives the small study that chose it). fj_fa is held (``--set fj_fa=...``): it shifts the ratio of the
+Brazilian strength to the UCS and the fj_coh / fj_ten below which the disks crush (docs/studies.md section 2,
+"What fj_fa does to a disk"); a calibration whose Brazilian tests crushed says so in its message, with the ratio
+the targets ask and the largest its valid splits reached.
 
 Over several packings (``rockdem calibrate --seeds 1,2,3``) every simulation is one test per
 packing and the property matched is their mean (rockdem.studies.calibration_run); the result
@@ -348,29 +349,52 @@ class Calibration:
         return self.result("joint")
 
     # ----------------------------------------------------------- result
-    def best(self):
-        """(params, values) of the evaluated parameter set with the smallest max |error|."""
+    def _valid_sets(self):
+        """(params, values) of every evaluated parameter set whose targeted properties are all valid."""
         by_params = {}
         for r in self.ev.records:
             key = tuple(sorted(r["params"].items()))
             by_params[key] = _merged(by_params.get(key, {}), r["properties"])
-        best, best_err = None, math.inf
         for key, props in by_params.items():
             try:
-                values = {p: _value(props, p) for p in self.targets}
+                yield dict(key), {p: _value(props, p) for p in self.targets}
             except (InvalidProperty, TypeError):
                 continue
+
+    def best(self):
+        """(params, values) of the evaluated parameter set with the smallest max |error|."""
+        best, best_err = None, math.inf
+        for params, values in self._valid_sets():
             err = max(abs(e) for e in self.errors(values).values())
             if err < best_err:
-                best, best_err = (dict(key), values), err
+                best, best_err = (params, values), err
         return best
+
+    def _crush_hint(self):
+        """'' or, when Brazilian tests crushed (did not split from the centre) in a calibration with UCS and
+        Brazilian targets, what the targets' sigma_B / UCS asks, what the valid splits reached and what moves it."""
+        if not {"brazilian", "ucs"} <= set(self.targets):
+            return ""
+        crushed = sum(r["test"] == "brazilian" and r["properties"].get("valid", {}).get("split_from_centre") is False
+                      for r in self.ev.records)  # fmt: skip
+        if not crushed:
+            return ""
+        want = self.targets["brazilian"] / self.targets["ucs"]
+        reached = [v["brazilian"] / v["ucs"] for _, v in self._valid_sets()]
+        got = f"the valid splits reached at most {max(reached):.3f}" if reached else "no valid split"
+        fa = self.ev.base.get("fj_fa")
+        at = f" at fj_fa {fa:g} deg" if isinstance(fa, (int, float)) else ""
+        return (f"; {crushed} Brazilian test(s) crushed (did not split from the centre): the targets ask sigma_B / UCS "
+                f"{want:.3f}, {got}{at}; a lower fj_fa (--set fj_fa=...) raises the ratio a splitting disk reaches "
+                "(docs/studies.md section 2, 'What fj_fa does to a disk')")  # fmt: skip
 
     def result(self, mode):
         best = self.best()
         if best is None:
             return {"converged": False, "mode": mode, "simulations": self.ev.count, "parameters": self.params,
                     "properties": {}, "errors": {},
-                    "message": self.stop_message or "no simulation gave all targeted properties"}  # fmt: skip
+                    "message": (self.stop_message or "no simulation gave all targeted properties")
+                    + self._crush_hint()}  # fmt: skip
         params, values = best
         errs = self.errors(values)
         ok = all(abs(e) <= self.tol for e in errs.values())
@@ -378,22 +402,10 @@ class Calibration:
             f"not converged within {self.ev.max_sims} simulations (or a target is out of reach within the "
             f"parameter bounds); best result so far reported"
         )  # fmt: skip
-        crushed = 0 if ok else self._disks_crushed()
-        if crushed:
-            msg += (f"; {crushed} Brazilian test(s) did not give a valid splitting strength: if the "
-                    "targets' sigma_B / UCS lies beyond what splits at this fj_fa, hold fj_fa lower (--set fj_fa=...): "
-                    "it raises sigma_B / UCS (docs/studies.md section 2, 'What fj_fa does to a disk')")  # fmt: skip
+        if not ok:
+            msg += self._crush_hint()
         return {"converged": ok, "mode": mode, "simulations": self.ev.count, "parameters": params,
                 "properties": values, "errors": errs, "message": msg, "spread": self.spread(params)}  # fmt: skip
-
-    def _disks_crushed(self):
-        """The Brazilian simulations whose splitting strength is not valid (with a UCS target beside it: the
-        ratio sigma_B / UCS is then what the calibration asks of the disk)."""
-        if not {"brazilian", "ucs"} <= set(self.targets):
-            return 0
-        key = RESULT_KEY["brazilian"]
-        return sum(r["test"] == "brazilian" and r["properties"].get("valid", {}).get(key) is False
-                   for r in self.ev.records)  # fmt: skip
 
     def spread(self, params):
         """{target: {"values": per packing, "mean", "std" (n - 1), "relative_std"}} at ``params``, from the

@@ -340,6 +340,24 @@ def test_critical_step(seed):
         )
 
 
+@pytest.mark.parametrize("seed", SEEDS)
+def test_critical_step_update_after_deletions_is_the_full_pass(seed):
+    """The step loop's update after joint deletions (timestep.update_critical_steps: only the balls of the
+    deleted joints) gives every ball the value of a full pass, bit for bit, and marks what it has seen."""
+    sim = random_system(seed, bonded_every=2)
+    out = np.empty(sim.n)
+    timestep.ball_critical_steps(sim.balls, sim.fj, sim.lin, sim.sj, sim.wc, out)
+    seen = sim.fj.active.copy()
+    rng = np.random.default_rng(seed)
+    for _ in range(3):  # three rounds of deletions, one to three joints each
+        sim.fj.active[rng.choice(sim.fj.a.size, rng.integers(1, 4), replace=False)] = 0
+        timestep.update_critical_steps(sim.balls, sim.fj, sim.lin, sim.sj, sim.wc, out, seen)
+        full = np.empty(sim.n)
+        timestep.ball_critical_steps(sim.balls, sim.fj, sim.lin, sim.sj, sim.wc, full)
+        assert np.array_equal(out, full) and np.array_equal(seen, sim.fj.active)
+    assert timestep.smallest_step(out, 0.8) == timestep.critical_step(sim.balls, sim.fj, sim.lin, sim.sj, sim.wc, 0.8)
+
+
 def test_critical_step_free_ball_is_infinite():
     sim = System([[0.0, 0.0], [1.0, 0.0]], 1e-3, 2500.0, timestep=1e-6)
     sim.rebuild()

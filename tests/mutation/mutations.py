@@ -116,6 +116,9 @@ MUTATIONS = [
              ((BRAZ, "JAW_RADIUS = 1.5  #", "JAW_RADIUS = 1.0  #"),),
              ("tests/test_brazilian.py::test_curved_jaws_are_the_isrm_arcs",)),
     # ------------------------------------------------------------------ measurement
+    Mutation("critical-step-update-one-end", "after a deletion only the first ball of the joint gets a new critical step",
+             ((TIMESTEP, "for i in (fa[c], fb[c]):", "for i in (fa[c],):"),),
+             (f"{T_REF}::test_critical_step_update_after_deletions_is_the_full_pass",)),
     Mutation("fragments-join-one-way", "the union-find joins two components only when the first root is the smaller",
              ((COMPONENTS, "            elif rb < ra:\n                parent[ra] = rb\n", ""),),
              ("tests/test_analysis.py::test_fragments_match_scipys_connected_components",)),

@@ -11,7 +11,8 @@ Order of operations in one step (positions at t, velocities at t - dt/2):
 4. gather per ball, damping, centred-difference update of v, x, omega, theta (the
    second parallel region);
 5. walls move by their prescribed velocity; time and step advance;
-6. blow-up check; time step recomputed if joints were deleted;
+6. blow-up check; time step recomputed if joints were deleted (the balls of the deleted joints only, after the
+   first deletion of a call: the same value as a full pass);
 7. return to Python for a neighbour rebuild if anything moved more than skin/2.
 """
 
@@ -34,7 +35,7 @@ from .forces import contact_forces
 from .integrate import gather_and_integrate, move_walls, wall_reactions
 from .jit import njit
 from .servo import servo_walls
-from .timestep import critical_step
+from .timestep import ball_critical_steps, smallest_step, update_critical_steps
 
 DONE, REBUILD, BLOWUP = 0, 1, 2
 
@@ -52,6 +53,10 @@ def run_steps(nsteps, balls, walls, fj, lin, sj, wc, sv, sim, istate, ci, cf, au
     """
     dt = sim[SIM_DT]
     half_skin = 0.5 * sim[SIM_SKIN]
+    # each ball's critical step, made at this call's first joint deletion and then updated for the balls of the
+    # joints deleted since (timestep.update_critical_steps: the values of a full pass, at a fraction of its cost)
+    ball_dt = np.empty(balls.pos.shape[0])
+    active_seen = np.empty(0, np.uint8)
     for s in range(nsteps):
         nbreak, ndel = contact_forces(balls, walls, fj, lin, sj, wc, dt, nthreads)
         wall_reactions(walls, wc)
@@ -72,7 +77,12 @@ def run_steps(nsteps, balls, walls, fj, lin, sj, wc, sv, sim, istate, ci, cf, au
         if bad >= 0:
             return s + 1, BLOWUP, bad, ci, cf
         if ndel > 0 and auto_dt:
-            new_dt = critical_step(balls, fj, lin, sj, wc, sim[SIM_SAFETY])
+            if active_seen.shape[0] == 0:
+                active_seen = fj.active.copy()
+                ball_critical_steps(balls, fj, lin, sj, wc, ball_dt)
+            else:
+                update_critical_steps(balls, fj, lin, sj, wc, ball_dt, active_seen)
+            new_dt = smallest_step(ball_dt, sim[SIM_SAFETY])
             if new_dt < np.inf:
                 dt = new_dt
                 sim[SIM_DT] = dt

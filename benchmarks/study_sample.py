@@ -26,7 +26,6 @@ import json
 import math
 import os
 import random
-import resource
 import sys
 import tempfile
 import time
@@ -34,16 +33,13 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
 
+from timing import children_cpu  # noqa: E402
+
 from rockdem.studies.executors import LocalExecutor, plan_workers
 from rockdem.studies.grid import THESIS_GRID
 from rockdem.studies.presets import parametric
 from rockdem.studies.study import Study
 from rockdem.studies.warmup import warm_jit_cache
-
-
-def _children_cpu():
-    r = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return r.ru_utime + r.ru_stime
 
 
 def steps_factor(material):
@@ -61,10 +57,10 @@ def _run(out_dir, pick, workers):
     list(ex.run(study.pending(study.genesis_tasks())))  # the one shared specimen (seconds), timed apart
     genesis_s = time.perf_counter() - t0
     todo = [t for t in study.lab_tasks() if t["point"] in pick]
-    cpu0, l0, t0 = _children_cpu(), os.getloadavg()[0], time.perf_counter()
+    cpu0, l0, t0 = children_cpu(), os.getloadavg()[0], time.perf_counter()
     results = list(ex.run(todo))
     wall = time.perf_counter() - t0
-    cpu = _children_cpu() - cpu0
+    cpu = children_cpu() - cpu0
     steps = sum(int((r.get("properties") or {}).get("steps") or 0) for r in results)
     task_seconds = sum(r.get("seconds", 0.0) for r in results)
     cores = ex.workers * ex.threads

@@ -24,14 +24,17 @@ def _proc_stat():
     return (ticks[7] if len(ticks) > 7 else 0), sum(ticks)
 
 
-def _cpu(children):
-    """CPU seconds of this process, plus those of its finished child processes if ``children``."""
-    if not children:
-        return time.process_time()
+def children_cpu():
+    """CPU seconds of this process's finished (reaped) child processes, user and system."""
     import resource
 
     r = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return time.process_time() + r.ru_utime + r.ru_stime
+    return r.ru_utime + r.ru_stime
+
+
+def _cpu(children):
+    """CPU seconds of this process, plus those of its finished child processes if ``children``."""
+    return time.process_time() + (children_cpu() if children else 0.0)
 
 
 def machine_load(start=None, threads=1, children=False):

@@ -53,9 +53,10 @@ def run_steps(nsteps, balls, walls, fj, lin, sj, wc, sv, sim, istate, ci, cf, au
     """
     dt = sim[SIM_DT]
     half_skin = 0.5 * sim[SIM_SKIN]
-    # each ball's critical step, made at this call's first joint deletion and then updated for the balls of the
-    # joints deleted since (timestep.update_critical_steps: the values of a full pass, at a fraction of its cost)
-    ball_dt = np.empty(balls.pos.shape[0])
+    # each ball's critical step and the joints' active flags it was made from: empty until this call's first joint
+    # deletion, then updated for the balls of the joints deleted since (timestep.update_critical_steps: the values
+    # of a full pass, at a fraction of its cost)
+    ball_dt = np.empty(0)
     active_seen = np.empty(0, np.uint8)
     for s in range(nsteps):
         nbreak, ndel = contact_forces(balls, walls, fj, lin, sj, wc, dt, nthreads)
@@ -77,9 +78,10 @@ def run_steps(nsteps, balls, walls, fj, lin, sj, wc, sv, sim, istate, ci, cf, au
         if bad >= 0:
             return s + 1, BLOWUP, bad, ci, cf
         if ndel > 0 and auto_dt:
-            if active_seen.shape[0] == 0:
-                active_seen = fj.active.copy()
+            if ball_dt.shape[0] == 0:
+                ball_dt = np.empty(balls.pos.shape[0])
                 ball_critical_steps(balls, fj, lin, sj, wc, ball_dt)
+                active_seen = fj.active.copy()
             else:
                 update_critical_steps(balls, fj, lin, sj, wc, ball_dt, active_seen)
             new_dt = smallest_step(ball_dt, sim[SIM_SAFETY])

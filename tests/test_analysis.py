@@ -179,7 +179,8 @@ def test_fragments_components_sizes_and_eligibility():
     assert fragments(2, [1], [1], [3]).sizes.tolist() == [1, 1]
     two_d = fragments(8, a, b, np.array([[1, 0], [0, 1], [1, 1], [0, 0], [0, 0]], bool), eligible)
     assert two_d.labels.tolist() == f.labels.tolist()
-    for bad in ((8, a, b[:-1], bonded), (8, a, b, bonded[:-1]), (5, a, b, bonded), (8, a - 1, b, bonded)):
+    for bad in ((8, a, b[:-1], bonded), (8, a, b, bonded[:-1]), (5, a, b, bonded), (8, a - 1, b, bonded),
+                (8, a, b, bonded, eligible[:-1])):
         with pytest.raises(ValueError, match="fragments"):
             fragments(*bad)
 
@@ -326,3 +327,32 @@ def test_elastic_constants_are_read_before_the_first_crack():
     assert m.young_elastic == pytest.approx(E / 2, rel=1e-9)
     assert m.poisson_elastic == pytest.approx(2 * NU, rel=1e-9)
     assert m.young == pytest.approx(E, rel=1e-9)  # the ISRM tangent is still the window's
+
+
+def _numpy_labels(comp, ok):
+    """The NumPy labelling canonical_labels replaced (np.unique, lexsort): the reference."""
+    comp = np.where(ok, comp, -1)
+    ids, first, sizes = np.unique(comp[ok], return_index=True, return_counts=True)
+    order = np.lexsort((np.flatnonzero(ok)[first], -sizes))
+    remap = np.full(int(comp.max()) + 1 if comp.size and comp.max() >= 0 else 1, -1, np.int64)
+    remap[ids[order]] = np.arange(order.size)
+    return np.where(comp >= 0, remap[np.maximum(comp, 0)], -1), sizes[order]
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_canonical_labels_match_the_numpy_labelling(seed):
+    """Fragment ids by size, ties by first eligible ball: the Numba kernel against np.unique / lexsort on random
+    partitions with many ties, ineligible balls (also as a component's smallest id) and the empty case."""
+    from rockdem.kernels.components import canonical_labels, components
+
+    rng = np.random.default_rng(seed)
+    n, k = 300, 200
+    a, b = rng.integers(0, n, k), rng.integers(0, n, k)
+    comp = components(n, a, b, rng.random(k) < 0.8)
+    ok = rng.random(n) < 0.85
+    labels, sizes = canonical_labels(comp, ok)
+    want_labels, want_sizes = _numpy_labels(comp, ok)
+    assert labels.tolist() == want_labels.tolist() and sizes.tolist() == want_sizes.tolist()
+    assert np.count_nonzero(sizes == 1) > 10 and np.unique(sizes).size > 2  # ties and several sizes
+    empty_labels, empty_sizes = canonical_labels(np.zeros(0, np.int64), np.zeros(0, bool))
+    assert empty_labels.size == 0 and empty_sizes.size == 0

@@ -358,6 +358,37 @@ def test_critical_step_update_after_deletions_is_the_full_pass(seed):
     assert timestep.smallest_step(out, 0.8) == timestep.critical_step(sim.balls, sim.fj, sim.lin, sim.sj, sim.wc, 0.8)
 
 
+def test_scans_8_flags_a_word_reach_every_joint():
+    """The crack collection and the critical-step update read the joints' uint8 flags 8 at a time
+    (kernels.flags.byte_words) and the last F % 8 one by one: a flag in a word's last byte, in the first of
+    the tail and in the very last joint are all found (against the reference's joint-by-joint loops)."""
+    sim = next(s for s in map(random_system, range(20)) if s.fj.a.size % 8)  # a tail of 1-7 joints
+    fj = sim.fj
+    nf = fj.a.size
+    picks = [7, 8 * (nf // 8) - 1, 8 * (nf // 8), nf - 1]
+    fj.flag[:] = 0
+    fj.event[:] = 0
+    for c in picks:
+        fj.flag[c] = 1
+        fj.event[c, fj.nr[c] - 1] = 2
+    ci_k, cf_k = np.zeros((8, 6), np.int64), np.zeros((8, 7))
+    ci_r, cf_r = ci_k.copy(), cf_k.copy()
+    fj_r, sj_r = ref.copy_state(fj), ref.copy_state(sim.sj)
+    n_k = cracks.collect_cracks(sim.balls, fj, sim.sj, 5, 1e-3, 0.0, 0.0, ci_k, cf_k, 0)
+    n_r = ref.collect_cracks(sim.balls, fj_r, sj_r, 5, 1e-3, 0.0, 0.0, ci_r, cf_r, 0)
+    assert n_k == n_r == len(picks) and ci_k[:n_k, 4].tolist() == picks
+    np.testing.assert_array_equal(ci_k, ci_r)
+    assert not fj.flag.any() and not fj.event.any()
+    out = np.empty(sim.n)
+    timestep.ball_critical_steps(sim.balls, fj, sim.lin, sim.sj, sim.wc, out)
+    seen = fj.active.copy()
+    fj.active[picks] = 1 - fj.active[picks]
+    timestep.update_critical_steps(sim.balls, fj, sim.lin, sim.sj, sim.wc, out, seen)
+    full = np.empty(sim.n)
+    timestep.ball_critical_steps(sim.balls, fj, sim.lin, sim.sj, sim.wc, full)
+    assert np.array_equal(out, full) and np.array_equal(seen, fj.active)
+
+
 def test_critical_step_free_ball_is_infinite():
     sim = System([[0.0, 0.0], [1.0, 0.0]], 1e-3, 2500.0, timestep=1e-6)
     sim.rebuild()

@@ -102,6 +102,7 @@ def test_grips_move_apart_rigidly(tension):
 def test_runs_until_the_specimen_is_split(specimen, monkeypatch):
     """The split rule stops a tension test at the first sample where no fragment holds balls of both grips
     (the bridged form out of the way: this lattice is bridged from ~1.2 x the peak strain, split at ~12 x)."""
+    from rockdem.analysis.fragments import system_fragments
     from rockdem.labtests import recorders as R
 
     monkeypatch.setattr(R, "BRIDGE_STRAIN", float("inf"))
@@ -114,6 +115,8 @@ def test_runs_until_the_specimen_is_split(specimen, monkeypatch):
     assert top and bottom and top.isdisjoint(bottom)
     assert s["fragments"][-1] >= 2 and s["cracks_total"][-1] == t.sim.n_cracks
     assert np.all(s["fragments"][s["cracks_total"] == 0] == 1)
+    # the sampler counts again only when a joint lost its last bonded element: the last count is the end state's
+    assert s["fragments"][-1] == system_fragments(t.sim, g["eligible"]).count
     # the sample before the stop was still in one piece between the grips: the stop is the first split
     assert t.state.peak_sample < len(s["step"]) - 1
 

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..kernels.components import components, joined
+from ..kernels.components import canonical_labels, components, joined
 
 
 @dataclass
@@ -48,16 +48,11 @@ def fragments(n_balls, a, b, bonded, eligible=None):
                          "of each per pair")  # fmt: skip
     if a.size and (min(a.min(), b.min()) < 0 or max(a.max(), b.max()) >= n):
         raise ValueError(f"fragments: a ball id outside 0 ... {n - 1}")
-    comp = components(n, a, b, keep)
-    ok = np.ones(n, bool) if eligible is None else np.asarray(eligible, bool)
-    comp = np.where(ok, comp, -1)
-    ids, first, sizes = np.unique(comp[ok], return_index=True, return_counts=True)
-    first_ball = np.flatnonzero(ok)[first]
-    order = np.lexsort((first_ball, -sizes))
-    remap = np.full(int(comp.max()) + 1 if comp.size and comp.max() >= 0 else 1, -1, np.int64)
-    remap[ids[order]] = np.arange(order.size)
-    labels = np.where(comp >= 0, remap[np.maximum(comp, 0)], -1).astype(np.int64)
-    return Fragments(labels=labels, sizes=sizes[order].astype(np.int64))
+    ok = np.ones(n, np.bool_) if eligible is None else np.ascontiguousarray(eligible, np.bool_)
+    if ok.shape != (n,):
+        raise ValueError(f"fragments: {ok.size} eligible flags for {n} balls: one per ball")
+    labels, sizes = canonical_labels(components(n, a, b, keep), ok)
+    return Fragments(labels=labels, sizes=sizes)
 
 
 def system_fragments(sim, eligible=None):

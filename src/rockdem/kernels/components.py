@@ -4,7 +4,7 @@ A union-find over the pairs: on the thesis-parametric specimen (11,646 balls, 32
 about a tenth of the time of building a SciPy sparse graph and calling its ``connected_components``
 (which checks, converts and symmetrises the matrix first), and a lab test counts the fragments at every
 sample whose crack count changed (rockdem.labtests.recorders). tests/test_analysis.py checks it against
-SciPy's on random graphs.
+SciPy's on random graphs, and :func:`canonical_labels` against the NumPy (``np.unique``) labelling it replaced.
 """
 
 import numpy as np
@@ -50,3 +50,33 @@ def components(n, a, b, keep):
     for i in range(n):
         parent[i] = _root(parent, i)
     return parent
+
+
+@njit
+def canonical_labels(comp, ok):
+    """(labels (n,), sizes): fragment ids 0, 1, ... by size, largest first (ties: smallest eligible ball id first);
+    -1 for the balls not ``ok``. ``comp``: :func:`components` (each id in [0, n)); ``ok``: (n,) bool, the balls
+    that count. ``sizes``: each fragment's eligible balls, in id order."""
+    n = comp.shape[0]
+    size = np.zeros(n, np.int64)
+    first = np.full(n, -1, np.int64)
+    for i in range(n):
+        if ok[i]:
+            r = comp[i]
+            size[r] += 1
+            if first[r] < 0:
+                first[r] = i
+    roots = np.nonzero(size)[0]
+    # one key per fragment: (n - size) n + first ball orders by size descending, then first ball (all distinct)
+    key = (n - size[roots]) * n + first[roots]
+    order = np.argsort(key)
+    rank = np.full(n, -1, np.int64)
+    sizes = np.empty(roots.shape[0], np.int64)
+    for k in range(order.shape[0]):
+        rank[roots[order[k]]] = k
+        sizes[k] = size[roots[order[k]]]
+    labels = np.full(n, -1, np.int64)
+    for i in range(n):
+        if ok[i]:
+            labels[i] = rank[comp[i]]
+    return labels, sizes

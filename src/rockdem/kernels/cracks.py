@@ -12,6 +12,7 @@ import math
 import numpy as np
 
 from ..state import SJ_MODE_OFFSET
+from .flags import byte_words
 from .jit import njit
 from .laws import lever_arms, unit_normal
 
@@ -73,9 +74,21 @@ def _record(ci, cf, n, step, mode, ia, ib, c, e, time, x, y, ang, length, stress
 
 @njit
 def _collect_flat_joint_cracks(balls, fj, step, time, stress, strain, ci, cf, n):
-    for c in range(fj.a.shape[0]):
-        if fj.flag[c] == 0:
-            continue
+    nf = fj.a.shape[0]
+    words = byte_words(fj.flag)
+    for w in range(words.shape[0]):
+        if words[w] != 0:
+            for c in range(8 * w, 8 * w + 8):
+                n = _flat_joint_records(balls, fj, c, step, time, stress, strain, ci, cf, n)
+    for c in range(8 * words.shape[0], nf):  # the last n % 8
+        n = _flat_joint_records(balls, fj, c, step, time, stress, strain, ci, cf, n)
+    return n
+
+
+@njit(inline="always")
+def _flat_joint_records(balls, fj, c, step, time, stress, strain, ci, cf, n):
+    """The records of flat joint ``c``'s elements flagged this step (none if the joint is not flagged); the new n."""
+    if fj.flag[c] != 0:
         fj.flag[c] = 0
         ia = fj.a[c]
         ib = fj.b[c]

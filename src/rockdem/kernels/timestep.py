@@ -18,6 +18,7 @@ import math
 
 import numpy as np
 
+from .flags import byte_words
 from .jit import njit, pjit, prange
 from .laws import fj_interface_stiffness, sj_stiffness
 
@@ -101,13 +102,31 @@ def _ball_critical_steps(radius, mass, inertia, factive, fkn, fks, frbar, flkn, 
 def _update_critical_steps(radius, mass, inertia, factive, fkn, fks, frbar, flkn, flks, frow, ftstart, ftidx, lkn,
                            lks, lrow, ltstart, ltidx, skn, sks, sarea, srow, ststart, stidx, wkn, wks, wstart, fa, fb,
                            out, seen):  # fmt: skip
-    for c in range(factive.shape[0]):
-        if factive[c] != seen[c]:
-            seen[c] = factive[c]
-            for i in (fa[c], fb[c]):
-                out[i] = _ball_step(i, radius, mass, inertia, factive, fkn, fks, frbar, flkn, flks, frow, ftstart,
+    now = byte_words(factive)
+    before = byte_words(seen)
+    for w in range(now.shape[0]):  # 8 joints a word: most words are unchanged
+        if now[w] != before[w]:
+            for c in range(8 * w, 8 * w + 8):
+                _update_joint_balls(c, radius, mass, inertia, factive, fkn, fks, frbar, flkn, flks, frow, ftstart,
                                     ftidx, lkn, lks, lrow, ltstart, ltidx, skn, sks, sarea, srow, ststart, stidx, wkn,
-                                    wks, wstart)  # fmt: skip
+                                    wks, wstart, fa, fb, out, seen)  # fmt: skip
+    for c in range(8 * now.shape[0], factive.shape[0]):  # the last F % 8
+        _update_joint_balls(c, radius, mass, inertia, factive, fkn, fks, frbar, flkn, flks, frow, ftstart, ftidx, lkn,
+                            lks, lrow, ltstart, ltidx, skn, sks, sarea, srow, ststart, stidx, wkn, wks, wstart, fa, fb,
+                            out, seen)  # fmt: skip
+
+
+@njit
+def _update_joint_balls(c, radius, mass, inertia, factive, fkn, fks, frbar, flkn, flks, frow, ftstart, ftidx, lkn,
+                        lks, lrow, ltstart, ltidx, skn, sks, sarea, srow, ststart, stidx, wkn, wks, wstart, fa, fb, out,
+                        seen):  # fmt: skip
+    """If joint c's active flag changed since ``seen``: record it and recompute the critical steps of its balls."""
+    if factive[c] != seen[c]:
+        seen[c] = factive[c]
+        for i in (fa[c], fb[c]):
+            out[i] = _ball_step(i, radius, mass, inertia, factive, fkn, fks, frbar, flkn, flks, frow, ftstart, ftidx,
+                                lkn, lks, lrow, ltstart, ltidx, skn, sks, sarea, srow, ststart, stidx, wkn, wks,
+                                wstart)  # fmt: skip
 
 
 @njit

@@ -20,6 +20,7 @@ import math
 import numpy as np
 
 from ..analysis.fragments import fragments
+from ..kernels.components import joined
 from ..measure.energy import strain_energy
 from ..measure.strain import CircleStrain, SideStrain
 from ..measure.stress import circle_stress_slots
@@ -88,6 +89,7 @@ class Sampler(Recorder):
         self.fragments = 1
         self.labels = None  # fragment id per ball, as last counted
         self.fragments_at = -1  # crack count at which fragments were last counted
+        self.joined = None  # the joints with a bonded element (kernels.components.joined) when last counted
 
     def fire(self, test, event):
         sim, g = test.sim, test.geom
@@ -106,8 +108,11 @@ class Sampler(Recorder):
         row["cracks_tension"], row["cracks_shear"] = self.by_mode
         row["cracks_total"] = n
         if n != self.fragments_at:
-            fr = fragments(sim.n, sim.fj.a, sim.fj.b, sim.fj.bonded, g["eligible"])
-            self.fragments, self.labels = fr.count, fr.labels
+            # the fragments change only when a joint loses its last bonded element: count again only then
+            keep = joined(sim.fj.bonded)
+            if self.joined is None or not np.array_equal(keep, self.joined):
+                fr = fragments(sim.n, sim.fj.a, sim.fj.b, keep, g["eligible"])
+                self.fragments, self.labels, self.joined = fr.count, fr.labels, keep
             self.fragments_at = n
         row["fragments"] = self.fragments
         row["bonds_intact"] = int(sim.fj.bonded.sum())
@@ -128,6 +133,7 @@ class Sampler(Recorder):
         self.by_mode = [int(v) for v in state["by_mode"]]
         self.fragments = int(state["fragments"])
         self.fragments_at = -1  # the labels are not saved: count again at the next sample (same bonds, same result)
+        self.joined = None
 
 
 class Snapshot(Recorder):

@@ -9,7 +9,7 @@ import pytest
 
 from rockdem.engine import System
 from rockdem.genesis import apply_set, make_specimen, preset_config, validate
-from rockdem.genesis.cloud import make_cloud, measurement_circles, morton_order, vessel_walls
+from rockdem.genesis.cloud import make_cloud, measurement_circles, morton_order, strip_order, vessel_walls
 from rockdem.genesis.config import merge_raw
 from rockdem.genesis.phases import in_rods, pair_params
 from rockdem.genesis.presets import THESIS_BALLS, preset_raw
@@ -79,6 +79,28 @@ def test_morton_order_is_a_stable_permutation():
     cells = np.floor((pos[o] - pos.min(axis=0)) / 0.05).astype(int)
     # consecutive balls are mostly in the same or a neighbouring cell
     assert np.mean(np.abs(np.diff(cells, axis=0)).max(axis=1) <= 1) > 0.8
+
+
+@pytest.mark.parametrize("tall", [True, False])
+def test_strip_order_numbers_strips_across_the_long_side(tall):
+    """Strips of the given width across the longer side, each ordered along the shorter one: a permutation, the
+    strip index never decreases and within a strip the shorter coordinate increases; touching neighbours of a
+    dense packing are within about two strips' balls of each other."""
+    rng = np.random.default_rng(1)
+    pos = rng.random((3000, 2)) * ([0.01, 0.04] if tall else [0.04, 0.01])
+    o = strip_order(pos, 0.001)
+    assert np.array_equal(np.sort(o), np.arange(3000))
+    across, along = (1, 0) if tall else (0, 1)
+    strip = np.floor((pos[o, across] - pos[:, across].min()) / 0.001).astype(int)
+    assert np.all(np.diff(strip) >= 0)
+    same = np.diff(strip) == 0
+    assert np.all(np.diff(pos[o, along])[same] > 0)
+    # balls closer than one strip width: their numbers differ by at most two strips' populations
+    rank = np.empty(3000, int)
+    rank[o] = np.arange(3000)
+    d = np.hypot(*(pos[:, None, :] - pos[None, :, :]).transpose(2, 0, 1))
+    i, j = np.nonzero((d < 0.001) & (d > 0))
+    assert np.abs(rank[i] - rank[j]).max() <= 2 * np.bincount(strip).max()
 
 
 def test_vessel_and_circles():

@@ -4,7 +4,7 @@
     spec = make_specimen("thesis-parametric", seed=1)
 
 Modules: :mod:`.config` (parameters, validation), :mod:`.presets` (named
-specimens), :mod:`.cloud` (vessel, cloud, Morton order), :mod:`.fire` (static
+specimens), :mod:`.cloud` (vessel, cloud, ball orderings), :mod:`.fire` (static
 equilibrium of the packing), :mod:`.pack` (the procedure), :mod:`.phases`
 (assignment and the contact rule), :mod:`.stats`, :mod:`.lattice` (regular lattices).
 """

@@ -1,4 +1,4 @@
-"""The vessel, the cloud of overlapping balls, spatial ordering, measurement circles.
+"""The vessel, the cloud of overlapping balls, spatial orderings, measurement circles.
 
 Coordinates: a rectangle spans [0, W] x [0, H]; a disk of diameter D = W has its
 centre at (D/2, D/2). SI units, unit thickness.
@@ -146,11 +146,30 @@ def _spread_bits(v):
     return v
 
 
+def strip_order(pos, cell):
+    """Permutation numbering balls strip by strip: strips ``cell`` [m] wide across the bounding box's longer side,
+    each one ordered along the shorter side (a W x 2W specimen: horizontal strips from the bottom, each from left
+    to right). Stable (lexsort), so the result is deterministic.
+
+    The numbering of a specimen's balls (genesis sorts the bonded balls so; docs/performance.md, "Locality"):
+    a ball's neighbours are in its own strip or the next, within about one strip's balls of it in memory (about
+    one row of the short side), however many balls there are. A Morton (Z-order) numbering keeps most of them
+    closer still but sends the ones across its quadrant boundaries arbitrarily far: at 1e6 balls, 1% of the
+    joints link balls more than 8,000 apart, and the step ran 1.9e7 ball-steps/s against 2.8e7 in strips.
+    """
+    lo = pos.min(axis=0)
+    span = pos.max(axis=0) - lo
+    across, along = (1, 0) if span[1] >= span[0] else (0, 1)
+    strip = np.floor((pos[:, across] - lo[across]) / cell).astype(np.int64)
+    return np.lexsort((pos[:, along], strip))
+
+
 def morton_order(pos, cell):
     """Permutation sorting balls by the Morton (Z-order) code of their cell of size ``cell`` [m].
 
-    Neighbours in space become neighbours in memory (cache locality of every
-    contact loop). Stable: ties keep their order, so the result is deterministic.
+    Neighbours in space become neighbours in memory, most of them (genesis numbers the cloud so before
+    packing it; the bonded specimen is numbered in strips, :func:`strip_order`). Stable: ties keep their
+    order, so the result is deterministic.
     """
     lo = pos.min(axis=0)
     ij = np.floor((pos - lo) / cell).astype(np.int64)

@@ -58,8 +58,8 @@ def machine_load(start=None, threads=1, children=False):
     ``threads``: the threads the work may use (kept for the callers; the busy rule reads the machine, not
     the process). ``children``: count the CPU time of the child processes that finished in the interval
     (a benchmark that runs the CLI as a subprocess) as this process's; give it to both calls. /proc/stat
-    counts in ticks (10 ms), so over an interval of a tenth of a second ``other_cores`` is good to about
-    0.1-0.2 cores.
+    counts in ticks (10 ms) per CPU, so ``other_cores`` is good to about (CPUs x 10 ms) / wall: 0.02 cores
+    over a second, 2 cores over 10 ms; the busy rule adds that to :data:`OTHER_CORES`.
     """
     steal, busy, total = _proc_stat()
     snap = {"wall": time.perf_counter(), "cpu": _cpu(children), "steal": steal, "busy": busy, "total": total}
@@ -70,8 +70,11 @@ def machine_load(start=None, threads=1, children=False):
     dtotal = snap["total"] - start["total"]
     stolen = (snap["steal"] - start["steal"]) / dtotal if dtotal > 0 else 0.0
     per_wall = cpu / wall if wall > 0 else 0.0
-    machine_cpu = (snap["busy"] - start["busy"]) / os.sysconf("SC_CLK_TCK")  # [s] every process's CPU time
+    tick = 1.0 / os.sysconf("SC_CLK_TCK")  # [s]
+    machine_cpu = (snap["busy"] - start["busy"]) * tick  # [s] every process's CPU time
     others = max(0.0, machine_cpu - cpu) / wall if wall > 0 and dtotal > 0 else 0.0
+    # each CPU's count may be off by a tick at either end: over a short interval that is a large share of a core
+    slack = (os.cpu_count() or 1) * tick / wall if wall > 0 else float("inf")
     return {"load_1min": round(os.getloadavg()[0], 2), "cpu_per_wall": round(per_wall, 2),
             "other_cores": round(others, 2), "steal_fraction": round(stolen, 3),
-            "busy": bool(others > OTHER_CORES or stolen > 0.05)}  # fmt: skip
+            "busy": bool(others > OTHER_CORES + slack or stolen > 0.05)}  # fmt: skip

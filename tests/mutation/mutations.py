@@ -34,6 +34,7 @@ CRACKS = "src/rockdem/kernels/cracks.py"
 ENGINE = "src/rockdem/engine.py"
 BRAZ = "src/rockdem/labtests/brazilian.py"
 COMPONENTS = "src/rockdem/kernels/components.py"
+FPMODE = "src/rockdem/kernels/fpmode.py"
 
 T_ANALYSIS = "tests/test_analysis.py"
 T_COMP = "tests/test_labtests_compression.py"
@@ -129,6 +130,13 @@ MUTATIONS = [
              ((RECORDERS, "if self.joined is None or not np.array_equal(keep, self.joined):",
                "if self.joined is None:"),),
              (f"{T_TENS}::test_runs_until_the_specimen_is_split",)),
+    Mutation("subnormals-kept", "the step loop keeps the IEEE default: subnormal numbers are not flushed",
+             ((FPMODE, "_write_mxcsr(old | FTZ_DAZ)", "_write_mxcsr(old)"),),
+             ("tests/test_fpmode.py::test_subnormal_velocities_are_flushed_on_every_thread",)),
+    Mutation("gather-share-not-flushed", "the gather's shares run in whatever mode their thread has",
+             ((INTEGRATE, "        mode = flush_subnormals()\n", "        mode = np.uint64(0)\n"),
+              (INTEGRATE, "        restore_mode(mode)\n        nmoved += nm_t", "        nmoved += nm_t")),
+             ("tests/test_fpmode.py::test_subnormal_velocities_are_flushed_on_every_thread",)),
     Mutation("kinetic-energy-without-spin", "the kinetic energy without its rotational part",
              ((ENGINE, " + 0.5 * np.sum(b.inertia * (w * w)))", ")"),),
              ("tests/test_conservation.py::test_kinetic_energy_is_half_m_v2_plus_half_i_omega2",)),

@@ -25,8 +25,9 @@ Procedure of method ``pack`` (the modelling choices are listed in docs/genesis.m
 7. fractures (explicit and stochastic sets, :mod:`rockdem.genesis.fractures`), if any: the
    flat joints and touching pairs whose centre-to-centre segment crosses one become smooth
    joints with its plane and parameters (installed at zero force, so the state stays relaxed);
-8. balls numbered in strips (:func:`~rockdem.genesis.cloud.strip_order`); a :class:`~rockdem.specimen.Specimen` with the
-   generator parameters, seed, statistics and code version in ``meta``.
+8. balls numbered in strips (:func:`~rockdem.genesis.cloud.strip_order`); a
+   :class:`~rockdem.specimen.Specimen` with the generator parameters, seed, statistics and code
+   version in ``meta``.
 
 Method ``hex-lattice``: a regular triangular lattice of equal disks (radius
 rmax of phase 0), every pair with gap <= g_i bonded.

@@ -3,7 +3,7 @@
 A union-find over the pairs: on the thesis-parametric specimen (11,646 balls, 32,480 joints) it takes
 about a tenth of the time of building a SciPy sparse graph and calling its ``connected_components``
 (which checks, converts and symmetrises the matrix first), and a lab test counts the fragments at every
-sample whose crack count changed (rockdem.labtests.recorders). tests/test_analysis.py checks it against
+sample where a joint lost its last bonded element (rockdem.labtests.recorders). tests/test_analysis.py checks it against
 SciPy's on random graphs, and :func:`canonical_labels` against the NumPy (``np.unique``) labelling it replaced.
 """
 

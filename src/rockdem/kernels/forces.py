@@ -13,7 +13,8 @@ results do not depend on the thread count. Families (docs/model.md 2):
 
 :func:`contact_forces` runs all four in one parallel region per step, thread t of T taking
 the t-th of T equal, contiguous shares of every family (so a family of costlier slots, such as
-the smooth joints, is spread over all threads); :func:`flat_joint_forces`, :func:`linear_forces`,
+the smooth joints, is spread over all threads), each with subnormal numbers flushed to zero
+(:mod:`.fpmode`); :func:`flat_joint_forces`, :func:`linear_forces`,
 :func:`smooth_joint_forces` and :func:`wall_forces` run one family (the tests use them).
 Each slot function is the one home of its family's loop body.
 
@@ -28,6 +29,7 @@ import math
 
 import numpy as np
 
+from .fpmode import flush_subnormals, restore_mode
 from .geometry import segment_offset
 from .jit import njit, pjit, prange
 from .laws import (
@@ -261,6 +263,7 @@ def _contact_forces(pos, vel, radius, theta, omega, fa, fb, active, intact, gc0,
     nbreak = 0
     ndel = 0
     for t in prange(nt):  # thread t takes the t-th share of every family: balanced whatever the mix
+        mode = flush_subnormals()  # the step loop's arithmetic on every thread (.fpmode)
         nb_t = 0
         nd_t = 0
         for k in range(np.uint64(nf * t // nt), np.uint64(nf * (t + 1) // nt)):
@@ -276,6 +279,7 @@ def _contact_forces(pos, vel, radius, theta, omega, fa, fb, active, intact, gc0,
                              standa, sun, sud, sfs, sbonded, sevent, sout, dt)  # fmt: skip
         for k in range(np.uint64(nw * t // nt), np.uint64(nw * (t + 1) // nt)):
             _wall_slot(k, pos, vel, radius, omega, p0, p1, wvel, cball, cwall, ckn, cks, cmu, cfs, cout, dt)
+        restore_mode(mode)
         nbreak += nb_t
         ndel += nd_t
     return nbreak, ndel

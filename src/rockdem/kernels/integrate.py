@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 
+from .fpmode import flush_subnormals, restore_mode
 from .jit import njit, pjit, prange
 
 
@@ -37,7 +38,7 @@ def _gather_pairs(fx, fy, m, i, out, row, tstart, tidx):
 
 
 @njit
-def gather_and_integrate(balls, fj, lin, sj, wc, dt, alpha, gx, gy, has_ext, half_skin, blow_frac):
+def gather_and_integrate(balls, fj, lin, sj, wc, dt, alpha, gx, gy, has_ext, half_skin, blow_frac, nthreads=1):
     """Sum the contact slots of every ball, then one centred-difference step.
 
     v(t + dt/2) = v(t - dt/2) + F_damped / m dt, x(t + dt) = x(t) + v(t + dt/2) dt
@@ -47,8 +48,9 @@ def gather_and_integrate(balls, fj, lin, sj, wc, dt, alpha, gx, gy, has_ext, hal
     (flat joints as a, as b; linear as a, as b, and smooth joints as a, as b, when there are any;
     walls), so results do not depend on the thread count.
 
-    Returns (balls moved more than half the skin since the last build,
-    index of a bad ball or -1). A ball is bad when its state is not finite or
+    ``nthreads``: the balls are split in that many contiguous shares, one per thread, each computed with
+    subnormal numbers flushed to zero (:mod:`.fpmode`). Returns (balls moved more than half the skin since
+    the last build, index of a bad ball or -1). A ball is bad when its state is not finite or
     it moves more than ``blow_frac`` of its radius in one step (a blow-up).
     """
     nmoved, nbad = _gather_and_integrate(
@@ -85,6 +87,7 @@ def gather_and_integrate(balls, fj, lin, sj, wc, dt, alpha, gx, gy, has_ext, hal
         has_ext,
         half_skin,
         blow_frac,
+        max(nthreads, 1),
     )
     return nmoved, (find_bad_ball(balls, dt, blow_frac) if nbad > 0 else -1)
 
@@ -124,6 +127,7 @@ def _gather_and_integrate(
     has_ext,
     half_skin,
     blow_frac,
+    nt,
 ):
     # Arrays, not tuples: a Numba parfor can lose writes made through tuple members.
     n = pos.shape[0]
@@ -131,7 +135,26 @@ def _gather_and_integrate(
     has_sj = sout.shape[0] > 0  # their (empty) rows are not even read
     nmoved = 0
     nbad = 0
-    for i in prange(n):
+    for t in prange(nt):  # thread t takes the t-th of nt contiguous shares, in the step loop's mode (.fpmode)
+        mode = flush_subnormals()
+        nm_t, nb_t = _gather_share(pos, vel, theta, omega, radius, bmass, binertia, bfix, ext_force, ext_moment,
+                                   bforce, bmoment, pos_build, fout, frow, ftstart, ftidx, lout, lrow, ltstart, ltidx,
+                                   sout, sstart, sslot, wout, wstart, dt, alpha, gx, gy, has_ext, half_skin, blow_frac,
+                                   has_lin, has_sj, np.uint64(n * t // nt), np.uint64(n * (t + 1) // nt))  # fmt: skip
+        restore_mode(mode)
+        nmoved += nm_t
+        nbad += nb_t
+    return nmoved, nbad
+
+
+@njit
+def _gather_share(pos, vel, theta, omega, radius, bmass, binertia, bfix, ext_force, ext_moment, bforce, bmoment,
+                  pos_build, fout, frow, ftstart, ftidx, lout, lrow, ltstart, ltidx, sout, sstart, sslot, wout, wstart,
+                  dt, alpha, gx, gy, has_ext, half_skin, blow_frac, has_lin, has_sj, lo, hi):  # fmt: skip
+    """Balls lo ... hi - 1 of :func:`_gather_and_integrate`; returns (moved, bad) counts."""
+    nmoved = 0
+    nbad = 0
+    for i in range(lo, hi):
         fx, fy, m = _gather_pairs(0.0, 0.0, 0.0, i, fout, frow, ftstart, ftidx)
         if has_lin:
             fx, fy, m = _gather_pairs(fx, fy, m, i, lout, lrow, ltstart, ltidx)

@@ -32,6 +32,7 @@ from ..state import (
 )
 from .cracks import collect_cracks, grow_crack_buffers
 from .forces import contact_forces
+from .fpmode import flush_subnormals, restore_mode
 from .integrate import gather_and_integrate, move_walls, wall_reactions
 from .jit import njit
 from .servo import servo_walls
@@ -42,7 +43,8 @@ DONE, REBUILD, BLOWUP = 0, 1, 2
 
 @njit
 def run_steps(nsteps, balls, walls, fj, lin, sj, wc, sv, sim, istate, ci, cf, auto_dt, blow_frac, has_ext, nthreads):
-    """Advance up to ``nsteps`` steps.
+    """Advance up to ``nsteps`` steps, subnormal numbers flushed to zero (:mod:`.fpmode`: on the calling thread
+    for the call, its own mode put back at the end; the parallel regions set it on every thread's share).
 
     ``sv``: the servo-controlled walls (rockdem.state.Servos; may be empty); ``sim``: float
     parameters/state (see rockdem.state.SIM_*); ``istate``:
@@ -51,6 +53,15 @@ def run_steps(nsteps, balls, walls, fj, lin, sj, wc, sv, sim, istate, ci, cf, au
     the crack-record buffers (grown here when full). Returns (steps done, status, bad ball
     or -1, ci, cf), status DONE, REBUILD (neighbour lists are stale) or BLOWUP.
     """
+    mode = flush_subnormals()
+    out = _run_steps(nsteps, balls, walls, fj, lin, sj, wc, sv, sim, istate, ci, cf, auto_dt, blow_frac, has_ext,
+                     nthreads)  # fmt: skip
+    restore_mode(mode)
+    return out
+
+
+@njit
+def _run_steps(nsteps, balls, walls, fj, lin, sj, wc, sv, sim, istate, ci, cf, auto_dt, blow_frac, has_ext, nthreads):
     dt = sim[SIM_DT]
     half_skin = 0.5 * sim[SIM_SKIN]
     # each ball's critical step and the joints' active flags it was made from: empty until this call's first joint
@@ -70,7 +81,8 @@ def run_steps(nsteps, balls, walls, fj, lin, sj, wc, sv, sim, istate, ci, cf, au
                 balls, fj, sj, istate[0], sim[SIM_TIME], sim[SIM_STRESS], sim[SIM_STRAIN], ci, cf, istate[1]
             )
         nmoved, bad = gather_and_integrate(
-            balls, fj, lin, sj, wc, dt, sim[SIM_ALPHA], sim[SIM_GX], sim[SIM_GY], has_ext, half_skin, blow_frac
+            balls, fj, lin, sj, wc, dt, sim[SIM_ALPHA], sim[SIM_GX], sim[SIM_GY], has_ext, half_skin, blow_frac,
+            nthreads,
         )
         sim[SIM_WALLDISP] += move_walls(walls, dt)
         sim[SIM_TIME] += dt

@@ -10,7 +10,7 @@ from rockdem.kernels.jit import set_threads
 
 TINY = np.finfo(np.float64).tiny  # the smallest normal float64; TINY / 4 is subnormal
 
-pytestmark = pytest.mark.skipif(not fpmode.FLUSHES, reason="the flush is x86-64 only, and compiled only (fpmode.FLUSHES)")
+pytestmark = pytest.mark.skipif(not fpmode.FLUSHES, reason="x86-64 and compiled kernels only (fpmode.FLUSHES)")
 
 
 def free_balls(n):

@@ -9,7 +9,8 @@ import pytest
 
 from rockdem.engine import System
 from rockdem.genesis import apply_set, make_specimen, preset_config, validate
-from rockdem.genesis.cloud import make_cloud, measurement_circles, morton_order, strip_order, vessel_walls
+from rockdem.genesis.cloud import (STRIP_BALLS, bonded_order, make_cloud, measurement_circles, morton_order,
+                                   strip_order, vessel_walls)
 from rockdem.genesis.config import merge_raw
 from rockdem.genesis.phases import in_rods, pair_params
 from rockdem.genesis.presets import THESIS_BALLS, preset_raw
@@ -101,6 +102,16 @@ def test_strip_order_numbers_strips_across_the_long_side(tall):
     d = np.hypot(*(pos[:, None, :] - pos[None, :, :]).transpose(2, 0, 1))
     i, j = np.nonzero((d < 0.001) & (d > 0))
     assert np.abs(rank[i] - rank[j]).max() <= 2 * np.bincount(strip).max()
+
+
+def test_bonded_order_is_morton_below_the_strip_size_and_strips_from_it():
+    """Small specimens keep their Morton numbering (and every result reported for them); large ones are numbered
+    in strips."""
+    rng = np.random.default_rng(2)
+    small = rng.random((1000, 2))
+    assert np.array_equal(bonded_order(small, 0.05), morton_order(small, 0.05))
+    large = rng.random((STRIP_BALLS, 2)) * [0.5, 1.0]
+    assert np.array_equal(bonded_order(large, 0.002), strip_order(large, 0.002))
 
 
 def test_vessel_and_circles():

@@ -146,12 +146,28 @@ def _spread_bits(v):
     return v
 
 
+STRIP_BALLS = 100_000  # [balls]: bonded specimens this large and larger are numbered in strips (bonded_order)
+
+
+def bonded_order(pos, cell):
+    """Permutation numbering a bonded specimen's balls: :func:`morton_order` below :data:`STRIP_BALLS` balls,
+    :func:`strip_order` from there on (cells and strips ``cell`` [m] wide).
+
+    *Why two* (docs/performance.md, "Locality"): below some 1e5 balls the whole state (about 0.8 kB per
+    ball) stays in the caches and the numbering does not change the step's speed, so those specimens keep
+    the Morton numbering they always had (and with it every result already reported for them: a new
+    numbering changes the round-off, and a test's path after its peak with it). Beyond the caches a joint's
+    far-numbered second ball costs a trip to memory, and strips keep every one near.
+    """
+    return strip_order(pos, cell) if pos.shape[0] >= STRIP_BALLS else morton_order(pos, cell)
+
+
 def strip_order(pos, cell):
     """Permutation numbering balls strip by strip: strips ``cell`` [m] wide across the bounding box's longer side,
     each one ordered along the shorter side (a W x 2W specimen: horizontal strips from the bottom, each from left
     to right). Stable (lexsort), so the result is deterministic.
 
-    The numbering of a specimen's balls (genesis sorts the bonded balls so; docs/performance.md, "Locality"):
+    The numbering of a large specimen's balls (:func:`bonded_order`; docs/performance.md, "Locality"):
     a ball's neighbours are in its own strip or the next, within about one strip's balls of it in memory (about
     one row of the short side), however many balls there are. A Morton (Z-order) numbering keeps most of them
     closer still but sends the ones across its quadrant boundaries arbitrarily far: at 1e6 balls, 1% of the
@@ -168,8 +184,8 @@ def morton_order(pos, cell):
     """Permutation sorting balls by the Morton (Z-order) code of their cell of size ``cell`` [m].
 
     Neighbours in space become neighbours in memory, most of them (genesis numbers the cloud so before
-    packing it; the bonded specimen is numbered in strips, :func:`strip_order`). Stable: ties keep their
-    order, so the result is deterministic.
+    packing it, and a bonded specimen below :data:`STRIP_BALLS` balls: :func:`bonded_order`). Stable: ties
+    keep their order, so the result is deterministic.
     """
     lo = pos.min(axis=0)
     ij = np.floor((pos - lo) / cell).astype(np.int64)

@@ -25,9 +25,9 @@ Procedure of method ``pack`` (the modelling choices are listed in docs/genesis.m
 7. fractures (explicit and stochastic sets, :mod:`rockdem.genesis.fractures`), if any: the
    flat joints and touching pairs whose centre-to-centre segment crosses one become smooth
    joints with its plane and parameters (installed at zero force, so the state stays relaxed);
-8. balls numbered in strips (:func:`~rockdem.genesis.cloud.strip_order`); a
-   :class:`~rockdem.specimen.Specimen` with the generator parameters, seed, statistics and code
-   version in ``meta``.
+8. balls numbered for locality (:func:`~rockdem.genesis.cloud.bonded_order`: Morton order, strips
+   from 1e5 balls); a :class:`~rockdem.specimen.Specimen` with the generator parameters, seed,
+   statistics and code version in ``meta``.
 
 Method ``hex-lattice``: a regular triangular lattice of equal disks (radius
 rmax of phase 0), every pair with gap <= g_i bonded.
@@ -281,7 +281,7 @@ def _pack(cfg, say):
 
     if rule is not None and not early:
         phase = np.asarray(rule(pos[:, 0], pos[:, 1]), np.int64)
-    order = C.strip_order(pos, 2.0 * rmax)
+    order = C.bonded_order(pos, 2.0 * rmax)
     pos, r, phase = pos[order].copy(), r[order].copy(), phase[order].copy()
     sim = _bonded_system(cfg, pos, r, phase)
     relax_steps, relax_ratio = _relax(sim, cfg)
@@ -345,7 +345,7 @@ def _hex_lattice(cfg):
         keep = np.hypot(*(pos - 0.5 * w).T) <= 0.5 * w - rad * (1 + 1e-9)
         pos = pos[keep]
     n = pos.shape[0]
-    order = C.strip_order(pos, 2.0 * rad)
+    order = C.bonded_order(pos, 2.0 * rad)
     pos = np.ascontiguousarray(pos[order])
     a = cfg.assignment
     rule, info = position_rule(cfg, cfg.seed)

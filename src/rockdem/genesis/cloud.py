@@ -171,7 +171,7 @@ def strip_order(pos, cell):
     a ball's neighbours are in its own strip or the next, within about one strip's balls of it in memory (about
     one row of the short side), however many balls there are. A Morton (Z-order) numbering keeps most of them
     closer still but sends the ones across its quadrant boundaries arbitrarily far: at 1e6 balls, 1% of the
-    joints link balls more than 8,000 apart, and the step ran 1.9e7 ball-steps/s against 2.8e7 in strips.
+    joints link balls more than 8,000 apart, and the step ran 2.50e7 ball-steps/s against 2.81e7 in strips.
     """
     lo = pos.min(axis=0)
     span = pos.max(axis=0) - lo

@@ -1,9 +1,9 @@
 """Subnormal numbers flushed to zero while the step loop runs (x86-64: the MXCSR's FTZ and DAZ bits).
 
-*Why* (docs/performance.md, "Subnormal numbers"). A specimen from genesis is in exact equilibrium:
-its joints are installed at the gaps they have, so most balls start with exactly zero force. When the
-platens start, the disturbance spreads about one contact per step, and ahead of its front the
-values decay through the subnormal range (below 2.2e-308) before they reach zero. x86 processors
+*Why* (docs/performance.md, "What limits the largest case"). A specimen from genesis is in exact
+equilibrium: its joints are installed at the gaps they have, so most balls start with exactly zero
+force. When the platens start, the disturbance spreads about one contact per step, and ahead of its
+front the values decay through the subnormal range (below 2.2e-308) before they reach zero. x86 processors
 compute with subnormal operands or results in microcode, some hundred times slower than normal
 numbers: on the 1e6-ball scaling specimen 1% of the velocities and 1% of the contact forces were
 subnormal during its first thousand steps, and the step ran at two thirds of its speed.

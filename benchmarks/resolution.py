@@ -366,7 +366,7 @@ def main(argv=None):
     from timing import machine_load
 
     pts = design(cfg, only)
-    start, t0 = machine_load(), time.perf_counter()
+    start, t0 = machine_load(children=True), time.perf_counter()
     tasks = {}  # config id -> (point, seed): points shared between groups run once
     for p in pts:
         for seed in seeds:
@@ -395,7 +395,7 @@ def main(argv=None):
     summary = summarise(pts, rows_by)
     result = {"config": cfg, "seeds": seeds, "speed": SPEED, "r_mean": R_MEAN, "pack_emod": PACK_EMOD,
               "materials": MATERIALS, "wall_s": round(time.perf_counter() - t0, 1),
-              "load": machine_load(start, threads=args.threads), "summary": summary,
+              "load": machine_load(start, threads=args.threads, children=True), "summary": summary,
               "findings": findings(summary)}  # fmt: skip
     write_csv([done[k] for k in tasks], out / "results.csv")
     (out / "summary.json").write_text(json.dumps(result, indent=1, default=float))

@@ -19,8 +19,9 @@ Sections (``--only`` picks some; default all; the whole takes about an hour on 2
 - split: the same two materials with 1 worker x 2 threads and 2 workers x 1 thread.
 
 Every row records how loaded the machine was (timing.py: the 1-minute load average, the CPU
-time the work got against the wall time) and ``busy`` when it did not get its cores, so a
-slow figure from a shared machine is never read as a slow program.
+time the work got against the wall time, the cores other processes used) and ``busy`` when other
+processes took more than a quarter of a core or the hypervisor stole time, so a slow figure from a
+shared machine is never read as a slow program.
 With ``--json`` each figure is one JSON line; the others carry a "benchmark" key.
 """
 
@@ -98,7 +99,8 @@ def main(argv=None):
                    "in_steps": r["in_steps"], "end_state_ball_steps_per_s": r["end_state_ball_steps_per_s"],
                    "peak_pa": r.get("ucs_pa", r.get("tensile_pa")),
                    "stop_reason": r["stop_reason"],
-                   **{k: r[k] for k in ("load_1min", "cpu_per_wall", "steal_fraction", "busy")}}  # fmt: skip
+                   **{k: r[k] for k in ("load_1min", "cpu_per_wall", "other_cores", "steal_fraction",
+                                        "busy")}}  # fmt: skip
             share = f", {row['of_engine']:.0%} of the engine" if row["of_engine"] else ""
             show(row, f"{test}: balls={row['balls']} steps={row['steps']} seconds={row['seconds']} "
                       f"peak={row['peak_pa'] / 1e6:.3g} MPa ({row['stop_reason']}) "

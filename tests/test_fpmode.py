@@ -1,16 +1,32 @@
-"""Subnormal numbers in the step loop (rockdem.kernels.fpmode): flushed to zero on every thread of a step, and the
-caller's own floating-point mode untouched after it."""
+"""Subnormal numbers in the step loop (rockdem.kernels.fpmode): flushed to zero on every thread of a step, and every
+thread's own floating-point mode (the caller's and the workers') put back after it."""
 
 import numpy as np
 import pytest
+from numba import njit, prange
 
 from rockdem import System
 from rockdem.kernels import fpmode
-from rockdem.kernels.jit import set_threads
+from rockdem.kernels.jit import get_threads, set_threads
 
 TINY = np.finfo(np.float64).tiny  # the smallest normal float64; TINY / 4 is subnormal
 
 pytestmark = pytest.mark.skipif(not fpmode.FLUSHES, reason="x86-64 and compiled kernels only (fpmode.FLUSHES)")
+
+
+@njit
+def halved(x):
+    """x / 2 on the calling thread, in its current mode (half the smallest normal number is 0 when flushed)."""
+    return x * 0.5
+
+
+@njit(parallel=True)
+def halved_on_every_thread(x, nt):
+    """x / 2 computed once on each of ``nt`` threads (one iteration each)."""
+    out = np.empty(nt)
+    for t in prange(nt):
+        out[t] = x * 0.5
+    return out
 
 
 def free_balls(n):
@@ -25,8 +41,8 @@ def free_balls(n):
 
 @pytest.mark.parametrize("threads", [1, 2])
 def test_subnormal_velocities_are_flushed_on_every_thread(threads, restore_threads):
-    """Every ball's share (the caller's and the worker's with 2 threads) computes in the flushed mode: the
-    subnormal velocities and spins become exactly 0 after one step, the positions do not move."""
+    """The gather: every ball's share (the caller's, and the worker's with 2 threads) computes in the flushed
+    mode, so the subnormal velocities and spins become exactly 0 after one step; the positions do not move."""
     set_threads(threads)
     sim = free_balls(64)
     x0 = sim.balls.pos.copy()
@@ -35,10 +51,29 @@ def test_subnormal_velocities_are_flushed_on_every_thread(threads, restore_threa
     assert np.array_equal(sim.balls.pos, x0)
 
 
-def test_the_callers_mode_is_put_back():
-    """Outside the step loop the arithmetic is the IEEE default again: half the smallest normal number is not 0."""
-    assert fpmode.halved(TINY) > 0.0
-    sim = free_balls(4)
+@pytest.mark.parametrize("threads", [1, 2])
+def test_a_subnormal_slip_gives_no_shear_force(threads, restore_threads):
+    """The force loop: a linear contact whose relative tangential velocity is subnormal. Unflushed, its shear
+    increment k_s v dt is a tiny number that is not 0 (about 1e-309 N); flushed, the slip reads as 0 and the
+    shear force stays exactly 0 (with 2 threads the one contact is the second thread's share)."""
+    set_threads(threads)
+    r = 1e-3
+    sim = System([[0.0, 0.0], [2 * r - 1e-9, 0.0]], r, 2500.0, lin_emod=1e9, lin_kratio=2.0, lin_fric=0.5,
+                 timestep=1e-8)  # fmt: skip
+    sim.balls.vel[1, 1] = TINY / 4  # b slides along t = (0, 1)
+    sim.run(1)
+    assert sim.lin.a.size == 1 and sim.lin.out[0, 0] != 0.0  # the contact is closed and pushes
+    assert sim.lin.fs[0] == 0.0
+
+
+def test_every_threads_mode_is_put_back(restore_threads):
+    """After a run, the caller and every worker thread compute in the IEEE default again: half the smallest
+    normal number is not 0 (on the calling thread, in NumPy, and on each of the pool's threads)."""
+    set_threads(2)
+    assert halved(TINY) > 0.0
+    sim = free_balls(64)
     sim.run(3)
     assert not sim.balls.vel.any()
-    assert fpmode.halved(TINY) == TINY / 2 and np.float64(TINY) / 2 > 0.0  # the kernel's thread and NumPy's
+    assert halved(TINY) == TINY / 2 and np.float64(TINY) / 2 > 0.0
+    nt = get_threads()
+    assert np.all(halved_on_every_thread(TINY, nt) == TINY / 2)

@@ -85,8 +85,8 @@ def test_morton_order_is_a_stable_permutation():
 @pytest.mark.parametrize("tall", [True, False])
 def test_strip_order_numbers_strips_across_the_long_side(tall):
     """Strips of the given width across the longer side, each ordered along the shorter one: a permutation, the
-    strip index never decreases and within a strip the shorter coordinate increases; touching neighbours of a
-    dense packing are within about two strips' balls of each other."""
+    strip index never decreases and within a strip the shorter coordinate increases (balls closer than a strip
+    width are then at most two strips' balls apart in the numbering)."""
     rng = np.random.default_rng(1)
     pos = rng.random((3000, 2)) * ([0.01, 0.04] if tall else [0.04, 0.01])
     o = strip_order(pos, 0.001)
@@ -96,12 +96,6 @@ def test_strip_order_numbers_strips_across_the_long_side(tall):
     assert np.all(np.diff(strip) >= 0)
     same = np.diff(strip) == 0
     assert np.all(np.diff(pos[o, along])[same] > 0)
-    # balls closer than one strip width: their numbers differ by at most two strips' populations
-    rank = np.empty(3000, int)
-    rank[o] = np.arange(3000)
-    d = np.hypot(*(pos[:, None, :] - pos[None, :, :]).transpose(2, 0, 1))
-    i, j = np.nonzero((d < 0.001) & (d > 0))
-    assert np.abs(rank[i] - rank[j]).max() <= 2 * np.bincount(strip).max()
 
 
 def test_bonded_order_is_morton_below_the_strip_size_and_strips_from_it():

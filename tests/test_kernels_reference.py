@@ -362,10 +362,10 @@ def test_scans_8_flags_a_word_reach_every_joint():
     """The crack collection and the critical-step update read the joints' uint8 flags 8 at a time
     (kernels.flags.byte_words) and the last F % 8 one by one: a flag in a word's last byte, in the first of
     the tail and in the very last joint are all found (against the reference's joint-by-joint loops)."""
-    sim = next(s for s in map(random_system, range(20)) if s.fj.a.size % 8)  # a tail of 1-7 joints
+    sim = next(s for s in map(random_system, range(20)) if s.fj.a.size % 8 >= 2 and s.fj.a.size >= 16)
     fj = sim.fj
     nf = fj.a.size
-    picks = [7, 8 * (nf // 8) - 1, 8 * (nf // 8), nf - 1]
+    picks = [7, 8 * (nf // 8) - 1, 8 * (nf // 8), nf - 1]  # four distinct joints: a tail of 2-7
     fj.flag[:] = 0
     fj.event[:] = 0
     for c in picks:

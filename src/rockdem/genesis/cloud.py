@@ -153,10 +153,11 @@ def bonded_order(pos, cell):
     """Permutation numbering a bonded specimen's balls: :func:`morton_order` below :data:`STRIP_BALLS` balls,
     :func:`strip_order` from there on (cells and strips ``cell`` [m] wide).
 
-    *Why two* (docs/performance.md, "Locality"): below some 1e5 balls the whole state (about 0.8 kB per
-    ball) stays in the caches and the numbering does not change the step's speed, so those specimens keep
-    the Morton numbering they always had (and with it every result already reported for them: a new
-    numbering changes the round-off, and a test's path after its peak with it). Beyond the caches a joint's
+    *Why two* (docs/performance.md, "Locality"): the specimens below 1e5 balls (every preset) keep the
+    Morton numbering they always had, and with it every result already reported for them (a new numbering
+    changes the round-off, and a test's path after its peak with it); on this project's machine their state
+    (about 0.8 kB per ball) stays in the caches, where the numbering did not change the step's speed (on a
+    processor with a smaller last-level cache the crossover is lower). Beyond the caches a joint's
     far-numbered second ball costs a trip to memory, and strips keep every one near.
     """
     return strip_order(pos, cell) if pos.shape[0] >= STRIP_BALLS else morton_order(pos, cell)
@@ -168,8 +169,8 @@ def strip_order(pos, cell):
     to right). Stable (lexsort), so the result is deterministic.
 
     The numbering of a large specimen's balls (:func:`bonded_order`; docs/performance.md, "Locality"):
-    a ball's neighbours are in its own strip or the next, within about one strip's balls of it in memory (about
-    one row of the short side), however many balls there are. A Morton (Z-order) numbering keeps most of them
+    a bonded neighbour (up to 2 R_max + the bonding gap away) is in the ball's own strip or one of the next two,
+    within about two strips' balls of it in memory, however many balls there are. A Morton (Z-order) numbering keeps most of them
     closer still but sends the ones across its quadrant boundaries arbitrarily far: at 1e6 balls, 1% of the
     joints link balls more than 8,000 apart, and the step ran 2.50e7 ball-steps/s against 2.81e7 in strips.
     """

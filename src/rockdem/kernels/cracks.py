@@ -80,7 +80,7 @@ def _collect_flat_joint_cracks(balls, fj, step, time, stress, strain, ci, cf, n)
         if words[w] != 0:
             for c in range(8 * w, 8 * w + 8):
                 n = _flat_joint_records(balls, fj, c, step, time, stress, strain, ci, cf, n)
-    for c in range(8 * words.shape[0], nf):  # the last n % 8
+    for c in range(8 * words.shape[0], nf):  # the last nf % 8
         n = _flat_joint_records(balls, fj, c, step, time, stress, strain, ci, cf, n)
     return n
 

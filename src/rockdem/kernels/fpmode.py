@@ -11,15 +11,20 @@ subnormal during its first thousand steps, and the step ran at two thirds of its
 *What it changes.* With FTZ (flush to zero: a subnormal result becomes 0) and DAZ (denormals are
 zero: a subnormal operand reads as 0), a value that would be below 2.2e-308 (a force in N, a
 velocity in m/s, a moment in N m) is 0: nothing any output can show (a position of 1 mm has a
-spacing of 2e-19 m). Results stay bit-identical whenever no subnormal number arises, which is every
-test and golden case here; reassociation and NaN handling are untouched (no ``fastmath``).
+spacing of 2e-19 m). Results stay bit-identical whenever no subnormal number arises, and where one is
+flushed it is below the rounding of everything it is added to: every golden value and every series of
+the thesis specimen's compression and tension benchmarks came out the same, bit for bit (2026-12-15).
+Reassociation and NaN handling are untouched (no ``fastmath``).
 
 *Where.* Each thread's mode is its own, so the mode is set wherever the loop's work runs:
 :func:`run_steps <rockdem.kernels.loop.run_steps>` sets it on the calling thread for the whole call
-and puts the caller's mode back before it returns; each parallel region of the step sets it at the
-start of every thread's share and puts that thread's mode back at the end. Every thread of a step
-then computes in the same mode, whatever the thread count, and nothing outside the step loop (the
-caller's NumPy code, other libraries' threads) sees a changed mode. On other processors, and with
+and puts the caller's mode back before it returns (and System.run puts it back if the loop raises);
+the step's two parallel regions (the contact forces and the gather) set it at the start of every
+thread's share and put that thread's mode back at the end. The one other parallel pass the loop may
+make, the critical steps after a deletion (:mod:`.timestep`), reads masses, inertias and contact
+stiffnesses only, never subnormal. Every thread of a step thus computes the state in the same mode,
+whatever the thread count, and nothing outside the step loop (the caller's NumPy code, other
+libraries' threads) sees a changed mode. On other processors, and with
 ``NUMBA_DISABLE_JIT=1``, :func:`flush_subnormals` and :func:`restore_mode` do nothing (the arithmetic
 is the IEEE default there, as before).
 """
@@ -74,6 +79,11 @@ def _write_mxcsr(typingctx, value):
 if FLUSHES:
 
     @njit
+    def current_mode():
+        """The calling thread's mode (for :func:`restore_mode`)."""
+        return _read_mxcsr()
+
+    @njit
     def flush_subnormals():
         """Set FTZ and DAZ on the calling thread; returns its previous mode (for :func:`restore_mode`)."""
         old = _read_mxcsr()
@@ -82,10 +92,14 @@ if FLUSHES:
 
     @njit
     def restore_mode(old):
-        """Put back the calling thread's mode from :func:`flush_subnormals`."""
+        """Put back the calling thread's mode from :func:`flush_subnormals` or :func:`current_mode`."""
         _write_mxcsr(old)
 
 else:  # other processors, and plain Python: the IEEE default
+
+    @njit
+    def current_mode():
+        return np.uint64(0)
 
     @njit
     def flush_subnormals():
@@ -94,10 +108,3 @@ else:  # other processors, and plain Python: the IEEE default
     @njit
     def restore_mode(old):
         pass
-
-
-@njit
-def halved(x):
-    """x / 2 computed on the calling thread in its current mode (tests: half the smallest normal number is 0
-    when subnormals are flushed)."""
-    return x * 0.5

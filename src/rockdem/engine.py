@@ -26,7 +26,7 @@ from .kernels import loop
 from .kernels.jit import get_threads
 from .kernels.laws import fj_geometry, fj_stiffness, linear_pair_stiffness, sj_area, wall_normal_stiffness
 from .kernels.forces import mark_intact, spread_intact
-from .kernels.fpmode import current_mode, restore_mode
+from .kernels.fpmode import flush_subnormals, restore_mode
 from .kernels.neighbors import candidate_pairs, find_in_rows, wall_candidates
 from .kernels.timestep import critical_step
 from .model.params import compact, flat_joint_arrays, positive_array, smooth_joint_arrays
@@ -762,12 +762,10 @@ class System:
         if nsteps < 0:
             raise ValueError(f"nsteps: {nsteps} must be >= 0")
         t0 = time.perf_counter()
-        mode = current_mode()  # the step loop flushes subnormals (kernels.fpmode); the caller's mode, should it raise
         mark_intact(self.fj)  # intact joints step on one shear value (kernels.forces)
         try:
             self._run(nsteps)
         finally:
-            restore_mode(mode)
             spread_intact(self.fj)
             self.run_seconds += time.perf_counter() - t0
 
@@ -778,24 +776,15 @@ class System:
         while done < nsteps:
             if self._stale:
                 self.rebuild()
-            k, status, bad, self._crack_int, self._crack_float = loop.run_steps(
-                nsteps - done,
-                self.balls,
-                self.walls,
-                self.fj,
-                self.lin,
-                self.sj,
-                self.wc,
-                self.servos,
-                self.sim,
-                self.istate,
-                self._crack_int,
-                self._crack_float,
-                self.auto_dt,
-                self.blow_frac,
-                has_ext,
-                get_threads(),
-            )
+            mode = flush_subnormals()  # this thread's part of the step loop's arithmetic (kernels.fpmode)
+            try:
+                k, status, bad, self._crack_int, self._crack_float = loop.run_steps(
+                    nsteps - done, self.balls, self.walls, self.fj, self.lin, self.sj, self.wc, self.servos, self.sim,
+                    self.istate, self._crack_int, self._crack_float, self.auto_dt, self.blow_frac, has_ext,
+                    get_threads(),
+                )
+            finally:
+                restore_mode(mode)
             done += k
             if status == loop.BLOWUP:
                 b = self.balls

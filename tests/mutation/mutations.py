@@ -35,7 +35,6 @@ ENGINE = "src/rockdem/engine.py"
 BRAZ = "src/rockdem/labtests/brazilian.py"
 COMPONENTS = "src/rockdem/kernels/components.py"
 FPMODE = "src/rockdem/kernels/fpmode.py"
-LOOP = "src/rockdem/kernels/loop.py"
 
 T_ANALYSIS = "tests/test_analysis.py"
 T_COMP = "tests/test_labtests_compression.py"
@@ -142,15 +141,15 @@ MUTATIONS = [
              ((FORCES, "        mode = flush_subnormals()  # the step loop's arithmetic on every thread (.fpmode)\n",
                "        mode = np.uint64(0)\n"),
               (FORCES, "        restore_mode(mode)\n        nbreak += nb_t", "        nbreak += nb_t"),
-              (LOOP, "    mode = flush_subnormals()\n    out = _run_steps(",
-               "    mode = flush_subnormals()\n    restore_mode(mode)\n    out = _run_steps(")),
+              (ENGINE, "            mode = flush_subnormals()  # this thread's part of the step loop's arithmetic",
+               "            mode = flush_subnormals()\n            restore_mode(mode)  #")),
              ("tests/test_fpmode.py::test_a_subnormal_slip_gives_no_shear_force",)),
     Mutation("worker-mode-not-restored", "the force loop's shares leave their thread flushed",
              ((FORCES, "        restore_mode(mode)\n        nbreak += nb_t", "        nbreak += nb_t"),),
              ("tests/test_fpmode.py::test_every_threads_mode_is_put_back",)),
     Mutation("caller-mode-not-restored", "the calling thread stays flushed after a run",
-             ((LOOP, "    restore_mode(mode)\n    return out", "    return out"),
-              (ENGINE, "            restore_mode(mode)\n", "")),
+             ((ENGINE, "            finally:\n                restore_mode(mode)\n",
+               "            finally:\n                pass\n"),),
              ("tests/test_fpmode.py::test_every_threads_mode_is_put_back",)),
     Mutation("kinetic-energy-without-spin", "the kinetic energy without its rotational part",
              ((ENGINE, " + 0.5 * np.sum(b.inertia * (w * w)))", ")"),),

@@ -170,9 +170,10 @@ def strip_order(pos, cell):
 
     The numbering of a large specimen's balls (:func:`bonded_order`; docs/performance.md, "Locality"):
     a bonded neighbour (up to 2 R_max + the bonding gap away) is in the ball's own strip or one of the next two,
-    within about two strips' balls of it in memory, however many balls there are. A Morton (Z-order) numbering keeps most of them
-    closer still but sends the ones across its quadrant boundaries arbitrarily far: at 1e6 balls, 1% of the
-    joints link balls more than 8,000 apart, and the step ran 2.50e7 ball-steps/s against 2.81e7 in strips.
+    within about two strips' balls of it in memory, however many balls there are. A Morton (Z-order)
+    numbering keeps most of them closer still but sends the ones across its quadrant boundaries arbitrarily
+    far: at 1e6 balls, 1% of the joints link balls more than 8,000 apart, and the step ran 2.50e7
+    ball-steps/s against 2.81e7 in strips.
     """
     lo = pos.min(axis=0)
     span = pos.max(axis=0) - lo

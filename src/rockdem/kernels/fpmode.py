@@ -17,10 +17,10 @@ the thesis specimen's compression and tension benchmarks came out the same, bit 
 Reassociation and NaN handling are untouched (no ``fastmath``).
 
 *Where.* Each thread's mode is its own, so the mode is set wherever the loop's work runs:
-:func:`run_steps <rockdem.kernels.loop.run_steps>` sets it on the calling thread for the whole call
-and puts the caller's mode back before it returns (and System.run puts it back if the loop raises);
-the step's two parallel regions (the contact forces and the gather) set it at the start of every
-thread's share and put that thread's mode back at the end. The one other parallel pass the loop may
+System._run sets it on its own thread around each call of :func:`run_steps
+<rockdem.kernels.loop.run_steps>` (the serial parts of a step run there) and puts the caller's mode
+back after it, also when the call raises; the step's two parallel regions (the contact forces and
+the gather) set it at the start of every thread's share and put that thread's mode back at the end. The one other parallel pass the loop may
 make, the critical steps after a deletion (:mod:`.timestep`), reads masses, inertias and contact
 stiffnesses only, never subnormal. Every thread of a step thus computes the state in the same mode,
 whatever the thread count, and nothing outside the step loop (the caller's NumPy code, other
@@ -79,11 +79,6 @@ def _write_mxcsr(typingctx, value):
 if FLUSHES:
 
     @njit
-    def current_mode():
-        """The calling thread's mode (for :func:`restore_mode`)."""
-        return _read_mxcsr()
-
-    @njit
     def flush_subnormals():
         """Set FTZ and DAZ on the calling thread; returns its previous mode (for :func:`restore_mode`)."""
         old = _read_mxcsr()
@@ -92,14 +87,10 @@ if FLUSHES:
 
     @njit
     def restore_mode(old):
-        """Put back the calling thread's mode from :func:`flush_subnormals` or :func:`current_mode`."""
+        """Put back the calling thread's mode from :func:`flush_subnormals`."""
         _write_mxcsr(old)
 
 else:  # other processors, and plain Python: the IEEE default
-
-    @njit
-    def current_mode():
-        return np.uint64(0)
 
     @njit
     def flush_subnormals():

@@ -32,7 +32,6 @@ from ..state import (
 )
 from .cracks import collect_cracks, grow_crack_buffers
 from .forces import contact_forces
-from .fpmode import flush_subnormals, restore_mode
 from .integrate import gather_and_integrate, move_walls, wall_reactions
 from .jit import njit
 from .servo import servo_walls
@@ -43,8 +42,8 @@ DONE, REBUILD, BLOWUP = 0, 1, 2
 
 @njit
 def run_steps(nsteps, balls, walls, fj, lin, sj, wc, sv, sim, istate, ci, cf, auto_dt, blow_frac, has_ext, nthreads):
-    """Advance up to ``nsteps`` steps, subnormal numbers flushed to zero (:mod:`.fpmode`: on the calling thread
-    for the call, its own mode put back at the end; the parallel regions set it on every thread's share).
+    """Advance up to ``nsteps`` steps. The parallel regions flush subnormal numbers to zero on every thread's
+    share (:mod:`.fpmode`); the caller sets the same mode on its own thread around the call (System._run).
 
     ``sv``: the servo-controlled walls (rockdem.state.Servos; may be empty); ``sim``: float
     parameters/state (see rockdem.state.SIM_*); ``istate``:
@@ -53,15 +52,6 @@ def run_steps(nsteps, balls, walls, fj, lin, sj, wc, sv, sim, istate, ci, cf, au
     the crack-record buffers (grown here when full). Returns (steps done, status, bad ball
     or -1, ci, cf), status DONE, REBUILD (neighbour lists are stale) or BLOWUP.
     """
-    mode = flush_subnormals()
-    out = _run_steps(nsteps, balls, walls, fj, lin, sj, wc, sv, sim, istate, ci, cf, auto_dt, blow_frac, has_ext,
-                     nthreads)  # fmt: skip
-    restore_mode(mode)
-    return out
-
-
-@njit
-def _run_steps(nsteps, balls, walls, fj, lin, sj, wc, sv, sim, istate, ci, cf, auto_dt, blow_frac, has_ext, nthreads):
     dt = sim[SIM_DT]
     half_skin = 0.5 * sim[SIM_SKIN]
     # each ball's critical step and the joints' active flags it was made from: empty until this call's first joint

@@ -88,6 +88,29 @@ def test_same_input_twice_identical(restore_threads):
     assert_identical(a, c)
 
 
+def test_kept_critical_steps_are_a_full_pass_between_calls():
+    """The per-ball critical steps the step loop keeps from one call to the next (made at the first joint
+    deletion, updated at each, dropped at each neighbour rebuild) are those of a full pass after every call,
+    and a run in many calls is the run in one."""
+    from rockdem.kernels.timestep import ball_critical_steps
+
+    one = bonded_specimen(width=0.01, height=0.02, speed=0.5)
+    one.run(STEPS)
+    many = bonded_specimen(width=0.01, height=0.02, speed=0.5)
+    kept = 0
+    for _ in range(STEPS // 50):
+        many.run(50)
+        if many._ball_dt.size:
+            full = np.empty(many.n)
+            ball_critical_steps(many.balls, many.fj, many.lin, many.sj, many.wc, full)
+            np.testing.assert_array_equal(many._ball_dt, full)
+            np.testing.assert_array_equal(many._active_seen, many.fj.active)
+            kept += 1
+    assert np.count_nonzero(many.fj.active == 0) > 5, "joints were deleted"
+    assert kept > 3, "the steps were kept across calls"
+    assert_identical(one, many)
+
+
 def test_checkpoint_continues_bit_identically(restore_threads):
     """System.state_dict / from_state_dict: a resumed run equals the uninterrupted one."""
     from rockdem import System

@@ -534,7 +534,7 @@ def test_run_steps_against_reference_loop(seed):
         np.zeros((rows, len(S.CRACK_INT_FIELDS)), np.int64), np.zeros((rows, len(S.CRACK_FLOAT_FIELDS))),
     )  # fmt: skip
     k_args, r_args = args(1), args(cap)  # the kernel starts with one row and grows its buffers
-    *got, ci, cf = loop.run_steps(5, *k_args, True, 0.25, True, 2)
+    *got, ci, cf, _, _ = loop.run_steps(5, *k_args, np.empty(0), np.empty(0, np.uint8), True, 0.25, True, 2)
     want = ref.run_steps(5, *r_args, True, 0.25)
     assert tuple(got) == want
     for k, r in zip(k_args[:7], r_args[:7], strict=True):  # balls, walls, fj, lin, sj, wc, servos

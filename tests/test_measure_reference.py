@@ -6,6 +6,8 @@ from test_measure import loaded  # noqa: F401  (the loaded-specimen fixture)
 
 from rockdem.kernels.measure import best_fit_gradient, mean_displacement, sum_rows
 from rockdem.measure.energy import strain_energy
+from rockdem.measure.sample import sample_sums
+from rockdem.measure.stress import circle_stress_slots
 
 
 def test_best_fit_gradient_equals_least_squares():
@@ -64,3 +66,18 @@ def test_strain_energy_equals_numpy_twin(loaded):  # noqa: F811
     e = strain_energy(loaded)
     assert e > 0
     assert e == pytest.approx(_energy_twin(loaded), rel=1e-12)
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_sample_sums_are_the_serial_sums_bit_for_bit(loaded, threads, restore_threads):  # noqa: F811
+    """A sample's sums side by side on two threads are each measure alone, bit for bit, on any thread count."""
+    import numba
+
+    numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+    p = loaded.balls.pos
+    center = 0.5 * (p.min(axis=0) + p.max(axis=0))
+    energy, stress, bonded = sample_sums(loaded, center, 0.002)
+    assert energy == strain_energy(loaded) and energy > 0
+    np.testing.assert_array_equal(stress, circle_stress_slots(loaded, center, 0.002))
+    assert stress[1, 1] < 0
+    assert bonded == int(loaded.fj.bonded.sum()) > 0

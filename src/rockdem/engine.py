@@ -336,6 +336,7 @@ class System:
         self.lin = None
         self.wc = None
         self._stale = True
+        self._forget_critical_steps()
 
     # ------------------------------------------------------------------ setup
     @property
@@ -724,6 +725,7 @@ class System:
         self._rebuild_walls(skin)
         b.pos_build[:] = b.pos
         self.sim[S.SIM_WALLDISP] = 0.0
+        self._forget_critical_steps()
         if self.auto_dt:
             dt = critical_step(b, self.fj, self.lin, self.sj, self.wc, self.sim[S.SIM_SAFETY])
             if not math.isfinite(dt):
@@ -736,6 +738,16 @@ class System:
                     )
             self.sim[S.SIM_DT] = dt
         self._stale = False
+
+    def _forget_critical_steps(self):
+        """Drop the per-ball critical steps the step loop keeps between calls (kernels.loop.run_steps).
+
+        They are made at the first joint deletion and updated for the balls of each deleted joint; they hold
+        while the contacts, stiffnesses and masses do, so they go at every neighbour rebuild, which every change
+        of those through the System's methods brings before the next step.
+        """
+        self._ball_dt = np.empty(0)
+        self._active_seen = np.empty(0, np.uint8)
 
     def _rebuild_walls(self, skin):
         b, w = self.balls, self.walls
@@ -776,12 +788,14 @@ class System:
         while done < nsteps:
             if self._stale:
                 self.rebuild()
+            if self._active_seen.shape[0] not in (0, self.fj.active.shape[0]):
+                self._forget_critical_steps()  # the joints were replaced without a rebuild
             mode = flush_subnormals()  # this thread's part of the step loop's arithmetic (kernels.fpmode)
             try:
-                k, status, bad, self._crack_int, self._crack_float = loop.run_steps(
+                k, status, bad, self._crack_int, self._crack_float, self._ball_dt, self._active_seen = loop.run_steps(
                     nsteps - done, self.balls, self.walls, self.fj, self.lin, self.sj, self.wc, self.servos, self.sim,
-                    self.istate, self._crack_int, self._crack_float, self.auto_dt, self.blow_frac, has_ext,
-                    get_threads(),
+                    self.istate, self._crack_int, self._crack_float, self._ball_dt, self._active_seen, self.auto_dt,
+                    self.blow_frac, has_ext, get_threads(),
                 )
             finally:
                 restore_mode(mode)
@@ -954,4 +968,5 @@ class System:
         self.auto_dt, self._stale, self.blow_frac = bool(flags[0]), bool(flags[1]), float(flags[2])
         self._crack_int = np.array(state["cracks/int"], np.int64).reshape(-1, len(S.CRACK_INT_FIELDS))
         self._crack_float = np.array(state["cracks/float"], np.float64).reshape(-1, len(S.CRACK_FLOAT_FIELDS))
+        self._forget_critical_steps()  # made again at the next deletion: the same values (kernels.loop.run_steps)
         return self

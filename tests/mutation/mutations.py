@@ -35,6 +35,7 @@ ENGINE = "src/rockdem/engine.py"
 BRAZ = "src/rockdem/labtests/brazilian.py"
 COMPONENTS = "src/rockdem/kernels/components.py"
 FPMODE = "src/rockdem/kernels/fpmode.py"
+KMEASURE = "src/rockdem/kernels/measure.py"
 
 T_ANALYSIS = "tests/test_analysis.py"
 T_COMP = "tests/test_labtests_compression.py"
@@ -126,6 +127,13 @@ MUTATIONS = [
     Mutation("crack-scan-misses-the-last-joint", "the crack collection's scan of the last F % 8 joints stops one short",
              ((CRACKS, "for c in range(8 * words.shape[0], nf):", "for c in range(8 * words.shape[0], nf - 1):"),),
              (f"{T_REF}::test_scans_8_flags_a_word_reach_every_joint",)),
+    Mutation("critical-steps-kept-past-a-rebuild", "the per-ball critical steps outlive a neighbour rebuild",
+             ((ENGINE, "        self.sim[S.SIM_WALLDISP] = 0.0\n        self._forget_critical_steps()\n",
+               "        self.sim[S.SIM_WALLDISP] = 0.0\n"),),
+             ("tests/test_determinism.py::test_kept_critical_steps_are_a_full_pass_between_calls",)),
+    Mutation("sample-count-misses-an-element", "the sample's bonded count skips each joint's last element",
+             ((KMEASURE, "for e in range(fbonded.shape[1]):", "for e in range(fbonded.shape[1] - 1):"),),
+             ("tests/test_measure_reference.py::test_sample_sums_are_the_serial_sums_bit_for_bit",)),
     Mutation("fragments-never-recounted", "the sampler counts the fragments once and never again",
              ((RECORDERS, "if self.joined is None or not np.array_equal(keep, self.joined):",
                "if self.joined is None:"),),

@@ -11,8 +11,8 @@ Order of operations in one step (positions at t, velocities at t - dt/2):
 4. gather per ball, damping, centred-difference update of v, x, omega, theta (the
    second parallel region);
 5. walls move by their prescribed velocity; time and step advance;
-6. blow-up check; time step recomputed if joints were deleted (the balls of the deleted joints only, after the
-   first deletion of a call: the same value as a full pass);
+6. blow-up check; time step recomputed if joints were deleted (the balls of the deleted joints only, once the
+   per-ball steps are made: the same value as a full pass);
 7. return to Python for a neighbour rebuild if anything moved more than skin/2.
 """
 
@@ -41,7 +41,8 @@ DONE, REBUILD, BLOWUP = 0, 1, 2
 
 
 @njit
-def run_steps(nsteps, balls, walls, fj, lin, sj, wc, sv, sim, istate, ci, cf, auto_dt, blow_frac, has_ext, nthreads):
+def run_steps(nsteps, balls, walls, fj, lin, sj, wc, sv, sim, istate, ci, cf, ball_dt, active_seen, auto_dt, blow_frac,
+              has_ext, nthreads):
     """Advance up to ``nsteps`` steps. The parallel regions flush subnormal numbers to zero on every thread's
     share (:mod:`.fpmode`); the caller sets the same mode on its own thread around the call (System._run).
 
@@ -49,16 +50,16 @@ def run_steps(nsteps, balls, walls, fj, lin, sj, wc, sv, sim, istate, ci, cf, au
     parameters/state (see rockdem.state.SIM_*); ``istate``:
     [step, crack count]; ``has_ext``: any external force, moment or gravity; ``nthreads``: the Numba
     threads in use (kernels.jit.get_threads: each takes a share of every contact family); ``ci``, ``cf``:
-    the crack-record buffers (grown here when full). Returns (steps done, status, bad ball
-    or -1, ci, cf), status DONE, REBUILD (neighbour lists are stale) or BLOWUP.
+    the crack-record buffers (grown here when full). ``ball_dt``, ``active_seen``: each ball's critical step and
+    the joints' active flags they were made from, or both empty: made by a full pass at the first joint deletion,
+    then updated at each deletion for the balls of the joints deleted since (timestep.update_critical_steps: the
+    values of a full pass, at a fraction of its cost). They hold while the contacts, stiffnesses and masses do:
+    the caller keeps them from one call to the next and empties them at each neighbour rebuild (System.rebuild).
+    Returns (steps done, status, bad ball or -1, ci, cf, ball_dt, active_seen), status DONE, REBUILD (neighbour
+    lists are stale) or BLOWUP.
     """
     dt = sim[SIM_DT]
     half_skin = 0.5 * sim[SIM_SKIN]
-    # each ball's critical step and the joints' active flags it was made from: empty until this call's first joint
-    # deletion, then updated for the balls of the joints deleted since (timestep.update_critical_steps: the values
-    # of a full pass, at a fraction of its cost)
-    ball_dt = np.empty(0)
-    active_seen = np.empty(0, np.uint8)
     for s in range(nsteps):
         nbreak, ndel = contact_forces(balls, walls, fj, lin, sj, wc, dt, nthreads)
         wall_reactions(walls, wc)
@@ -78,7 +79,7 @@ def run_steps(nsteps, balls, walls, fj, lin, sj, wc, sv, sim, istate, ci, cf, au
         sim[SIM_TIME] += dt
         istate[0] += 1
         if bad >= 0:
-            return s + 1, BLOWUP, bad, ci, cf
+            return s + 1, BLOWUP, bad, ci, cf, ball_dt, active_seen
         if ndel > 0 and auto_dt:
             if ball_dt.shape[0] == 0:
                 ball_dt = np.empty(balls.pos.shape[0])
@@ -91,5 +92,5 @@ def run_steps(nsteps, balls, walls, fj, lin, sj, wc, sv, sim, istate, ci, cf, au
                 dt = new_dt
                 sim[SIM_DT] = dt
         if nmoved > 0 or sim[SIM_WALLDISP] > half_skin:
-            return s + 1, REBUILD, -1, ci, cf
-    return nsteps, DONE, -1, ci, cf
+            return s + 1, REBUILD, -1, ci, cf, ball_dt, active_seen
+    return nsteps, DONE, -1, ci, cf, ball_dt, active_seen

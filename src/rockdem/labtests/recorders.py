@@ -21,9 +21,8 @@ import numpy as np
 
 from ..analysis.fragments import fragments
 from ..kernels.components import joined
-from ..measure.energy import strain_energy
+from ..measure.sample import sample_sums
 from ..measure.strain import CircleStrain, SideStrain
-from ..measure.stress import circle_stress_slots
 from ..state import MODE_SHEAR, MODE_TENSION, SIM_DT
 
 # stop reasons (TestRecord.state["stop_reason"])
@@ -95,7 +94,7 @@ class Sampler(Recorder):
         sim, g = test.sim, test.geom
         b = sim.balls
         row = {"step": sim.step, "time": sim.time, "dt": float(sim.sim[SIM_DT])}
-        row["circle_stress"] = circle_stress_slots(sim, g["center"], g["circle_radius"])
+        se, row["circle_stress"], bonds_intact = sample_sums(sim, g["center"], g["circle_radius"])
         row["circle_strain"] = self.circle.strain(b.pos)
         row["circle_strain_rate"] = self.circle.rate(b.pos, b.vel)
         row["side_strain_xx"] = self.side.strain(b.pos)
@@ -115,9 +114,8 @@ class Sampler(Recorder):
                 self.fragments, self.labels, self.joined = fr.count, fr.labels, keep
             self.fragments_at = n
         row["fragments"] = self.fragments
-        row["bonds_intact"] = int(sim.fj.bonded.sum())
+        row["bonds_intact"] = bonds_intact
         ke = sim.kinetic_energy()
-        se = strain_energy(sim)
         row["kinetic_energy"] = ke
         row["strain_energy"] = se
         row["energy_ratio"] = ke / se if se > 0 else math.nan

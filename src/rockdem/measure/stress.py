@@ -8,6 +8,7 @@ lab-test outputs report compression positive where a user expects it and say so.
   whose contact point lies inside, V = pi r^2 t; the same numbers as
   :func:`rockdem.measure.circle.circle_stress` but read straight from the slots
   (no neighbour rebuild, fixed summation order, fast enough for every sample).
+- :func:`circle_stress_from_sum`: that average from its sum (as :func:`rockdem.measure.sample.sample_sums` gives it);
 - :func:`ball_stress`: per-ball stress (section 4), sum over the ball's contacts
   of (contact point - centre) (x) force on the ball, over the ball's volume
   pi R^2 t; symmetrised. Ball-wall contacts count (frictionless walls).
@@ -31,6 +32,12 @@ def circle_stress_slots(sim, center, radius):
         return np.zeros((2, 2))
     s = circle_force_branch_sum(b.pos, b.radius, fj.a, fj.b, fj.out, lin.a, lin.b, lin.out, sj.a, sj.b, sj.out,
                                 float(center[0]), float(center[1]), float(radius))  # fmt: skip
+    return circle_stress_from_sum(s, radius)
+
+
+def circle_stress_from_sum(s, radius):
+    """The circle's 2x2 average stress [Pa], tension positive: -sym(s) / (pi r^2), from s = sum_c F_i L_j [N m]
+    (rockdem.kernels.measure.circle_force_branch_sum) over a circle of radius ``radius`` [m]."""
     s = -s / (np.pi * radius * radius)
     return 0.5 * (s + s.T)
 

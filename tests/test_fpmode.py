@@ -77,3 +77,27 @@ def test_every_threads_mode_is_put_back(restore_threads):
     assert halved(TINY) == TINY / 2 and np.float64(TINY) / 2 > 0.0
     nt = get_threads()
     assert np.all(halved_on_every_thread(TINY, nt) == TINY / 2)
+
+
+def test_workers_a_run_starts_keep_the_default_mode():
+    """A thread starts in its creator's mode: in a fresh process whose first parallel region is a run's, the
+    workers must still be made in the caller's (IEEE) mode, not the flushed one (fpmode.start_threads)."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    script = (
+        "import sys; sys.path.insert(0, sys.argv[1])\n"
+        "from test_fpmode import TINY, free_balls, halved_on_every_thread\n"
+        "from rockdem.kernels.jit import set_threads\n"
+        "nt = set_threads(2)\n"
+        "sim = free_balls(64)\n"
+        "sim.run(3)\n"  # the process's first parallel region
+        "assert not sim.balls.vel.any()\n"
+        "print(nt, (halved_on_every_thread(TINY, nt) == TINY / 2).all())\n"
+    )
+    out = subprocess.run([sys.executable, "-c", script, str(Path(__file__).parent)], capture_output=True, text=True,
+                         timeout=300)  # fmt: skip
+    assert out.returncode == 0, out.stderr[-2000:]
+    nt, ok = out.stdout.split()
+    assert ok == "True", f"a worker of the {nt} threads stayed flushed"

@@ -534,7 +534,7 @@ def test_run_steps_against_reference_loop(seed):
         np.zeros((rows, len(S.CRACK_INT_FIELDS)), np.int64), np.zeros((rows, len(S.CRACK_FLOAT_FIELDS))),
     )  # fmt: skip
     k_args, r_args = args(1), args(cap)  # the kernel starts with one row and grows its buffers
-    *got, ci, cf, _, _ = loop.run_steps(5, *k_args, np.empty(0), np.empty(0, np.uint8), True, 0.25, True, 2)
+    *got, ci, cf, _, _ = loop.run_steps(5, *k_args, np.empty(0), np.empty(0, np.uint8), True, 0.25, True, 2, False, False)
     want = ref.run_steps(5, *r_args, True, 0.25)
     assert tuple(got) == want
     for k, r in zip(k_args[:7], r_args[:7], strict=True):  # balls, walls, fj, lin, sj, wc, servos
@@ -546,3 +546,41 @@ def test_run_steps_against_reference_loop(seed):
     assert np.any(ci[:n, 1] >= 3)  # smooth joints among them
     np.testing.assert_array_equal(ci[:n], r_args[9][:n])
     close(cf[:n], r_args[10][:n], rtol=1e-9)
+
+
+def test_marking_and_spreading_in_the_loop_are_the_passes_around_it():
+    """The step loop marks the intact joints in its first step and spreads their shear into the elements in its
+    last, inside the force region: the same state, bit for bit, as forces.mark_intact before the loop and
+    forces.spread_intact after it (with element breaks and intact joints that stop being intact on the way)."""
+    from helpers import platen_lattice_system
+
+    sim = platen_lattice_system(width=0.008, height=0.016, speed=0.5)
+    sim.run(1700)  # loaded to just before the peak: elements break in the next steps
+    state = {k: v.copy() for k, v in sim.state_dict().items()}
+    runs = []
+    for inside in (False, True):
+        s = System.from_state_dict({k: v.copy() for k, v in state.items()})
+        s.rebuild()
+        s.fj.intact[:] = 0  # whatever the last run left: each way must mark again
+        s.fj.fs1[:] = np.nan
+        if not inside:
+            forces.mark_intact(s.fj)
+        marked = int(s.fj.intact.sum())
+        out = loop.run_steps(100, s.balls, s.walls, s.fj, s.lin, s.sj, s.wc, s.servos, s.sim, s.istate, s._crack_int,
+                             s._crack_float, np.empty(0), np.empty(0, np.uint8), True, 0.25, False, 2, inside,
+                             inside)  # fmt: skip
+        assert out[1] == loop.DONE and out[0] == 100
+        if not inside:
+            forces.spread_intact(s.fj)
+        runs.append((s, marked, out))
+    (a, marked, out_a), (b, _, out_b) = runs
+    assert 0 < marked < a.fj.a.size and a.istate[1] > state["istate"][1], "intact joints and new breaks"
+    assert int(a.fj.intact.sum()) < marked, "some intact joints went to the element loop"
+    for name in ("fse", "intact", "fs1", "bonded", "active", "out"):
+        np.testing.assert_array_equal(getattr(a.fj, name), getattr(b.fj, name), err_msg=name)
+    for name in ("pos", "vel", "omega", "theta"):
+        np.testing.assert_array_equal(getattr(a.balls, name), getattr(b.balls, name), err_msg=name)
+    np.testing.assert_array_equal(out_a[3][: a.istate[1]], out_b[3][: b.istate[1]])
+    rows = a.fj.intact != 0
+    elements = np.arange(a.fj.fse.shape[1]) < a.fj.nr[rows][:, None]
+    assert np.all((a.fj.fse[rows] == a.fj.fs1[rows][:, None]) | ~elements), "fse is whole after the run"

@@ -25,8 +25,8 @@ from . import state as S
 from .kernels import loop
 from .kernels.jit import get_threads
 from .kernels.laws import fj_geometry, fj_stiffness, linear_pair_stiffness, sj_area, wall_normal_stiffness
-from .kernels.forces import mark_intact, spread_intact
-from .kernels.fpmode import flush_subnormals, restore_mode
+from .kernels.forces import spread_intact
+from .kernels.fpmode import flush_subnormals, restore_mode, start_threads
 from .kernels.neighbors import candidate_pairs, find_in_rows, wall_candidates
 from .kernels.timestep import critical_step
 from .model.params import compact, flat_joint_arrays, positive_array, smooth_joint_arrays
@@ -774,41 +774,51 @@ class System:
         if nsteps < 0:
             raise ValueError(f"nsteps: {nsteps} must be >= 0")
         t0 = time.perf_counter()
-        mark_intact(self.fj)  # intact joints step on one shear value (kernels.forces)
         try:
             self._run(nsteps)
         finally:
-            spread_intact(self.fj)
             self.run_seconds += time.perf_counter() - t0
 
     def _run(self, nsteps):
         b = self.balls
         has_ext = bool(self.sim[S.SIM_GX] or self.sim[S.SIM_GY] or np.any(b.ext_force) or np.any(b.ext_moment))
         done = 0
-        while done < nsteps:
-            if self._stale:
-                self.rebuild()
-            if self._active_seen.shape[0] not in (0, self.fj.active.shape[0]):
-                self._forget_critical_steps()  # the joints were replaced without a rebuild
-            mode = flush_subnormals()  # this thread's part of the step loop's arithmetic (kernels.fpmode)
-            try:
-                k, status, bad, self._crack_int, self._crack_float, self._ball_dt, self._active_seen = loop.run_steps(
-                    nsteps - done, self.balls, self.walls, self.fj, self.lin, self.sj, self.wc, self.servos, self.sim,
-                    self.istate, self._crack_int, self._crack_float, self._ball_dt, self._active_seen, self.auto_dt,
-                    self.blow_frac, has_ext, get_threads(),
-                )
-            finally:
-                restore_mode(mode)
-            done += k
-            if status == loop.BLOWUP:
-                b = self.balls
-                raise SimulationBlowup(
-                    f"simulation blew up at step {self.step}: ball {bad} at {b.pos[bad].tolist()} has velocity "
-                    f"{b.vel[bad].tolist()} m/s (moves more than {self.blow_frac} of its radius per step, or "
-                    f"is not finite); reduce the time step (safety) or the loading speed"
-                )
-            if status == loop.REBUILD:
-                self._stale = True
+        # intact joints step on one shear value (kernels.forces): marked in the run's first step and spread into
+        # their elements in its last, or here if the run stops before it (fse is whole between runs)
+        marked = False
+        try:
+            while done < nsteps:
+                if self._stale:
+                    self.rebuild()
+                if self._active_seen.shape[0] not in (0, self.fj.active.shape[0]):
+                    self._forget_critical_steps()  # the joints were replaced without a rebuild
+                nthreads = get_threads()
+                start_threads(nthreads)  # workers made in the caller's mode, not the flushed one (kernels.fpmode)
+                mode = flush_subnormals()  # this thread's part of the step loop's arithmetic
+                try:
+                    first, marked = not marked, True
+                    k, status, bad, self._crack_int, self._crack_float, self._ball_dt, self._active_seen = (
+                        loop.run_steps(nsteps - done, self.balls, self.walls, self.fj, self.lin, self.sj, self.wc,
+                                       self.servos, self.sim, self.istate, self._crack_int, self._crack_float,
+                                       self._ball_dt, self._active_seen, self.auto_dt, self.blow_frac, has_ext,
+                                       nthreads, first, True)
+                    )  # fmt: skip
+                finally:
+                    restore_mode(mode)
+                done += k
+                if status == loop.BLOWUP:
+                    b = self.balls
+                    raise SimulationBlowup(
+                        f"simulation blew up at step {self.step}: ball {bad} at {b.pos[bad].tolist()} has velocity "
+                        f"{b.vel[bad].tolist()} m/s (moves more than {self.blow_frac} of its radius per step, or "
+                        f"is not finite); reduce the time step (safety) or the loading speed"
+                    )
+                if status == loop.REBUILD:
+                    self._stale = True
+        except BaseException:
+            if marked:
+                spread_intact(self.fj)
+            raise
 
     def set_context(self, stress, strain):
         """Axial stress [Pa] and strain [-] of the test, stored with the next crack records."""

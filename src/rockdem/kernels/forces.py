@@ -232,11 +232,14 @@ def _wall_slot(k, pos, vel, radius, omega, p0, p1, wvel, cball, cwall, ckn, cks,
 
 # ----------------------------------------------------------------- all families, one region
 @njit
-def contact_forces(balls, walls, fj, lin, sj, wc, dt, nthreads):
+def contact_forces(balls, walls, fj, lin, sj, wc, dt, nthreads, mark=False, spread=False):
     """Every contact slot over one step (flat joints, linear pairs, smooth joints, ball-wall).
 
     ``nthreads``: the Numba threads in use (kernels.jit.get_threads), one share of each family each.
-    Returns (breaks: flat-joint elements plus smooth joints, flat joints deleted).
+    ``mark``: each flat joint is first marked as :func:`mark_intact` would (the first step of a run);
+    ``spread``: each intact joint's shear is then written into its elements as :func:`spread_intact`
+    would (the last step of a run). Returns (breaks: flat-joint elements plus smooth joints, flat
+    joints deleted).
     """
     return _contact_forces(
         balls.pos, balls.vel, balls.radius, balls.theta, balls.omega,
@@ -246,6 +249,7 @@ def contact_forces(balls, walls, fj, lin, sj, wc, dt, nthreads):
         sj.a, sj.b, sj.normal, sj.kn, sj.ks, sj.area, sj.ten, sj.coh, sj.tanfa, sj.fric, sj.tanda, sj.un, sj.ud,
         sj.fs, sj.bonded, sj.event, sj.out,
         walls.p0, walls.p1, walls.vel, wc.ball, wc.wall, wc.kn, wc.ks, wc.mu, wc.fs, wc.out, dt, max(nthreads, 1),
+        mark, spread,
     )  # fmt: skip
 
 
@@ -255,7 +259,7 @@ def _contact_forces(pos, vel, radius, theta, omega, fa, fb, active, intact, gc0,
                     la, lb, llkn, llks, llmu, lfs, lout,
                     sa, sb, snormal, skn, sks, sarea, sten, scoh, stanfa, sfric, standa, sun, sud, sfs, sbonded, sevent,
                     sout,
-                    p0, p1, wvel, cball, cwall, ckn, cks, cmu, cfs, cout, dt, nt):  # fmt: skip
+                    p0, p1, wvel, cball, cwall, ckn, cks, cmu, cfs, cout, dt, nt, mark, spread):  # fmt: skip
     nf = fa.shape[0]
     nl = la.shape[0]
     ns = sa.shape[0]
@@ -267,9 +271,13 @@ def _contact_forces(pos, vel, radius, theta, omega, fa, fb, active, intact, gc0,
         nb_t = 0
         nd_t = 0
         for k in range(np.uint64(nf * t // nt), np.uint64(nf * (t + 1) // nt)):
+            if mark:
+                _mark_joint(k, active, fnr, fbonded, ffse, intact, fs1)
             kin = _joint_kinematics(k, pos, vel, radius, theta, omega, fa, fb, dt)
             nb, nd = _fj_slot(k, kin, active, intact, gc0, dth0, fkn, fks, ften, fcoh, ftanfa, ffric, frbar, fle, fnr,
                               lkn, lks, lmu, fbonded, ffse, fs1, fevent, fflag, fout)  # fmt: skip
+            if spread:
+                _spread_joint(k, intact, fnr, fs1, ffse)
             nb_t += nb
             nd_t += nd
         for k in range(np.uint64(nl * t // nt), np.uint64(nl * (t + 1) // nt)):
@@ -356,26 +364,41 @@ def _wall_forces(pos, vel, radius, omega, p0, p1, wvel, cball, cwall, ckn, cks, 
 
 
 # ----------------------------------------------------------------- intact joints
+# A run marks every joint before its first step (the element arrays may have been changed from Python) and
+# spreads the intact joints' shear after its last, so that ``fse`` is whole between runs: the step loop does both
+# inside the first and the last step's force region (:func:`contact_forces`), a run that stops early with
+# :func:`spread_intact` (System.run).
+@njit(inline="always")
+def _mark_joint(c, active, nr, bonded, fse, intact, fs1):
+    """Joint c uses the intact law if it is active, every element bonded, its element shears equal; ``fs1`` takes
+    its first element's shear force [N]."""
+    f = fse[c, 0]
+    ok = active[c] != 0
+    for e in range(nr[c]):
+        if bonded[c, e] == 0 or fse[c, e] != f:
+            ok = False
+    intact[c] = 1 if ok else 0
+    fs1[c] = f
+
+
+@njit(inline="always")
+def _spread_joint(c, intact, nr, fs1, fse):
+    """If joint c is intact, write its shear force ``fs1`` into its elements."""
+    if intact[c] != 0:
+        for e in range(nr[c]):
+            fse[c, e] = fs1[c]
+
+
 @njit
 def mark_intact(fj):
-    """Mark the joints that use the intact law: active, every element bonded, equal element shears.
-
-    ``fs1`` takes their element shear force. Run before stepping (the element arrays may
-    have been changed from Python). Each joint is its own (parallel; no sums).
-    """
+    """Mark the joints that use the intact law (:func:`_mark_joint`). Each joint is its own (parallel; no sums)."""
     _mark_intact(fj.active, fj.nr, fj.bonded, fj.fse, fj.intact, fj.fs1)
 
 
 @pjit
 def _mark_intact(active, nr, bonded, fse, intact, fs1):
     for c in prange(active.shape[0]):
-        f = fse[c, 0]
-        ok = active[c] != 0
-        for e in range(nr[c]):
-            if bonded[c, e] == 0 or fse[c, e] != f:
-                ok = False
-        intact[c] = 1 if ok else 0
-        fs1[c] = f
+        _mark_joint(c, active, nr, bonded, fse, intact, fs1)
 
 
 @njit
@@ -387,6 +410,4 @@ def spread_intact(fj):
 @pjit
 def _spread_intact(intact, nr, fs1, fse):
     for c in prange(intact.shape[0]):
-        if intact[c] != 0:
-            for e in range(nr[c]):
-                fse[c, e] = fs1[c]
+        _spread_joint(c, intact, nr, fs1, fse)

@@ -20,7 +20,10 @@ Reassociation and NaN handling are untouched (no ``fastmath``).
 System._run sets it on its own thread around each call of :func:`run_steps
 <rockdem.kernels.loop.run_steps>` (the serial parts of a step run there) and puts the caller's mode
 back after it, also when the call raises; the step's two parallel regions (the contact forces and
-the gather) set it at the start of every thread's share and put that thread's mode back at the end. The one other parallel pass the loop may
+the gather) set it at the start of every thread's share and put that thread's mode back at the end. A new
+thread starts in its creator's mode, so System._run first starts the worker threads it will use
+(:func:`start_threads`) in the caller's own mode: a worker the loop's first parallel region made
+would otherwise be born flushed and keep that as its own. The one other parallel pass the loop may
 make, the critical steps after a deletion (:mod:`.timestep`), reads masses, inertias and contact
 stiffnesses only, never subnormal. Every thread of a step thus computes the state in the same mode,
 whatever the thread count, and nothing outside the step loop (the caller's NumPy code, other
@@ -38,7 +41,7 @@ from numba import types
 from numba.core import cgutils
 from numba.extending import intrinsic
 
-from .jit import njit
+from .jit import njit, pjit, prange
 
 X86 = platform.machine().lower() in ("x86_64", "amd64")
 FLUSHES = X86 and not numba.config.DISABLE_JIT  # NUMBA_DISABLE_JIT: plain Python, which cannot set the mode
@@ -99,3 +102,24 @@ else:  # other processors, and plain Python: the IEEE default
     @njit
     def restore_mode(old):
         pass
+
+
+_started = [1]  # the most threads a parallel region has been started with (kernels.jit.set_threads)
+
+
+def start_threads(nthreads):
+    """Make sure Numba's pool has ``nthreads`` threads, started in the calling thread's mode now (call it before
+    :func:`flush_subnormals`): a thread inherits its creator's mode when it is made. A no-op after the first
+    call for that many threads."""
+    if nthreads > _started[0]:
+        _one_region(nthreads)
+        _started[0] = nthreads
+
+
+@pjit
+def _one_region(nthreads):
+    """A parallel region of ``nthreads`` iterations: the pool's threads for it are made now."""
+    out = np.zeros(nthreads)
+    for t in prange(nthreads):
+        out[t] = t
+    return out

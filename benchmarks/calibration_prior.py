@@ -40,7 +40,8 @@ TARGETS = ["--ucs", "29.24MPa", "--young", "9.3GPa", "--brazilian", "3.41MPa"]
 
 def rockdem(*args):
     """Run the CLI; (exit code, last stdout line parsed as JSON or None, wall seconds, load)."""
-    t0, load0 = time.perf_counter(), machine_load(children=True)
+    load0 = machine_load(children=True)
+    t0 = time.perf_counter()
     r = subprocess.run([sys.executable, "-m", "rockdem.cli", *map(str, args)], capture_output=True, text=True)
     wall = time.perf_counter() - t0
     load = machine_load(load0, threads=2, children=True)  # the CLI's CPU time, 2 cores

@@ -69,7 +69,8 @@ def engine_benchmark(threads=(1, 2), steps=2000, seed=1, repeats=3, specimen="ge
         sim.run(50)
         sec, load = np.inf, None
         for _ in range(repeats):
-            t0, snap = time.perf_counter(), machine_load()
+            snap = machine_load()
+            t0 = time.perf_counter()
             sim.run(steps)
             dt = time.perf_counter() - t0
             if dt < sec:

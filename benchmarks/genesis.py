@@ -31,7 +31,8 @@ def genesis_benchmark(preset="thesis-parametric", seed=1, threads=(2,), repeats=
         set_threads(nt)
         best, cpu, spec = float("inf"), None, None
         for _ in range(max(1, int(repeats))):
-            t, c, snap = time.perf_counter(), time.process_time(), machine_load()
+            snap = machine_load()
+            t, c = time.perf_counter(), time.process_time()
             spec = make_preset_specimen(preset, seed=seed)
             sec = time.perf_counter() - t
             if sec < best:

@@ -136,8 +136,8 @@ def governs(dip, curve, intact_ucs, width, height):
 
 
 def run_one(spec, params):
-    t0, c0 = time.perf_counter(), time.process_time()
     load = machine_load()
+    t0, c0 = time.perf_counter(), time.process_time()
     job = run_labtest("ucs", spec, params)
     s = job.summary()
     modes = job.main.sim.cracks["mode"]

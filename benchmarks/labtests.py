@@ -56,7 +56,8 @@ def labtest_benchmark(specimen, speed=5e-3, threads=None, stop_fraction=0.9, tes
         run_labtest(test, warm, {"max_steps": 200}, MATERIAL)
     out = {"balls": specimen.n_balls, "bonds": specimen.n_bonds, "threads": numba.get_num_threads(), "speed": speed}
     for test in tests:
-        t0, snap = time.perf_counter(), machine_load()
+        snap = machine_load()
+        t0 = time.perf_counter()
         job = run_labtest(test, specimen, {"speed": speed, "stop_fraction": stop_fraction}, MATERIAL,
                           progress=progress)  # fmt: skip
         sec = time.perf_counter() - t0

@@ -366,7 +366,8 @@ def main(argv=None):
     from timing import machine_load
 
     pts = design(cfg, only)
-    start, t0 = machine_load(children=True), time.perf_counter()
+    start = machine_load(children=True)
+    t0 = time.perf_counter()
     tasks = {}  # config id -> (point, seed): points shared between groups run once
     for p in pts:
         for seed in seeds:

@@ -19,9 +19,10 @@ Sections (``--only`` picks some; default all; the whole takes about an hour on 2
 - split: the same two materials with 1 worker x 2 threads and 2 workers x 1 thread.
 
 Every row records how loaded the machine was (timing.py: the 1-minute load average, the CPU
-time the work got against the wall time, the cores other processes used) and ``busy`` when other
-processes took more than a quarter of a core or the hypervisor stole time, so a slow figure from a
-shared machine is never read as a slow program.
+time the work got against the wall time, the cores other processes used, the machine's speed against
+its fastest) and ``busy`` when other processes took more than a quarter of a core, the hypervisor
+stole time or the machine ran slower than it can (``slowed``), so a slow figure from a shared
+machine is never read as a slow program.
 With ``--json`` each figure is one JSON line; the others carry a "benchmark" key.
 """
 
@@ -52,8 +53,9 @@ def main(argv=None):
 
     def show(row, text):
         if not a.json and "busy" in row:
-            busy = ", BUSY" if row["busy"] else ""
-            text += f"  [load {row['load_1min']:.2f}, cpu/wall {row['cpu_per_wall']:.2f}{busy}]"
+            busy = (", SLOWED" if row.get("slowed") else "") + (", BUSY" if row["busy"] else "")
+            speed = f", speed {row['speed']:.2f}" if "speed" in row else ""
+            text += f"  [load {row['load_1min']:.2f}, cpu/wall {row['cpu_per_wall']:.2f}{speed}{busy}]"
         print(json.dumps(row) if a.json else text, flush=True)
 
     engine_rate = None
@@ -99,8 +101,8 @@ def main(argv=None):
                    "in_steps": r["in_steps"], "end_state_ball_steps_per_s": r["end_state_ball_steps_per_s"],
                    "peak_pa": r.get("ucs_pa", r.get("tensile_pa")),
                    "stop_reason": r["stop_reason"],
-                   **{k: r[k] for k in ("load_1min", "cpu_per_wall", "other_cores", "steal_fraction",
-                                        "busy")}}  # fmt: skip
+                   **{k: r[k] for k in ("load_1min", "cpu_per_wall", "other_cores", "steal_fraction", "speed",
+                                        "slowed", "busy")}}  # fmt: skip
             share = f", {row['of_engine']:.0%} of the engine" if row["of_engine"] else ""
             show(row, f"{test}: balls={row['balls']} steps={row['steps']} seconds={row['seconds']} "
                       f"peak={row['peak_pa'] / 1e6:.3g} MPa ({row['stop_reason']}) "

@@ -97,7 +97,8 @@ def run_specimen(path, steps, repeats, threads=2, stage=None, keep_specimen=Fals
     best, load = math.inf, None
     with stage("timed blocks"):
         for _ in range(repeats):
-            t0, l0 = time.perf_counter(), machine_load()
+            l0 = machine_load()
+            t0 = time.perf_counter()
             sim.run(steps)
             sec = time.perf_counter() - t0
             if sec < best:

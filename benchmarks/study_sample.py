@@ -33,7 +33,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-from timing import children_cpu  # noqa: E402
+from timing import children_cpu, machine_speed, speed_probe  # noqa: E402
 
 from rockdem.studies.executors import LocalExecutor, plan_workers
 from rockdem.studies.grid import THESIS_GRID
@@ -57,9 +57,11 @@ def _run(out_dir, pick, workers):
     list(ex.run(study.pending(study.genesis_tasks())))  # the one shared specimen (seconds), timed apart
     genesis_s = time.perf_counter() - t0
     todo = [t for t in study.lab_tasks() if t["point"] in pick]
+    probe0 = speed_probe()
     cpu0, l0, t0 = children_cpu(), os.getloadavg()[0], time.perf_counter()
     results = list(ex.run(todo))
     wall = time.perf_counter() - t0
+    speed, slowed = machine_speed(probe0, speed_probe())
     cpu = children_cpu() - cpu0
     steps = sum(int((r.get("properties") or {}).get("steps") or 0) for r in results)
     task_seconds = sum(r.get("seconds", 0.0) for r in results)
@@ -73,7 +75,8 @@ def _run(out_dir, pick, workers):
             # busy: the workers got less than 85% of their threads while they ran tasks (a worker left idle
             # at the end, waiting for the last task, lowers cpu_per_wall but is not a busy machine)
             "cpu_per_wall": round(cpu / wall, 2),
-            "busy": bool(cpu / (task_seconds * ex.threads) < 0.85 if task_seconds > 0 else per_wall < 0.85),
+            "speed": speed, "slowed": slowed,  # the machine's own speed (timing.py)
+            "busy": slowed or bool(cpu / (task_seconds * ex.threads) < 0.85 if task_seconds > 0 else per_wall < 0.85),
             # the pool's rate while its workers run tasks (a study of many tasks runs at it), and the share of
             # worker time left idle at the end
             "steady_steps_per_s": round(steps / (task_seconds / ex.workers), 1) if task_seconds > 0 else None,

@@ -13,13 +13,30 @@ stolen.
 *Why not the process's own CPU time* (the rule before 2026-12-15: busy below 85% of ``threads``
 cores): a benchmark whose work is partly serial (genesis: the packing's neighbour rebuilds) gets
 fewer cores than its threads on an idle machine, and was flagged busy when it was not.
+
+*The machine's own speed* (``speed``, ``slowed``; since 2026-12-15). A virtual machine can run
+slower with none of that showing: on this one, with no other process, no stolen time and
+cpu/wall 2.0, the engine ran 2.0e7 ball-steps/s instead of 3.5e7 in one benchmark invocation and
+a compression test took 120 s instead of 93 (the host's other tenants share caches, memory and
+clock). So each interval also times a fixed serial probe (:func:`speed_probe`: a chain of
+multiply-adds reading an 8 MB table at random, 2.3 ms here, the best of 10: the best of 3 varied by
+up to 45% on the idle machine, of 10 by 10%) when it starts and when
+it ends, outside the interval, and compares the slower of the two with the fastest probe this
+machine has given (kept in ``$XDG_CACHE_HOME/rockdem/speed_probe.json``, per processor model and
+count): ``speed`` is that ratio (1.0: as fast as it has been), and a speed below 1 / :data:`SLOWED`
+flags the figure ``slowed``, and ``busy`` with it. A slowdown that starts and ends within a long
+interval is missed; the first probe on a new machine is its own reference.
 """
 
+import json
 import os
 import time
 
 
 OTHER_CORES = 0.25  # [cores]: more than this used by other processes while a figure was taken flags it busy
+SLOWED = 1.15  # a probe this many times slower than the machine's fastest flags the figure slowed (and busy)
+_PROBE_N = 1 << 20  # table entries (8 MB of float64: beyond a core's L2 here, within the L3)
+_probe = {}  # the jitted kernel and its table, made at the first probe; "best": this process's fastest [s]
 
 
 def _proc_stat():
@@ -51,18 +68,92 @@ def _cpu(children):
     return time.process_time() + (children_cpu() if children else 0.0)
 
 
+def _probe_kernel():
+    from numba import njit
+
+    @njit(cache=False, nogil=True)
+    def chain(table, idx):
+        s = 0.0
+        for i in range(idx.shape[0]):
+            s = s * 0.999999 + table[idx[i]]  # a dependent chain: the clock, and one random read per link
+        return s
+
+    return chain
+
+
+def speed_probe(repeats=10):
+    """Seconds of a fixed serial workload, the fastest of ``repeats`` (about 2.3 ms each on this machine)."""
+    import numpy as np
+
+    if not _probe:
+        rng = np.random.default_rng(0)
+        _probe["table"] = rng.random(_PROBE_N)
+        _probe["idx"] = rng.integers(0, _PROBE_N, _PROBE_N)
+        _probe["chain"] = _probe_kernel()
+        _probe["chain"](_probe["table"], _probe["idx"][:16])  # compile
+    best = float("inf")
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        _probe["chain"](_probe["table"], _probe["idx"])
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def _machine_key():
+    model = "unknown"
+    try:
+        with open("/proc/cpuinfo") as f:
+            model = next((ln.split(":", 1)[1].strip() for ln in f if ln.startswith("model name")), model)
+    except OSError:
+        pass
+    return f"{model} x{os.cpu_count()}"
+
+
+def _reference(probe):
+    """The fastest probe seen on this machine [s], ``probe`` included (kept in the cache file, written
+    atomically; a file that cannot be read or written leaves this process's own fastest)."""
+    from pathlib import Path
+
+    _probe["best"] = min(_probe.get("best", probe), probe)
+    path = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "rockdem" / "speed_probe.json"
+    key = _machine_key()
+    try:
+        known = json.loads(path.read_text()) if path.exists() else {}
+        best = min(float(known.get(key, _probe["best"])), _probe["best"])
+        if known.get(key) != best:
+            known[key] = best
+            path.parent.mkdir(parents=True, exist_ok=True)
+            tmp = path.with_suffix(f".{os.getpid()}.tmp")
+            tmp.write_text(json.dumps(known, indent=1))
+            os.replace(tmp, path)
+        return best
+    except (OSError, ValueError, TypeError, AttributeError):
+        return _probe["best"]
+
+
+def machine_speed(*probes):
+    """(speed, slowed) from the :func:`speed_probe` seconds at an interval's ends: the fastest this machine has
+    given over the slowest of them, and whether that is below 1 / :data:`SLOWED`."""
+    speed = _reference(min(probes)) / max(probes)
+    return round(speed, 2), bool(speed < 1.0 / SLOWED)
+
+
 def machine_load(start=None, threads=1, children=False):
     """A snapshot (``start`` None) to pass back later, or the load over the interval since ``start``.
 
-    The interval's result: {"load_1min", "cpu_per_wall", "other_cores", "steal_fraction", "busy"}.
+    The interval's result: {"load_1min", "cpu_per_wall", "other_cores", "steal_fraction", "speed", "slowed",
+    "busy"} (the module docstring). Take the snapshot before the timed interval starts and the result after
+    it ends: each times the speed probe first (a few tens of ms, outside the interval).
     ``threads``: the threads the work may use (kept for the callers; the busy rule reads the machine, not
     the process). ``children``: count the CPU time of the child processes that finished in the interval
     (a benchmark that runs the CLI as a subprocess) as this process's; give it to both calls. /proc/stat
     counts in ticks (10 ms) per CPU, so ``other_cores`` is good to about (CPUs x 10 ms) / wall: 0.02 cores
     over a second, 2 cores over 10 ms; the busy rule adds that to :data:`OTHER_CORES`.
     """
+    probe = speed_probe() if start is None else None
     steal, busy, total = _proc_stat()
-    snap = {"wall": time.perf_counter(), "cpu": _cpu(children), "steal": steal, "busy": busy, "total": total}
+    snap = {"wall": time.perf_counter(), "cpu": _cpu(children), "steal": steal, "busy": busy, "total": total,
+            "probe": probe}  # fmt: skip
     if start is None:
         return snap
     wall = snap["wall"] - start["wall"]
@@ -75,6 +166,7 @@ def machine_load(start=None, threads=1, children=False):
     others = max(0.0, machine_cpu - cpu) / wall if wall > 0 and dtotal > 0 else 0.0
     # each CPU's count may be off by a tick at either end: over a short interval that is a large share of a core
     slack = (os.cpu_count() or 1) * tick / wall if wall > 0 else float("inf")
+    speed, slowed = machine_speed(start["probe"], speed_probe())
     return {"load_1min": round(os.getloadavg()[0], 2), "cpu_per_wall": round(per_wall, 2),
-            "other_cores": round(others, 2), "steal_fraction": round(stolen, 3),
-            "busy": bool(others > OTHER_CORES + slack or stolen > 0.05)}  # fmt: skip
+            "other_cores": round(others, 2), "steal_fraction": round(stolen, 3), "speed": speed,
+            "slowed": bool(slowed), "busy": bool(others > OTHER_CORES + slack or stolen > 0.05 or slowed)}  # fmt: skip

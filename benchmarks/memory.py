@@ -238,6 +238,7 @@ def main(argv=None):
     from rockdem.genesis import make_specimen
     from rockdem.kernels.jit import set_threads
     from rockdem.studies.warmup import warm_jit_cache
+    from timing import speed_probe
 
     set_threads(a.threads)
     warm_jit_cache()
@@ -245,6 +246,7 @@ def main(argv=None):
     if a.warm_io:
         _warm_io(warm, a.what == "run", a.steps, a.threads)
     del warm
+    speed_probe(1)  # the timed blocks' speed probe (timing.py): its 16 MB table is in the baseline
     meter = Meter(a.tracemalloc)
     if a.what == "make":
         _genesis_stages(meter)

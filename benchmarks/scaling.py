@@ -32,7 +32,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).parent))
 
 from memory import hwm, reset_hwm, rss  # noqa: E402
-from timing import machine_load  # noqa: E402
+from timing import machine_load, speed_probe  # noqa: E402
 
 CLOUD_AREA_PER_BALL = math.pi * (0.30**2 + 0.30 * 0.40 + 0.40**2) / 3.0 * 1e-6 / 0.9  # [m^2], porosity 0.1
 
@@ -113,6 +113,7 @@ def run(path, steps, repeats, threads):
 
     set_threads(threads)
     warm_jit_cache()
+    speed_probe(1)  # its table (16 MB) and its compilation are in the baseline, not the specimen's bytes
     base = rss()
     reset_hwm()
     sim, best, load = run_specimen(path, steps, repeats, threads)

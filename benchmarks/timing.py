@@ -21,9 +21,10 @@ a compression test took 120 s instead of 93 (the host's other tenants share cach
 clock). So each interval also times a fixed serial probe (:func:`speed_probe`: a chain of
 multiply-adds reading an 8 MB table at random, 2.3 ms here, the best of 10: the best of 3 varied by
 up to 45% on the idle machine, of 10 by 10%) when it starts and when
-it ends, outside the interval, and compares the slower of the two with the fastest probe this
-machine has given (kept in ``$XDG_CACHE_HOME/rockdem/speed_probe.json``, per processor model and
-count): ``speed`` is that ratio (1.0: as fast as it has been), and a speed below 1 / :data:`SLOWED`
+it ends, outside the interval, and compares the slower of the two with what this machine
+usually gives at its best (the 10th percentile of the fastest probes of its last 50 intervals, kept
+in ``$XDG_CACHE_HOME/rockdem/speed_probe.json`` per processor model and count and per probe):
+``speed`` is that ratio (1.0: as fast as it usually is at best), and a speed below 1 / :data:`SLOWED`
 flags the figure ``slowed``, and ``busy`` with it. A slowdown that starts and ends within a long
 interval is missed; the first probe on a new machine is its own reference.
 """
@@ -36,7 +37,9 @@ import time
 OTHER_CORES = 0.25  # [cores]: more than this used by other processes while a figure was taken flags it busy
 SLOWED = 1.15  # a probe this many times slower than the machine's fastest flags the figure slowed (and busy)
 _PROBE_N = 1 << 20  # table entries (8 MB of float64: beyond a core's L2 here, within the L3)
-_probe = {}  # the jitted kernel and its table, made at the first probe; "best": this process's fastest [s]
+PROBE_REPEATS = 10  # a probe is the fastest of this many runs
+HISTORY = 50  # intervals whose fastest probe the reference is drawn from
+_probe = {}  # the jitted kernel and its table, made at the first probe; "history": this process's probes [s]
 
 
 def _proc_stat():
@@ -81,11 +84,11 @@ def _probe_kernel():
     return chain
 
 
-def speed_probe(repeats=10):
+def speed_probe(repeats=PROBE_REPEATS):
     """Seconds of a fixed serial workload, the fastest of ``repeats`` (about 2.3 ms each on this machine)."""
     import numpy as np
 
-    if not _probe:
+    if "chain" not in _probe:
         rng = np.random.default_rng(0)
         _probe["table"] = rng.random(_PROBE_N)
         _probe["idx"] = rng.integers(0, _PROBE_N, _PROBE_N)
@@ -100,40 +103,45 @@ def speed_probe(repeats=10):
 
 
 def _machine_key():
+    """This machine (processor model and count) and the probe's own make, so another probe starts afresh."""
     model = "unknown"
     try:
         with open("/proc/cpuinfo") as f:
             model = next((ln.split(":", 1)[1].strip() for ln in f if ln.startswith("model name")), model)
     except OSError:
         pass
-    return f"{model} x{os.cpu_count()}"
+    return f"{model} x{os.cpu_count()}; probe {_PROBE_N} x{PROBE_REPEATS} v1"
 
 
 def _reference(probe):
-    """The fastest probe seen on this machine [s], ``probe`` included (kept in the cache file, written
-    atomically; a file that cannot be read or written leaves this process's own fastest)."""
+    """This machine's reference probe [s]: the 10th percentile of its last :data:`HISTORY` intervals' fastest
+    probes, ``probe`` included (kept in the cache file, written atomically; where it cannot be read or
+    written, this process's own). A percentile, not the minimum: one lucky probe does not make every
+    later figure look slowed."""
     from pathlib import Path
 
-    _probe["best"] = min(_probe.get("best", probe), probe)
+    mine = _probe.setdefault("history", [])
+    mine.append(probe)
+    del mine[:-HISTORY]
+    hist = mine
     path = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "rockdem" / "speed_probe.json"
     key = _machine_key()
     try:
         known = json.loads(path.read_text()) if path.exists() else {}
-        best = min(float(known.get(key, _probe["best"])), _probe["best"])
-        if known.get(key) != best:
-            known[key] = best
-            path.parent.mkdir(parents=True, exist_ok=True)
-            tmp = path.with_suffix(f".{os.getpid()}.tmp")
-            tmp.write_text(json.dumps(known, indent=1))
-            os.replace(tmp, path)
-        return best
+        hist = ([float(x) for x in known.get(key, [])] + [probe])[-HISTORY:]
+        known[key] = hist
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
+        tmp.write_text(json.dumps(known, indent=1))
+        os.replace(tmp, path)
     except (OSError, ValueError, TypeError, AttributeError):
-        return _probe["best"]
+        hist = mine
+    return sorted(hist)[len(hist) // 10]
 
 
 def machine_speed(*probes):
-    """(speed, slowed) from the :func:`speed_probe` seconds at an interval's ends: the fastest this machine has
-    given over the slowest of them, and whether that is below 1 / :data:`SLOWED`."""
+    """(speed, slowed) from the :func:`speed_probe` seconds at an interval's ends: this machine's reference
+    probe over the slowest of them, and whether that is below 1 / :data:`SLOWED`."""
     speed = _reference(min(probes)) / max(probes)
     return round(speed, 2), bool(speed < 1.0 / SLOWED)
 

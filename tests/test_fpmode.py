@@ -90,9 +90,11 @@ def test_workers_a_run_starts_keep_the_default_mode():
         "import sys; sys.path.insert(0, sys.argv[1])\n"
         "from test_fpmode import TINY, free_balls, halved_on_every_thread\n"
         "from rockdem.kernels.jit import set_threads\n"
-        "nt = set_threads(2)\n"
+        "set_threads(1)\n"
         "sim = free_balls(64)\n"
-        "sim.run(3)\n"  # the process's first parallel region
+        "sim.rebuild()\n"  # on one thread: no worker is made here, whatever the neighbour build runs in parallel
+        "nt = set_threads(2)\n"
+        "sim.run(3)\n"  # the process's first parallel region with workers
         "assert not sim.balls.vel.any()\n"
         "print(nt, (halved_on_every_thread(TINY, nt) == TINY / 2).all())\n"
     )

@@ -534,7 +534,8 @@ def test_run_steps_against_reference_loop(seed):
         np.zeros((rows, len(S.CRACK_INT_FIELDS)), np.int64), np.zeros((rows, len(S.CRACK_FLOAT_FIELDS))),
     )  # fmt: skip
     k_args, r_args = args(1), args(cap)  # the kernel starts with one row and grows its buffers
-    *got, ci, cf, _, _ = loop.run_steps(5, *k_args, np.empty(0), np.empty(0, np.uint8), True, 0.25, True, 2, False, False)
+    kept = np.empty(0), np.empty(0, np.uint8)  # no critical steps kept; no marking or spreading (as the reference)
+    *got, ci, cf, _, _ = loop.run_steps(5, *k_args, *kept, True, 0.25, True, 2, False, False)
     want = ref.run_steps(5, *r_args, True, 0.25)
     assert tuple(got) == want
     for k, r in zip(k_args[:7], r_args[:7], strict=True):  # balls, walls, fj, lin, sj, wc, servos
@@ -584,3 +585,24 @@ def test_marking_and_spreading_in_the_loop_are_the_passes_around_it():
     rows = a.fj.intact != 0
     elements = np.arange(a.fj.fse.shape[1]) < a.fj.nr[rows][:, None]
     assert np.all((a.fj.fse[rows] == a.fj.fs1[rows][:, None]) | ~elements), "fse is whole after the run"
+
+
+def test_a_run_that_blows_up_leaves_the_element_shears_whole():
+    """A run that stops before its last step (here a blow-up in its first) still writes the intact joints' one
+    shear value into their elements (System.run: fse is whole between runs)."""
+    from helpers import platen_lattice_system
+
+    from rockdem import SimulationBlowup
+
+    sim = platen_lattice_system(width=0.008, height=0.016, speed=0.5)
+    sim.run(1500)
+    before = sim.fj.fse.copy()
+    sim.balls.vel[sim.n // 2] = (1e5, 0.0)  # moves far more than a quarter radius in one step
+    with pytest.raises(SimulationBlowup):
+        sim.run(100)
+    assert sim.step == 1501
+    rows = sim.fj.intact != 0
+    assert rows.sum() > 100
+    elements = np.arange(sim.fj.fse.shape[1]) < sim.fj.nr[rows][:, None]
+    assert np.all((sim.fj.fse[rows] == sim.fj.fs1[rows][:, None]) | ~elements)
+    assert np.any(sim.fj.fse[rows] != before[rows]), "the step changed the shears, so the spread mattered"

@@ -13,29 +13,40 @@ import timing  # noqa: E402
 
 @pytest.fixture
 def fresh_reference(tmp_path, monkeypatch):
-    """An empty cache directory (no speed recorded for this machine) and no probe seen in this process."""
+    """An empty cache directory (no probe recorded for this machine) and no probe seen in this process."""
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
-    monkeypatch.delitem(timing._probe, "best", raising=False)
+    monkeypatch.delitem(timing._probe, "history", raising=False)
     return tmp_path / "rockdem" / "speed_probe.json"
 
 
-def test_speed_is_the_fastest_probe_over_the_slowest_end(fresh_reference):
+def test_speed_is_the_machines_reference_over_the_slowest_end(fresh_reference):
     assert timing.machine_speed(0.010, 0.011) == (0.91, False)  # its own reference: within SLOWED
-    assert json.loads(fresh_reference.read_text()) == {timing._machine_key(): 0.010}
+    assert json.loads(fresh_reference.read_text()) == {timing._machine_key(): [0.010]}
     speed, slowed = timing.machine_speed(0.012, 0.020)  # the machine ran at half its speed at one end
     assert speed == 0.5 and slowed
-    timing._probe.pop("best")  # a new process: the file keeps the machine's fastest
+    timing._probe.pop("history")  # a new process: the file keeps the machine's history
     assert timing.machine_speed(0.0109, 0.0112) == (0.89, False)
     assert timing.machine_speed(0.0119, 0.0118) == (0.84, True)  # 1 / 0.84 > SLOWED
     assert timing.machine_speed(0.008, 0.008) == (1.0, False)  # a faster probe is the new reference
-    assert json.loads(fresh_reference.read_text())[timing._machine_key()] == 0.008
 
 
-def test_an_interval_reports_the_speed_and_an_idle_one_is_not_busy(fresh_reference):
+def test_one_lucky_probe_does_not_make_the_next_figures_slowed(fresh_reference):
+    for _ in range(20):
+        timing.machine_speed(0.010, 0.0102)
+    assert timing.machine_speed(0.004, 0.004) == (2.5, False)  # a lucky interval is not the reference...
+    assert timing.machine_speed(0.0105, 0.0106) == (0.94, False)  # ...so the usual speed is still ~1
+    for _ in range(timing.HISTORY):
+        timing.machine_speed(0.020, 0.020)  # the machine is slower for good: its history follows
+    assert timing.machine_speed(0.020, 0.021) == (0.95, False)
+    assert len(json.loads(fresh_reference.read_text())[timing._machine_key()]) == timing.HISTORY
+
+
+def test_an_interval_slowed_at_its_end_is_busy(fresh_reference, monkeypatch):
+    probes = iter([0.010, 0.018])  # the snapshot's probe, then the one at the interval's end
+    timing.machine_speed(0.010, 0.010)
+    monkeypatch.setattr(timing, "speed_probe", lambda repeats=timing.PROBE_REPEATS: next(probes))
     start = timing.machine_load()
-    assert 0 < start["probe"] < 1.0
-    x = sum(i * i for i in range(200_000))  # a little work of this process only
-    load = timing.machine_load(start, threads=1)
-    assert x > 0 and {"speed", "slowed", "busy", "other_cores"} <= load.keys()
-    assert 0 < load["speed"] <= 1.0
-    assert load["busy"] or not load["slowed"]  # a slowed figure is a busy one
+    load = timing.machine_load(start, threads=1)  # ends with 0.018: 0.56 of the reference
+    assert load["speed"] == 0.56 and load["slowed"] and load["busy"]
+    monkeypatch.undo()
+    assert 0 < timing.speed_probe(2) < 1.0  # the real probe: a few ms

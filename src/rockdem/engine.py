@@ -790,8 +790,9 @@ class System:
             while done < nsteps:
                 if self._stale:
                     self.rebuild()
-                if self._active_seen.shape[0] not in (0, self.fj.active.shape[0]):
-                    self._forget_critical_steps()  # the joints were replaced without a rebuild
+                if self._ball_dt.shape[0] not in (0, self.n) or self._active_seen.shape[0] not in (
+                        0, self.fj.active.shape[0]):
+                    self._forget_critical_steps()  # balls or joints were replaced without a rebuild
                 nthreads = get_threads()
                 start_threads(nthreads)  # workers made in the caller's mode, not the flushed one (kernels.fpmode)
                 mode = flush_subnormals()  # this thread's part of the step loop's arithmetic

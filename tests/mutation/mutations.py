@@ -137,6 +137,13 @@ MUTATIONS = [
     Mutation("intact-shear-not-spread", "the run's last step leaves the intact joints' element shears stale",
              (("src/rockdem/kernels/loop.py", "spread_last and s == nsteps - 1)", "False)"),),
              (f"{T_REF}::test_marking_and_spreading_in_the_loop_are_the_passes_around_it",)),
+    Mutation("early-stop-not-spread", "a run that stops before its last step leaves the intact joints' element "
+             "shears stale", ((ENGINE, "            if marked:\n                spread_intact(self.fj)\n",
+                               "            pass\n"),),
+             (f"{T_REF}::test_a_run_that_blows_up_leaves_the_element_shears_whole",)),
+    Mutation("marked-at-every-call", "every call of the loop in a run marks the joints again (after each rebuild)",
+             ((ENGINE, "first, marked = not marked, True", "first, marked = True, True"),),
+             ("tests/test_golden.py", "tests/test_determinism.py")),
     Mutation("fragments-never-recounted", "the sampler counts the fragments once and never again",
              ((RECORDERS, "if self.joined is None or not np.array_equal(keep, self.joined):",
                "if self.joined is None:"),),

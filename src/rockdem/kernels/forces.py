@@ -236,9 +236,10 @@ def contact_forces(balls, walls, fj, lin, sj, wc, dt, nthreads, mark=False, spre
     """Every contact slot over one step (flat joints, linear pairs, smooth joints, ball-wall).
 
     ``nthreads``: the Numba threads in use (kernels.jit.get_threads), one share of each family each.
-    ``mark``: each flat joint is first marked as :func:`mark_intact` would (the first step of a run);
-    ``spread``: each intact joint's shear is then written into its elements as :func:`spread_intact`
-    would (the last step of a run). Returns (breaks: flat-joint elements plus smooth joints, flat
+    ``mark``: each flat joint is first marked as :func:`mark_intact` would (the first step of a run; in the
+    step's flushed mode, where a subnormal shear compares equal to 0, which the loop's own steps never
+    leave in ``fse``); ``spread``: each intact joint's shear is then written into its elements as
+    :func:`spread_intact` would (the last step of a run). Returns (breaks: flat-joint elements plus smooth joints, flat
     joints deleted).
     """
     return _contact_forces(
@@ -364,10 +365,10 @@ def _wall_forces(pos, vel, radius, omega, p0, p1, wvel, cball, cwall, ckn, cks, 
 
 
 # ----------------------------------------------------------------- intact joints
-# A run marks every joint before its first step (the element arrays may have been changed from Python) and
-# spreads the intact joints' shear after its last, so that ``fse`` is whole between runs: the step loop does both
-# inside the first and the last step's force region (:func:`contact_forces`), a run that stops early with
-# :func:`spread_intact` (System.run).
+# A run marks every joint in its first step (the element arrays may have been changed from Python) and spreads
+# the intact joints' shear into their elements in its last, so that ``fse`` is whole between runs: the step loop
+# does both inside those steps' force region (:func:`contact_forces`), and System.run calls :func:`spread_intact`
+# when a run stops early. :func:`mark_intact` is the separate pass the tests compare the loop's marking with.
 @njit(inline="always")
 def _mark_joint(c, active, nr, bonded, fse, intact, fs1):
     """Joint c uses the intact law if it is active, every element bonded, its element shears equal; ``fs1`` takes

@@ -32,7 +32,9 @@ libraries' threads) sees a changed mode. On other processors, and with
 is the IEEE default there, as before).
 """
 
+import os
 import platform
+import threading
 
 import numba
 import numpy as np
@@ -104,16 +106,18 @@ else:  # other processors, and plain Python: the IEEE default
         pass
 
 
-_started = [1]  # the most threads a parallel region has been started with (kernels.jit.set_threads)
+_started = {}  # (process, calling thread): the most threads a parallel region was started with from it
 
 
 def start_threads(nthreads):
-    """Make sure Numba's pool has ``nthreads`` threads, started in the calling thread's mode now (call it before
-    :func:`flush_subnormals`): a thread inherits its creator's mode when it is made. A no-op after the first
-    call for that many threads."""
-    if nthreads > _started[0]:
+    """Make sure the calling thread's pool has ``nthreads`` threads, started in its mode now (call it before
+    :func:`flush_subnormals`): a thread inherits its creator's mode when it is made. OpenMP keeps one pool per
+    calling thread, and a forked process starts without one, so the count is kept per process and thread.
+    A no-op after the first call for that many threads."""
+    key = (os.getpid(), threading.get_ident())
+    if nthreads > _started.get(key, 1):
         _one_region(nthreads)
-        _started[0] = nthreads
+        _started[key] = nthreads
 
 
 @pjit

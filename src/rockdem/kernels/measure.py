@@ -1,6 +1,6 @@
 """Serial jitted sums behind the measurements of rockdem.measure (fixed order: reproducible).
 
-:func:`sample_sums` runs two of them side by side, one a thread: each stays serial, so the values
+:func:`sample_slot_sums` runs two of them side by side, one a thread: each stays serial, so the values
 do not change.
 
 They read the engine's contact slots directly (``fj.out``, ``lin.out``, ``sj.out``,
@@ -277,7 +277,7 @@ def ball_stress_sums(n, pos, radius, fa, fb, fout, la, lb, lout, sa, sb, sout, w
 
 
 @njit
-def sample_sums(balls, fj, lin, sj, wc, cx, cy, r, energy, branch, bonded):
+def sample_slot_sums(balls, fj, lin, sj, wc, cx, cy, r, energy, branch, bonded):
     """One lab-test sample's sums: :func:`contact_strain_energy` into ``energy[0]`` [J],
     :func:`circle_force_branch_sum` of the circle (cx, cy, r) [m] into ``branch`` (2, 2) [N m], and the
     bonded elements into ``bonded[0]``.
@@ -286,15 +286,15 @@ def sample_sums(balls, fj, lin, sj, wc, cx, cy, r, energy, branch, bonded):
     it is alone (the same values, bit for bit, on any thread count), and on 2 threads they take
     about the time of the longer.
     """
-    _sample_sums(balls.pos, balls.radius, fj.a, fj.b, fj.active, fj.kn, fj.ks, fj.rbar, fj.lkn, fj.lks, fj.out,
-                 fj.bonded, lin.a, lin.b, lin.kn, lin.ks, lin.out, sj.a, sj.b, sj.normal, sj.kn, sj.ks, sj.area,
-                 sj.out, wc.kn, wc.ks, wc.out, cx, cy, r, energy, branch, bonded)  # fmt: skip
+    _sample_slot_sums(balls.pos, balls.radius, fj.a, fj.b, fj.active, fj.kn, fj.ks, fj.rbar, fj.lkn, fj.lks,
+                      fj.out, fj.bonded, lin.a, lin.b, lin.kn, lin.ks, lin.out, sj.a, sj.b, sj.normal, sj.kn, sj.ks,
+                      sj.area, sj.out, wc.kn, wc.ks, wc.out, cx, cy, r, energy, branch, bonded)  # fmt: skip
 
 
 @pjit
-def _sample_sums(pos, radius, fa, fb, factive, fkn, fks, frbar, flkn, flks, fout, fbonded, la, lb, lkn, lks, lout,
-                 sa, sb, snormal, skn, sks, sarea, sout, wkn, wks, wout, cx, cy, r, energy, branch,
-                 bonded):  # fmt: skip
+def _sample_slot_sums(pos, radius, fa, fb, factive, fkn, fks, frbar, flkn, flks, fout, fbonded, la, lb, lkn, lks,
+                      lout, sa, sb, snormal, skn, sks, sarea, sout, wkn, wks, wout, cx, cy, r, energy, branch,
+                      bonded):  # fmt: skip
     for task in prange(2):
         if task == 0:
             energy[0] = contact_strain_energy(pos, radius, fa, fb, factive, fkn, fks, frbar, flkn, flks, fout, la, lb,

@@ -38,8 +38,8 @@ def update_critical_steps(balls, fj, lin, sj, wc, out, seen):
 
     ``seen``: the joints' ``active`` flags when ``out`` was last made or updated. A ball's critical step depends
     only on its contacts' stiffnesses and active flags, so only the two balls of a joint whose flag changed are
-    recomputed (the same arithmetic: the same values as a full pass, bit for bit); ``seen`` is updated. Within
-    one call of the step loop nothing else changes them (a neighbour rebuild returns to Python first).
+    recomputed (the same arithmetic: the same values as a full pass, bit for bit); ``seen`` is updated. Between
+    neighbour rebuilds nothing else changes them (System drops the kept steps at each rebuild).
     """
     _update_critical_steps(balls.radius, balls.mass, balls.inertia, fj.active, fj.kn, fj.ks, fj.rbar, fj.lkn,
                            fj.lks, fj.row_start, fj.trans_start, fj.trans_idx, lin.kn, lin.ks, lin.row_start,

@@ -534,8 +534,8 @@ def test_run_steps_against_reference_loop(seed):
         np.zeros((rows, len(S.CRACK_INT_FIELDS)), np.int64), np.zeros((rows, len(S.CRACK_FLOAT_FIELDS))),
     )  # fmt: skip
     k_args, r_args = args(1), args(cap)  # the kernel starts with one row and grows its buffers
-    kept = np.empty(0), np.empty(0, np.uint8)  # no critical steps kept; no marking or spreading (as the reference)
-    *got, ci, cf, _, _ = loop.run_steps(5, *k_args, *kept, True, 0.25, True, 2, False, False)
+    kept = np.empty(0), np.empty(0, np.uint8)  # no critical steps kept; no marking (as the reference)
+    *got, ci, cf, _, _ = loop.run_steps(5, *k_args, *kept, True, 0.25, True, 2, False)
     want = ref.run_steps(5, *r_args, True, 0.25)
     assert tuple(got) == want
     for k, r in zip(k_args[:7], r_args[:7], strict=True):  # balls, walls, fj, lin, sj, wc, servos
@@ -568,7 +568,7 @@ def test_marking_and_spreading_in_the_loop_are_the_passes_around_it():
             forces.mark_intact(s.fj)
         marked = int(s.fj.intact.sum())
         out = loop.run_steps(100, s.balls, s.walls, s.fj, s.lin, s.sj, s.wc, s.servos, s.sim, s.istate, s._crack_int,
-                             s._crack_float, np.empty(0), np.empty(0, np.uint8), True, 0.25, False, 2, inside,
+                             s._crack_float, np.empty(0), np.empty(0, np.uint8), True, 0.25, False, 2,
                              inside)  # fmt: skip
         assert out[1] == loop.DONE and out[0] == 100
         if not inside:

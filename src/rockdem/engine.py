@@ -744,7 +744,8 @@ class System:
 
         They are made at the first joint deletion and updated for the balls of each deleted joint; they hold
         while the contacts, stiffnesses and masses do, so they go at every neighbour rebuild, which every change
-        of those through the System's methods brings before the next step.
+        of those through the System's methods brings before the next step (every method that replaces the
+        joint arrays marks the lists stale; from_state_dict drops them itself).
         """
         self._ball_dt = np.empty(0)
         self._active_seen = np.empty(0, np.uint8)
@@ -786,15 +787,12 @@ class System:
         # intact joints step on one shear value (kernels.forces): marked in the run's first step and spread into
         # their elements in its last, or here if the run stops before it (fse is whole between runs)
         marked = False
+        nthreads = get_threads()
+        start_threads(nthreads)  # workers made in the caller's mode, not the flushed one (kernels.fpmode)
         try:
             while done < nsteps:
                 if self._stale:
                     self.rebuild()
-                if self._ball_dt.shape[0] not in (0, self.n) or self._active_seen.shape[0] not in (
-                        0, self.fj.active.shape[0]):
-                    self._forget_critical_steps()  # balls or joints were replaced without a rebuild
-                nthreads = get_threads()
-                start_threads(nthreads)  # workers made in the caller's mode, not the flushed one (kernels.fpmode)
                 mode = flush_subnormals()  # this thread's part of the step loop's arithmetic
                 try:
                     first, marked = not marked, True
@@ -802,7 +800,7 @@ class System:
                         loop.run_steps(nsteps - done, self.balls, self.walls, self.fj, self.lin, self.sj, self.wc,
                                        self.servos, self.sim, self.istate, self._crack_int, self._crack_float,
                                        self._ball_dt, self._active_seen, self.auto_dt, self.blow_frac, has_ext,
-                                       nthreads, first, True)
+                                       nthreads, first)
                     )  # fmt: skip
                 finally:
                     restore_mode(mode)

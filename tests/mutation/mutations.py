@@ -135,7 +135,7 @@ MUTATIONS = [
              ((KMEASURE, "for e in range(fbonded.shape[1]):", "for e in range(fbonded.shape[1] - 1):"),),
              ("tests/test_measure_reference.py::test_sample_sums_are_the_serial_sums_bit_for_bit",)),
     Mutation("intact-shear-not-spread", "the run's last step leaves the intact joints' element shears stale",
-             (("src/rockdem/kernels/loop.py", "spread_last and s == nsteps - 1)", "False)"),),
+             (("src/rockdem/kernels/loop.py", "                                      s == nsteps - 1)", "False)"),),
              (f"{T_REF}::test_marking_and_spreading_in_the_loop_are_the_passes_around_it",)),
     Mutation("early-stop-not-spread", "a run that stops before its last step leaves the intact joints' element "
              "shears stale", ((ENGINE, "            if marked:\n                spread_intact(self.fj)\n",

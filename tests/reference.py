@@ -386,6 +386,16 @@ def candidate_pairs(pos, radius, skin):
     return a, b, row
 
 
+def unjointed_pairs(pos, radius, skin, joint_pairs):
+    """Brute force: the candidate pairs not in ``joint_pairs`` (a set of (a, b)), with CSR row starts."""
+    a, b, _ = candidate_pairs(pos, radius, skin)
+    keep = np.array([(int(x), int(y)) not in joint_pairs for x, y in zip(a, b, strict=True)], bool)
+    a, b = a[keep], b[keep]
+    row = np.zeros(pos.shape[0] + 1, np.int64)
+    np.cumsum(np.bincount(a, minlength=pos.shape[0]), out=row[1:])
+    return a, b, row
+
+
 def find_in_rows(row_start, b_sorted, qa, qb):
     n = row_start.size - 1
     index = {}

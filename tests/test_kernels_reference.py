@@ -426,6 +426,35 @@ def test_candidate_pairs_edge_cases():
 
 
 @pytest.mark.parametrize("seed", SEEDS)
+def test_unjointed_pairs_are_the_candidates_less_the_joints(seed):
+    """A rebuild's linear pairs: every candidate pair without a flat-joint or smooth-joint slot, in order."""
+    rng = np.random.default_rng(seed)
+    n = 300
+    pos = rng.uniform(0, 8e-3, (n, 2))
+    radius = rng.uniform(0.2e-3, 0.5e-3, n)
+    a, b, row = neighbors.candidate_pairs(pos, radius, 0.1e-3)
+    pick = rng.permutation(a.size)
+    fj_idx, sj_idx = np.sort(pick[: a.size // 2]), np.sort(pick[a.size // 2 : 3 * a.size // 4])
+    fj_a, fj_b = a[fj_idx], b[fj_idx]
+    fj_a, fj_b = np.append(fj_a, 3), np.append(fj_b, 299)  # (a joint between balls now far apart)
+    order = np.lexsort((fj_b, fj_a))
+    fj_a, fj_b = fj_a[order], fj_b[order]
+    fj_row, _, _ = S.csr_transpose(fj_a, fj_b, n)
+    sj_row, _, _ = S.csr_transpose(a[sj_idx], b[sj_idx], n)
+    joints = set(zip(fj_a.tolist(), fj_b.tolist(), strict=True)) | set(zip(a[sj_idx].tolist(), b[sj_idx].tolist(),
+                                                                          strict=True))  # fmt: skip
+    got = neighbors.unjointed_pairs(pos, radius, 0.1e-3, fj_row, fj_b, sj_row, b[sj_idx])
+    want = ref.unjointed_pairs(pos, radius, 0.1e-3, joints)
+    assert 10 < want[0].size < a.size // 2
+    for g, w in zip(got, want, strict=True):
+        np.testing.assert_array_equal(g, w)
+    none = np.zeros(1, np.int64)  # lists with fewer rows (no joints yet): every candidate
+    for g, w in zip(neighbors.unjointed_pairs(pos, radius, 0.1e-3, none, none, none, none),
+                    ref.candidate_pairs(pos, radius, 0.1e-3), strict=True):  # fmt: skip
+        np.testing.assert_array_equal(g, w)
+
+
+@pytest.mark.parametrize("seed", SEEDS)
 def test_find_in_rows(seed):
     rng = np.random.default_rng(seed)
     pos = rng.uniform(0, 5e-3, (100, 2))

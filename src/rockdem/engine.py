@@ -27,7 +27,7 @@ from .kernels.jit import get_threads
 from .kernels.laws import fj_geometry, fj_stiffness, linear_pair_stiffness, sj_area, wall_normal_stiffness
 from .kernels.forces import spread_intact
 from .kernels.fpmode import flush_subnormals, restore_mode, start_threads
-from .kernels.neighbors import candidate_pairs, find_in_rows, wall_candidates
+from .kernels.neighbors import find_in_rows, unjointed_pairs, wall_candidates
 from .kernels.timestep import critical_step
 from .model.params import compact, flat_joint_arrays, positive_array, smooth_joint_arrays
 from .model.units import parse_quantity
@@ -58,6 +58,12 @@ def _empty_fj(n):
     return _make_fj(np.zeros(0, np.int64), np.zeros(0, np.int64), n, 1)
 
 
+def _ones(shape, dtype):
+    out = heap.zeros(shape, dtype)
+    out.fill(1)
+    return out
+
+
 def _make_fj(a, b, n, nrmax, given=None):
     """Flat-joint arrays for sorted pairs (a, b), parameters zero, all elements unbonded.
 
@@ -65,7 +71,7 @@ def _make_fj(a, b, n, nrmax, given=None):
     """
     f = a.size
     given = given or {}
-    z = lambda: np.zeros(f)  # noqa: E731
+    z = lambda: heap.zeros(f)  # noqa: E731  (staggered: the joint loop reads 25 arrays at j, rockdem.heap)
     row, tstart, tidx = S.csr_transpose(a, b, n)
     return S.FlatJoints(
         a=a,
@@ -78,20 +84,20 @@ def _make_fj(a, b, n, nrmax, given=None):
         fric=z(),
         rbar=z(),
         le=z(),
-        nr=np.zeros(f, np.int64),
+        nr=heap.zeros(f, np.int64),
         gc0=given["gc0"] if "gc0" in given else z(),
         dth0=given["dth0"] if "dth0" in given else z(),
-        active=np.ones(f, np.uint8),
-        intact=np.zeros(f, np.uint8),
+        active=_ones(f, np.uint8),
+        intact=heap.zeros(f, np.uint8),
         lkn=z(),
         lks=z(),
         lmu=z(),
-        bonded=given["bonded"] if "bonded" in given else np.zeros((f, nrmax), np.uint8),
-        fse=given["fse"] if "fse" in given else np.zeros((f, nrmax)),
-        fs1=np.zeros(f),
-        event=np.zeros((f, nrmax), np.int8),
-        flag=np.zeros(f, np.uint8),
-        out=np.zeros((f, 4)),
+        bonded=given["bonded"] if "bonded" in given else heap.zeros((f, nrmax), np.uint8),
+        fse=given["fse"] if "fse" in given else heap.zeros((f, nrmax)),
+        fs1=z(),
+        event=heap.zeros((f, nrmax), np.int8),
+        flag=heap.zeros(f, np.uint8),
+        out=heap.zeros((f, 4)),
         row_start=row,
         trans_start=tstart,
         trans_idx=tidx,
@@ -105,12 +111,12 @@ def _empty_sj(n):
 def _make_sj(a, b, n):
     """Smooth-joint arrays for sorted pairs (a, b): parameters and state zero, unbonded."""
     s = a.size
-    z = lambda: np.zeros(s)  # noqa: E731
+    z = lambda: heap.zeros(s)  # noqa: E731  (staggered: rockdem.heap)
     row, tstart, tidx = S.csr_transpose(a, b, n)
     return S.SmoothJoints(
-        a=a, b=b, normal=np.zeros((s, 2)), kn=z(), ks=z(), area=z(), ten=z(), coh=z(), tanfa=z(), fric=z(),
-        tanda=z(), un=z(), ud=z(), fs=z(), bonded=np.zeros(s, np.uint8), event=np.zeros(s, np.int8),
-        out=np.zeros((s, 4)), row_start=row, trans_start=tstart, trans_idx=tidx, **_sj_derived(row, tstart, tidx),
+        a=a, b=b, normal=heap.zeros((s, 2)), kn=z(), ks=z(), area=z(), ten=z(), coh=z(), tanfa=z(), fric=z(),
+        tanda=z(), un=z(), ud=z(), fs=z(), bonded=heap.zeros(s, np.uint8), event=heap.zeros(s, np.int8),
+        out=heap.zeros((s, 4)), row_start=row, trans_start=tstart, trans_idx=tidx, **_sj_derived(row, tstart, tidx),
     )  # fmt: skip
 
 
@@ -201,7 +207,7 @@ def _blocks(n):
     return (slice(lo, min(lo + BLOCK, n)) for lo in range(0, n, BLOCK))
 
 
-BLOCK = 1 << 14  # items per block of _blocks (16,384: temporaries of about 1.5 MB whatever the specimen)
+BLOCK = 1 << 12  # items per block of _blocks (4,096: temporaries of about 0.4 MB whatever the specimen)
 
 
 def _joint_normals(normal, dip, k):
@@ -283,20 +289,21 @@ class System:
         skin = 0.25 * float(radius.min()) if skin is None else parse_quantity(skin, "length", "skin")
         if not (skin > 0 and math.isfinite(skin)):
             raise ValueError(f"skin: {skin!r} must be > 0")
+        z = heap.zeros  # staggered within a page (the gather reads them all at i, rockdem.heap)
         self.balls = S.Balls(
-            pos=pos.copy(),
-            vel=np.zeros((n, 2)),
-            theta=np.zeros(n),
-            omega=np.zeros(n),
-            radius=radius,
-            mass=mass,
-            inertia=0.5 * mass * radius**2,
-            fix=np.zeros(n, np.uint8),
-            ext_force=np.zeros((n, 2)),
-            ext_moment=np.zeros(n),
-            force=np.zeros((n, 2)),
-            moment=np.zeros(n),
-            pos_build=pos.copy(),
+            pos=heap.copy(pos),
+            vel=z((n, 2)),
+            theta=z(n),
+            omega=z(n),
+            radius=heap.copy(radius),
+            mass=heap.copy(mass),
+            inertia=heap.copy(0.5 * mass * radius**2),
+            fix=z(n, np.uint8),
+            ext_force=z((n, 2)),
+            ext_moment=z(n),
+            force=z((n, 2)),
+            moment=z(n),
+            pos_build=heap.copy(pos),
             lin_emod=positive_array("lin_emod", lin_emod, n, "pressure"),
             lin_kratio=positive_array("lin_kratio", lin_kratio, n),
             lin_fric=positive_array("lin_fric", lin_fric, n, allow_zero=True),
@@ -523,8 +530,8 @@ class System:
         """
         pairs = np.asarray(pairs, np.int64).reshape(-1, 2)
         k = pairs.shape[0]
-        a = pairs.min(axis=1)
-        b = pairs.max(axis=1)
+        a = np.minimum(pairs[:, 0], pairs[:, 1], out=heap.zeros(k, np.int64))  # (staggered: rockdem.heap)
+        b = np.maximum(pairs[:, 0], pairs[:, 1], out=heap.zeros(k, np.int64))
         bad = (a < 0) | (b >= self.n) | (a == b)
         if bad.any():
             i = int(np.argmax(bad))
@@ -600,10 +607,10 @@ class System:
             raise ValueError("fj_nr and fj_rmul can change only on an undamaged specimen")
         if "fj_nr" in p and f:
             nrmax = int(p["fj_nr"].max())
-            bonded = np.zeros((f, nrmax), np.uint8)
+            bonded = heap.zeros((f, nrmax), np.uint8)
             for j in range(f):
                 bonded[j, : p["fj_nr"][j]] = 1
-            self.fj = self.fj._replace(bonded=bonded, fse=np.zeros((f, nrmax)), event=np.zeros((f, nrmax), np.int8))
+            self.fj = self.fj._replace(bonded=bonded, fse=heap.zeros((f, nrmax)), event=heap.zeros((f, nrmax), np.int8))
             self.fj.flag[:] = 0
         self.fj_params.update(p)
         self._apply_fj_params()
@@ -628,7 +635,7 @@ class System:
         """Drop the flat joints where ``keep`` (F,) is False (their state and parameters go with them)."""
         old = self.fj
         idx = np.flatnonzero(keep)
-        fj = _make_fj(old.a[idx], old.b[idx], self.n, old.bonded.shape[1])
+        fj = _make_fj(heap.copy(old.a[idx]), heap.copy(old.b[idx]), self.n, old.bonded.shape[1])
         for name in ("gc0", "dth0", "active", "bonded", "fse", "fs1", "intact", "event", "flag", "out"):
             getattr(fj, name)[:] = getattr(old, name)[idx]
         self.fj_params = {k: compact(np.ascontiguousarray(v[idx])) for k, v in self.fj_params.items()}
@@ -706,13 +713,9 @@ class System:
         """Rebuild the neighbour lists, carry shear forces over, recompute dt."""
         b = self.balls
         skin = self.sim[S.SIM_SKIN]
-        a_, b_, row = candidate_pairs(b.pos, b.radius, skin)
-        if self.fj.a.size:  # pairs with a flat-joint slot are handled there
-            keep = find_in_rows(self.fj.row_start, self.fj.b, a_, b_) < 0
-            a_, b_ = a_[keep], b_[keep]
-        if self.sj.a.size:  # and pairs with a smooth-joint slot there
-            keep = find_in_rows(self.sj.row_start, self.sj.b, a_, b_) < 0
-            a_, b_ = a_[keep], b_[keep]
+        # pairs with a flat-joint or smooth-joint slot are handled there
+        a_, b_, row = unjointed_pairs(b.pos, b.radius, skin, self.fj.row_start, self.fj.b, self.sj.row_start,
+                                      self.sj.b)  # fmt: skip
         row, tstart, tidx = S.csr_transpose(a_, b_, self.n)
         old = self.lin
         fs = np.zeros(a_.size)
@@ -942,13 +945,13 @@ class System:
     def from_state_dict(cls, state):
         """Rebuild a System saved by :meth:`state_dict` (continues bit-identically)."""
         self = cls.__new__(cls)
-        get = lambda group, typ: typ(**{f: np.array(state[f"{group}/{f}"]) for f in typ._fields})  # noqa: E731
+        get = lambda group, typ: typ(**{f: heap.copy(state[f"{group}/{f}"]) for f in typ._fields})  # noqa: E731
         self.balls = get("balls", S.Balls)
         self.walls = get("walls", S.Walls)
-        fields = {f: np.array(state[f"fj/{f}"]) for f in S.FlatJoints._fields if f"fj/{f}" in state}
+        fields = {f: heap.copy(state[f"fj/{f}"]) for f in S.FlatJoints._fields if f"fj/{f}" in state}  # (staggered)
         nf = fields["a"].size
-        fields.setdefault("intact", np.zeros(nf, np.uint8))  # derived at each run (older checkpoints lack them)
-        fields.setdefault("fs1", np.zeros(nf))
+        fields.setdefault("intact", heap.zeros(nf, np.uint8))  # derived at each run (older checkpoints lack them)
+        fields.setdefault("fs1", heap.zeros(nf))
         self.fj = S.FlatJoints(**fields)
         self.lin = get("lin", S.Linear)
         self.wc = get("wc", S.WallContacts)

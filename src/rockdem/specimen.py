@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import heap
 from .engine import System
 from .model.params import FLAT_JOINT, SMOOTH_JOINT, compact, flat_joint_arrays, smooth_joint_arrays
 
@@ -177,6 +178,7 @@ class Specimen:
         if move:  # the System holds copies of these (or shares them): drop the specimen's references
             for name in ("positions", "radius", "density", "theta", "lin_emod", "lin_kratio", "lin_fric", "pairs"):
                 setattr(self, name, None)
+        heap.give_back()  # what the balls' checks freed, before the joints come (rockdem.heap)
         state = {"gc0": self.gc0, "dth0": self.dth0, "bonded": self.bonded, "fse": self.fse}
         sim.add_flat_joints(pairs, state=state, take_state=move,  # moved: never allocated twice, never computed
                             **{k: v for k, v in self.fj_params.items() if k in FLAT_JOINT})  # fmt: skip
@@ -192,6 +194,7 @@ class Specimen:
                 getattr(sj, name)[:] = d[name]
         if move:
             self.fj_params, self.smooth_joints = None, None
+        heap.give_back()
         return sim
 
     def content_hash(self):

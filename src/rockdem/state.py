@@ -185,5 +185,5 @@ def csr_transpose(first, second, n):
     np.cumsum(np.bincount(first, minlength=n), out=row_start[1:])
     trans_start = np.zeros(n + 1, np.int64)
     np.cumsum(np.bincount(second, minlength=n), out=trans_start[1:])
-    trans_idx = np.argsort(second, kind="stable").astype(np.int64)
+    trans_idx = np.argsort(second, kind="stable").astype(np.int64, copy=False)  # (intp: no copy on 64 bits)
     return row_start, trans_start, trans_idx

@@ -36,6 +36,8 @@ BRAZ = "src/rockdem/labtests/brazilian.py"
 COMPONENTS = "src/rockdem/kernels/components.py"
 FPMODE = "src/rockdem/kernels/fpmode.py"
 KMEASURE = "src/rockdem/kernels/measure.py"
+NEIGHBORS = "src/rockdem/kernels/neighbors.py"
+HEAP = "src/rockdem/heap.py"
 
 T_ANALYSIS = "tests/test_analysis.py"
 T_COMP = "tests/test_labtests_compression.py"
@@ -282,4 +284,13 @@ MUTATIONS = [
     Mutation("calibration-no-backoff", "a joint-mode calibration that stops at the first invalid simulation",
              ((CAL, "MAX_BACKOFFS = 3 ", "MAX_BACKOFFS = 0 "),),
              (f"{T_CAL}::test_joint_mode_backs_off_from_a_step_that_gave_an_invalid_property",), "issue 11"),
+    # ------------------------------------------------------------------ the rebuild and the layout (issue 13)
+    Mutation("rebuild-keeps-smooth-joint-pairs", "a rebuild that leaves the smooth joints' pairs among the linear ones",
+             ((NEIGHBORS, "if _in_row(ex1_start, ex1_b, i, j) or _in_row(ex2_start, ex2_b, i, j):",
+               "if _in_row(ex1_start, ex1_b, i, j):"),),
+             (f"{T_REF}::test_unjointed_pairs_are_the_candidates_less_the_joints",), "issue 13"),
+    Mutation("arrays-not-staggered", "the state's large arrays where the allocator puts them (mapped: one cache set)",
+             ((HEAP, "    if nbytes < STAGGER_FROM or dtype.hasobject:", "    if True:"),),
+             ("tests/test_heap.py::test_staggered_zeros_are_zeros_at_successive_lines",
+              "tests/test_heap.py::test_mapped_joint_arrays_are_staggered_and_give_the_same_results"), "issue 13"),
 ]

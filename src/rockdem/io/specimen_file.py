@@ -221,4 +221,5 @@ def load_specimen(path):
         stored = stored.decode() if isinstance(stored, bytes) else str(stored)
         if spec.content_hash() != stored:
             raise ValueError(f"specimen file {str(p)!r} is damaged: its content does not match its hash")
+    heap.give_back()  # the reading's buffers (rockdem.heap)
     return spec

@@ -52,9 +52,22 @@ def _cell_grid(pos, cell):
     return nx, ny, cid, start, members
 
 
+@njit(inline="always")
+def _in_row(row_start, b_sorted, i, j):
+    """Whether pair (i, j) is in a CSR pair list (rows by a; a list with fewer rows holds none of row i)."""
+    if i + 1 >= row_start.shape[0]:
+        return False
+    for c in range(row_start[i], row_start[i + 1]):
+        if b_sorted[c] == j:
+            return True
+    return False
+
+
 @pjit
-def _scan_pairs(pos, radius, skin, nx, ny, cid, start, members, row_start, out_b, count_only):
-    """For every ball i, the balls j > i within R_i + R_j + skin (from 3x3 cells)."""
+def _scan_pairs(pos, radius, skin, nx, ny, cid, start, members, row_start, out_b, count_only, ex1_start, ex1_b,
+                ex2_start, ex2_b):
+    """For every ball i, the balls j > i within R_i + R_j + skin (from 3x3 cells), less the pairs in the two
+    CSR lists ``ex1`` and ``ex2``."""
     n = pos.shape[0]
     for i in prange(n):
         cx = cid[i] % nx
@@ -78,6 +91,8 @@ def _scan_pairs(pos, radius, skin, nx, ny, cid, start, members, row_start, out_b
                     dy = pos[j, 1] - pos[i, 1]
                     cut = radius[i] + radius[j] + skin
                     if dx * dx + dy * dy < cut * cut:
+                        if _in_row(ex1_start, ex1_b, i, j) or _in_row(ex2_start, ex2_b, i, j):
+                            continue
                         if not count_only:
                             out_b[base + k] = j
                         k += 1
@@ -106,6 +121,24 @@ def candidate_pairs(pos, radius, skin, serial=False):
     Returns (a, b, row_start) with row_start the CSR offsets by a. ``serial``
     runs the scan on one thread (same result).
     """
+    none = np.zeros(1, np.int64)
+    return _candidates(pos, radius, skin, serial, none, none, none, none)
+
+
+@njit
+def unjointed_pairs(pos, radius, skin, fj_row_start, fj_b, sj_row_start, sj_b):
+    """The candidate pairs (as :func:`candidate_pairs`) that hold neither a flat-joint nor a smooth-joint slot.
+
+    The joints' pairs are CSR lists by a (rockdem.state; a list with fewer than n + 1 row starts holds
+    no pair of the rows beyond it); they are left out while scanning, so no list of every candidate is
+    made (a rebuild's largest temporaries before).
+    Returns (a, b, row_start): the pairs of the linear contacts, sorted by (a, b).
+    """
+    return _candidates(pos, radius, skin, False, fj_row_start, fj_b, sj_row_start, sj_b)
+
+
+@njit
+def _candidates(pos, radius, skin, serial, ex1_start, ex1_b, ex2_start, ex2_b):
     n = pos.shape[0]
     row_start = np.zeros(n + 1, np.int64)
     if n == 0:
@@ -114,16 +147,20 @@ def candidate_pairs(pos, radius, skin, serial=False):
     nx, ny, cid, start, members = _cell_grid(pos, cell)
     dummy = np.empty(0, np.int64)
     if serial:
-        _scan_pairs_serial(pos, radius, skin, nx, ny, cid, start, members, row_start, dummy, True)
+        _scan_pairs_serial(pos, radius, skin, nx, ny, cid, start, members, row_start, dummy, True, ex1_start,
+                           ex1_b, ex2_start, ex2_b)  # fmt: skip
     else:
-        _scan_pairs(pos, radius, skin, nx, ny, cid, start, members, row_start, dummy, True)
+        _scan_pairs(pos, radius, skin, nx, ny, cid, start, members, row_start, dummy, True, ex1_start, ex1_b,
+                    ex2_start, ex2_b)  # fmt: skip
     for i in range(n):
         row_start[i + 1] += row_start[i]
     b = np.empty(row_start[n], np.int64)
     if serial:
-        _scan_pairs_serial(pos, radius, skin, nx, ny, cid, start, members, row_start, b, False)
+        _scan_pairs_serial(pos, radius, skin, nx, ny, cid, start, members, row_start, b, False, ex1_start, ex1_b,
+                           ex2_start, ex2_b)  # fmt: skip
     else:
-        _scan_pairs(pos, radius, skin, nx, ny, cid, start, members, row_start, b, False)
+        _scan_pairs(pos, radius, skin, nx, ny, cid, start, members, row_start, b, False, ex1_start, ex1_b,
+                    ex2_start, ex2_b)  # fmt: skip
     a = np.empty(row_start[n], np.int64)
     for i in range(n):
         a[row_start[i] : row_start[i + 1]] = i

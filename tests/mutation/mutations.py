@@ -244,7 +244,7 @@ MUTATIONS = [
              ((INTEGRATE, "sign = 2.0 * np.float64(r) - 1.0", "sign = 1.0 - 2.0 * np.float64(r)"),),
              (f"{T_REF}::test_gather_and_integrate",)),
     Mutation("disk-inertia", "moment of inertia m R^2 instead of m R^2 / 2",
-             ((ENGINE, "inertia=0.5 * mass * radius**2,", "inertia=mass * radius**2,"),),
+             ((ENGINE, "inertia=heap.copy(0.5 * mass * radius**2),", "inertia=heap.copy(mass * radius**2),"),),
              ("tests/test_after_break.py::test_disk_on_a_frictional_wall_rolls_or_slides",)),
     Mutation("timestep-too-long", "critical step sqrt(2 m / K) instead of sqrt(m / K)",
              ((TIMESTEP, "dt = math.sqrt(mass[i] / kt)", "dt = math.sqrt(2.0 * mass[i] / kt)"),),

@@ -381,19 +381,20 @@ def candidate_pairs(pos, radius, skin):
     cut = radius[a] + radius[b] + skin
     keep = d[:, 0] ** 2 + d[:, 1] ** 2 < cut**2
     a, b = a[keep].astype(np.int64), b[keep].astype(np.int64)
+    return a, b, _row_starts(a, n)
+
+
+def _row_starts(a, n):
     row = np.zeros(n + 1, np.int64)
     np.cumsum(np.bincount(a, minlength=n), out=row[1:])
-    return a, b, row
+    return row
 
 
 def unjointed_pairs(pos, radius, skin, joint_pairs):
     """Brute force: the candidate pairs not in ``joint_pairs`` (a set of (a, b)), with CSR row starts."""
     a, b, _ = candidate_pairs(pos, radius, skin)
     keep = np.array([(int(x), int(y)) not in joint_pairs for x, y in zip(a, b, strict=True)], bool)
-    a, b = a[keep], b[keep]
-    row = np.zeros(pos.shape[0] + 1, np.int64)
-    np.cumsum(np.bincount(a, minlength=pos.shape[0]), out=row[1:])
-    return a, b, row
+    return a[keep], b[keep], _row_starts(a[keep], pos.shape[0])
 
 
 def find_in_rows(row_start, b_sorted, qa, qb):

@@ -432,7 +432,7 @@ def test_unjointed_pairs_are_the_candidates_less_the_joints(seed):
     n = 300
     pos = rng.uniform(0, 8e-3, (n, 2))
     radius = rng.uniform(0.2e-3, 0.5e-3, n)
-    a, b, row = neighbors.candidate_pairs(pos, radius, 0.1e-3)
+    a, b, _ = neighbors.candidate_pairs(pos, radius, 0.1e-3)
     pick = rng.permutation(a.size)
     fj_idx, sj_idx = np.sort(pick[: a.size // 2]), np.sort(pick[a.size // 2 : 3 * a.size // 4])
     fj_a, fj_b = a[fj_idx], b[fj_idx]

@@ -714,8 +714,8 @@ class System:
         b = self.balls
         skin = self.sim[S.SIM_SKIN]
         # pairs with a flat-joint or smooth-joint slot are handled there
-        a_, b_, row = unjointed_pairs(b.pos, b.radius, skin, self.fj.row_start, self.fj.b, self.sj.row_start,
-                                      self.sj.b)  # fmt: skip
+        a_, b_, _ = unjointed_pairs(b.pos, b.radius, skin, self.fj.row_start, self.fj.b, self.sj.row_start,
+                                    self.sj.b)  # fmt: skip
         row, tstart, tidx = S.csr_transpose(a_, b_, self.n)
         old = self.lin
         fs = np.zeros(a_.size)

@@ -286,8 +286,8 @@ MUTATIONS = [
              (f"{T_CAL}::test_joint_mode_backs_off_from_a_step_that_gave_an_invalid_property",), "issue 11"),
     # ------------------------------------------------------------------ the rebuild and the layout (issue 13)
     Mutation("rebuild-keeps-smooth-joint-pairs", "a rebuild that leaves the smooth joints' pairs among the linear ones",
-             ((NEIGHBORS, "if _in_row(ex1_start, ex1_b, i, j) or _in_row(ex2_start, ex2_b, i, j):",
-               "if _in_row(ex1_start, ex1_b, i, j):"),),
+             ((NEIGHBORS, "if _row_index(ex1_start, ex1_b, i, j) >= 0 or _row_index(ex2_start, ex2_b, i, j) >= 0:",
+               "if _row_index(ex1_start, ex1_b, i, j) >= 0:"),),
              (f"{T_REF}::test_unjointed_pairs_are_the_candidates_less_the_joints",), "issue 13"),
     Mutation("arrays-not-staggered", "the state's large arrays where the allocator puts them (mapped: one cache set)",
              ((HEAP, "    if nbytes < STAGGER_FROM or dtype.hasobject:", "    if True:"),),

@@ -53,14 +53,14 @@ def _cell_grid(pos, cell):
 
 
 @njit(inline="always")
-def _in_row(row_start, b_sorted, i, j):
-    """Whether pair (i, j) is in a CSR pair list (rows by a; a list with fewer rows holds none of row i)."""
+def _row_index(row_start, b_sorted, i, j):
+    """Index of pair (i, j) in a CSR pair list (rows by a; a list with fewer rows holds none of row i), or -1."""
     if i + 1 >= row_start.shape[0]:
-        return False
+        return -1
     for c in range(row_start[i], row_start[i + 1]):
         if b_sorted[c] == j:
-            return True
-    return False
+            return c
+    return -1
 
 
 @pjit
@@ -91,7 +91,7 @@ def _scan_pairs(pos, radius, skin, nx, ny, cid, start, members, row_start, out_b
                     dy = pos[j, 1] - pos[i, 1]
                     cut = radius[i] + radius[j] + skin
                     if dx * dx + dy * dy < cut * cut:
-                        if _in_row(ex1_start, ex1_b, i, j) or _in_row(ex2_start, ex2_b, i, j):
+                        if _row_index(ex1_start, ex1_b, i, j) >= 0 or _row_index(ex2_start, ex2_b, i, j) >= 0:
                             continue
                         if not count_only:
                             out_b[base + k] = j
@@ -170,15 +170,9 @@ def _candidates(pos, radius, skin, serial, ex1_start, ex1_b, ex2_start, ex2_b):
 @njit
 def find_in_rows(row_start, b_sorted, qa, qb):
     """Index of pair (qa[k], qb[k]) in a CSR pair list (rows by a), or -1."""
-    out = np.full(qa.shape[0], -1, np.int64)
+    out = np.empty(qa.shape[0], np.int64)
     for k in range(qa.shape[0]):
-        i = qa[k]
-        if i + 1 >= row_start.shape[0]:
-            continue
-        for c in range(row_start[i], row_start[i + 1]):
-            if b_sorted[c] == qb[k]:
-                out[k] = c
-                break
+        out[k] = _row_index(row_start, b_sorted, qa[k], qb[k])
     return out
 
 

@@ -9,6 +9,7 @@ timed blocks), steps_per_s, ball_steps_per_s, compile_seconds (the first, untime
 import json
 import time
 
+import numba
 import numpy as np
 
 from timing import machine_load
@@ -49,6 +50,19 @@ def platens(spec, speed=5e-3):
     return sim
 
 
+def fastest_block(sim, steps=2000, repeats=3):
+    """(seconds, machine load) of the fastest of ``repeats`` blocks of ``steps`` steps of ``sim`` (advanced by them)."""
+    sec, load = np.inf, None
+    for _ in range(repeats):
+        snap = machine_load()
+        t0 = time.perf_counter()
+        sim.run(steps)
+        dt = time.perf_counter() - t0
+        if dt < sec:
+            sec, load = dt, machine_load(snap, threads=numba.get_num_threads())
+    return sec, load
+
+
 def engine_benchmark(threads=(1, 2), steps=2000, seed=1, repeats=3, specimen="genesis"):
     """Yield one result dict per thread count (same specimen and steps each time).
 
@@ -67,14 +81,7 @@ def engine_benchmark(threads=(1, 2), steps=2000, seed=1, repeats=3, specimen="ge
         sim.run(1)  # compile or load the cache; never timed below
         compile_s = time.perf_counter() - t0
         sim.run(50)
-        sec, load = np.inf, None
-        for _ in range(repeats):
-            snap = machine_load()
-            t0 = time.perf_counter()
-            sim.run(steps)
-            dt = time.perf_counter() - t0
-            if dt < sec:
-                sec, load = dt, machine_load(snap, threads=nt)
+        sec, load = fastest_block(sim, steps, repeats)
         active = int(sim.fj.active.sum())
         contacts = sim.contacts()["a"].size + int(np.count_nonzero(sim.wc.out[:, 1]))
         yield {

@@ -12,7 +12,8 @@ Sections (``--only`` picks some; default all; the whole takes about an hour on 2
 - genesis: time to make the thesis-parametric specimen;
 - labtests: compression to 90% post-peak and direct tension on that specimen with
   fj_emod 20 GPa, fj_kratio 2, fj_ten 4 MPa, fj_coh 10 MPa (steps, seconds, and the effective
-  throughput balls x steps / wall seconds against the engine's);
+  throughput balls x steps / wall seconds against the engine's on the test's start state, measured right
+  before and after it: labtests.py);
 - scaling: genesis seconds, ball-steps/s and memory per ball at 1e3 ... 1e6 balls (scaling.py);
 - study: a random sample of 12 of the 108 parametric materials, both tests, run by the default
   executor, timed, and the full study extrapolated from it (study_sample.py);
@@ -55,16 +56,15 @@ def main(argv=None):
         if not a.json and "busy" in row:
             busy = (", SLOWED" if row.get("slowed") else "") + (", BUSY" if row["busy"] else "")
             speed = f", speed {row['speed']:.2f}" if "speed" in row else ""
+            if "speed_min" in row:
+                speed += f" (mean of {row['probes']} probes; slowest {row['speed_min']:.2f})"
             text += f"  [load {row['load_1min']:.2f}, cpu/wall {row['cpu_per_wall']:.2f}{speed}{busy}]"
         print(json.dumps(row) if a.json else text, flush=True)
 
-    engine_rate = None
     if "engine" in chosen:
         from engine import engine_benchmark
 
         for row in engine_benchmark(tuple(int(t) for t in a.threads.split(",")), a.steps):
-            if row["threads"] == 2:
-                engine_rate = row["ball_steps_per_s"]
             show({"benchmark": "engine", **row},
                  f"engine: threads={row['threads']} balls={row['balls']} bonds={row['bonds']} steps={row['steps']} "
                  f"seconds={row['seconds']} ball_steps_per_s={row['ball_steps_per_s']:.3g}")  # fmt: skip
@@ -97,16 +97,20 @@ def main(argv=None):
             row = {"benchmark": test, "balls": lab["balls"], "threads": lab["threads"], "steps": r["steps"],
                    "seconds": r["wall_seconds"], "steps_per_s": r["steps_per_s"],
                    "ball_steps_per_s": round(lab["balls"] * r["steps_per_s"]),
-                   "of_engine": round(lab["balls"] * r["steps_per_s"] / engine_rate, 3) if engine_rate else None,
+                   "of_engine": r["of_engine"], "start_state_ball_steps_per_s": r["start_state_ball_steps_per_s"],
                    "in_steps": r["in_steps"], "end_state_ball_steps_per_s": r["end_state_ball_steps_per_s"],
                    "peak_pa": r.get("ucs_pa", r.get("tensile_pa")),
                    "stop_reason": r["stop_reason"],
+                   "start_state_speed": r["start_state_speed"],
                    **{k: r[k] for k in ("load_1min", "cpu_per_wall", "other_cores", "steal_fraction", "speed",
-                                        "slowed", "busy")}}  # fmt: skip
-            share = f", {row['of_engine']:.0%} of the engine" if row["of_engine"] else ""
+                                        "slowed", "busy")},
+                   **{k: r[k] for k in ("speed_min", "probes") if k in r}}  # fmt: skip
+            before, after = row["start_state_ball_steps_per_s"]
+            sb, sa = row["start_state_speed"]
             show(row, f"{test}: balls={row['balls']} steps={row['steps']} seconds={row['seconds']} "
                       f"peak={row['peak_pa'] / 1e6:.3g} MPa ({row['stop_reason']}) "
-                      f"{row['ball_steps_per_s']:.3g} ball-steps/s{share}, "
+                      f"{row['ball_steps_per_s']:.3g} ball-steps/s, {row['of_engine']:.0%} of the engine on its "
+                      f"start state ({before:.3g} before at speed {sb:.2f}, {after:.3g} after at {sa:.2f}), "
                       f"{row['in_steps']:.0%} of the wall time stepping; the engine alone on its end state "
                       f"{row['end_state_ball_steps_per_s']:.3g}")  # fmt: skip
     if "scaling" in chosen:

@@ -26,7 +26,9 @@ usually gives at its best (the 10th percentile of the fastest probes of its last
 in ``$XDG_CACHE_HOME/rockdem/speed_probe.json`` per processor model and count and per probe):
 ``speed`` is that ratio (1.0: as fast as it usually is at best), and a speed below 1 / :data:`SLOWED`
 flags the figure ``slowed``, and ``busy`` with it. A slowdown that starts and ends within a long
-interval is missed; the first probe on a new machine is its own reference.
+interval is missed by the two ends, so a long interval (a lab test) also probes during it, between its
+steps (:class:`SpeedDuring`, since 2026-12-23), and its ``speed`` is then the mean over all its probes
+(:func:`speed_over`). The first probe on a new machine is its own reference.
 """
 
 import json
@@ -146,15 +148,71 @@ def machine_speed(*probes):
     return round(speed, 2), bool(speed < 1.0 / SLOWED)
 
 
-def machine_load(start=None, threads=1, children=False):
+def speed_over(ends, during=()):
+    """The machine's speed over an interval from the :func:`speed_probe` seconds at its two ``ends`` and, for a
+    long interval, ``during`` it (:class:`SpeedDuring`): {"speed", "slowed"} and, with probes during it,
+    "speed_min" and "probes".
+
+    Without probes during it, ``speed`` is :func:`machine_speed` (the slower end: a short interval is as slow
+    as its slowest moment seen). With them, they and the two ends are evenly spread over the interval, so
+    ``speed`` is their mean of (reference / probe): the share of its full speed the machine gave over the whole
+    interval; ``speed_min`` the slowest moment; ``slowed`` reads the mean. One reference for all of them, and
+    one history entry (the interval's fastest probe).
+    """
+    if not during:
+        speed, slowed = machine_speed(*ends)
+        return {"speed": speed, "slowed": slowed}
+    probes = [*ends, *during]
+    ref = _reference(min(probes))
+    mean = sum(ref / p for p in probes) / len(probes)
+    return {"speed": round(mean, 2), "slowed": bool(mean < 1.0 / SLOWED), "speed_min": round(ref / max(probes), 2),
+            "probes": len(probes)}  # fmt: skip
+
+
+class SpeedDuring:
+    """Speed probes during a long interval, taken where the work calls it between its own steps.
+
+    A lab test calls it at every sample (``progress=SpeedDuring()``); it times :func:`speed_probe` when at
+    least ``every`` seconds have passed since its last probe (or since it was made), and keeps the probes
+    (``probes`` [s]) and the wall and CPU time they took (``seconds``, ``cpu``), which :func:`machine_load` takes
+    off the interval's (as does the caller off its own timing). The work's own threads are idle while it probes
+    (the step loop has returned), so the probe does not compete with them; it costs about 25 ms every ``every``
+    seconds (0.25% at 10 s), and its 16 MB of tables pass through the caches once. An interval shorter than
+    ``every`` gets no probe during it. ``then``: a callable every call's arguments are handed on to (a progress
+    report).
+    """
+
+    def __init__(self, every=10.0, then=None):
+        self.every, self.then = every, then
+        self.probes, self.seconds, self.cpu = [], 0.0, 0.0
+        self._next = time.perf_counter() + every
+
+    def __call__(self, *args):
+        if self.then is not None:
+            self.then(*args)
+        t0 = time.perf_counter()
+        if t0 < self._next:
+            return
+        c0 = time.process_time()
+        self.probes.append(speed_probe())
+        t1 = time.perf_counter()
+        self.seconds += t1 - t0
+        self.cpu += time.process_time() - c0
+        self._next = t1 + self.every
+
+
+def machine_load(start=None, threads=1, children=False, during=None):
     """A snapshot (``start`` None) to pass back later, or the load over the interval since ``start``.
 
     The interval's result: {"load_1min", "cpu_per_wall", "other_cores", "steal_fraction", "speed", "slowed",
-    "busy"} (the module docstring). Take the snapshot before the timed interval starts and the result after
-    it ends: each times the speed probe first (a few tens of ms, outside the interval).
+    "busy"} (the module docstring), and "speed_min", "probes" where ``during`` probed it (:func:`speed_over`).
+    Take the snapshot before the timed interval starts and the result after it ends: each times the speed probe
+    first (a few tens of ms, outside the interval).
     ``threads``: the threads the work may use (kept for the callers; the busy rule reads the machine, not
     the process). ``children``: count the CPU time of the child processes that finished in the interval
-    (a benchmark that runs the CLI as a subprocess) as this process's; give it to both calls. /proc/stat
+    (a benchmark that runs the CLI as a subprocess) as this process's; give it to both calls. ``during``: the
+    :class:`SpeedDuring` that probed a long interval (its probes join the speed, :func:`speed_over`; their wall and
+    CPU time are taken off the interval's). /proc/stat
     counts in ticks (10 ms) per CPU, so ``other_cores`` is good to about (CPUs x 10 ms) / wall: 0.02 cores
     over a second, 2 cores over 10 ms; the busy rule adds that to :data:`OTHER_CORES`.
     """
@@ -164,17 +222,18 @@ def machine_load(start=None, threads=1, children=False):
             "probe": probe}  # fmt: skip
     if start is None:
         return snap
-    wall = snap["wall"] - start["wall"]
-    cpu = snap["cpu"] - start["cpu"]
+    probe_wall, probe_cpu = (during.seconds, during.cpu) if during is not None else (0.0, 0.0)  # [s]
+    wall = snap["wall"] - start["wall"] - probe_wall
+    cpu = snap["cpu"] - start["cpu"] - probe_cpu
     dtotal = snap["total"] - start["total"]
     stolen = (snap["steal"] - start["steal"]) / dtotal if dtotal > 0 else 0.0
     per_wall = cpu / wall if wall > 0 else 0.0
     tick = 1.0 / os.sysconf("SC_CLK_TCK")  # [s]
     machine_cpu = (snap["busy"] - start["busy"]) * tick  # [s] every process's CPU time
-    others = max(0.0, machine_cpu - cpu) / wall if wall > 0 and dtotal > 0 else 0.0
+    others = max(0.0, machine_cpu - cpu - probe_cpu) / wall if wall > 0 and dtotal > 0 else 0.0
     # each CPU's count may be off by a tick at either end: over a short interval that is a large share of a core
     slack = (os.cpu_count() or 1) * tick / wall if wall > 0 else float("inf")
-    speed, slowed = machine_speed(start["probe"], speed_probe())
+    speed = speed_over((start["probe"], speed_probe()), during.probes if during is not None else ())
     return {"load_1min": round(os.getloadavg()[0], 2), "cpu_per_wall": round(per_wall, 2),
-            "other_cores": round(others, 2), "steal_fraction": round(stolen, 3), "speed": speed,
-            "slowed": bool(slowed), "busy": bool(others > OTHER_CORES + slack or stolen > 0.05 or slowed)}  # fmt: skip
+            "other_cores": round(others, 2), "steal_fraction": round(stolen, 3), **speed,
+            "busy": bool(others > OTHER_CORES + slack or stolen > 0.05 or speed["slowed"])}  # fmt: skip

@@ -2,6 +2,7 @@
 
 import json
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -50,3 +51,62 @@ def test_an_interval_slowed_at_its_end_is_busy(fresh_reference, monkeypatch):
     assert load["speed"] == 0.56 and load["slowed"] and load["busy"]
     monkeypatch.undo()
     assert 0 < timing.speed_probe(2) < 1.0  # the real probe: a few ms
+
+
+def test_a_long_interval_slowed_in_its_middle_is_slowed(fresh_reference, monkeypatch):
+    """Its two ends read the machine at full speed; the probes during it (SpeedDuring) read it at half."""
+    timing.machine_speed(0.010, 0.010)  # the reference: 0.010 s
+    assert timing.speed_over((0.010, 0.010)) == {"speed": 1.0, "slowed": False}  # the ends alone
+    probes = iter([0.010, 0.020, 0.020, 0.020, 0.010])  # start, three during, end
+    monkeypatch.setattr(timing, "speed_probe", lambda repeats=timing.PROBE_REPEATS: next(probes))
+    start = timing.machine_load()
+    reports = []
+    during = timing.SpeedDuring(every=0.0, then=reports.append)
+    for k in range(3):
+        during({"step": k})
+    load = timing.machine_load(start, during=during)
+    assert reports == [{"step": 0}, {"step": 1}, {"step": 2}]  # handed on, every call
+    assert load["probes"] == 5 and load["speed_min"] == 0.5
+    assert load["speed"] == 0.7 and load["slowed"] and load["busy"]  # (1 + 0.5 + 0.5 + 0.5 + 1) / 5
+
+
+def test_probes_during_an_interval_are_spaced_and_taken_off_its_time(fresh_reference, monkeypatch):
+    def idle_probe(repeats=timing.PROBE_REPEATS):
+        time.sleep(0.1)  # wall time without CPU time
+        return 0.010
+
+    def busy_probe(repeats=timing.PROBE_REPEATS):
+        c0 = time.process_time()
+        while time.process_time() - c0 < 0.05:  # CPU time of its own
+            pass
+        return 0.010
+
+    monkeypatch.setattr(timing, "speed_probe", idle_probe)
+    reports = []
+    during = timing.SpeedDuring(every=3600.0, then=reports.append)
+    for k in range(5):
+        during(k)
+    assert during.probes == [] and during.seconds == 0.0  # none due yet
+    assert reports == [0, 1, 2, 3, 4]  # every call handed on, probed or not
+
+    during = timing.SpeedDuring(every=0.0)
+    start = timing.machine_load()
+    w0, c0 = time.perf_counter(), time.process_time()
+    while time.process_time() - c0 < 0.2:  # the work: 0.2 s of one core (more wall time on a loaded machine)
+        pass
+    own = (time.process_time() - c0) / (time.perf_counter() - w0)
+    for _ in range(5):
+        during()
+    assert during.probes == [0.010] * 5 and during.seconds >= 0.5
+    load = timing.machine_load(start, during=during)
+    assert abs(load["cpu_per_wall"] - own) < 0.15  # the work's own; with the probes' 0.5 s idle in it, about a third
+
+    monkeypatch.setattr(timing, "speed_probe", busy_probe)
+    during = timing.SpeedDuring(every=0.0)
+    start = timing.machine_load()
+    time.sleep(0.2)  # the work: idle
+    for _ in range(4):
+        during()
+    assert during.cpu >= 0.2
+    load = timing.machine_load(start, during=during)
+    assert load["cpu_per_wall"] < 0.1  # the probes' CPU time is not the work's (with it: 0.2 s over 0.2 s)

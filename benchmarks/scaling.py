@@ -32,7 +32,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).parent))
 
 from memory import hwm, reset_hwm, rss  # noqa: E402
-from timing import machine_load, speed_probe  # noqa: E402
+from timing import speed_probe  # noqa: E402
 
 CLOUD_AREA_PER_BALL = math.pi * (0.30**2 + 0.30 * 0.40 + 0.40**2) / 3.0 * 1e-6 / 0.9  # [m^2], porosity 0.1
 
@@ -77,8 +77,10 @@ def run_specimen(path, steps, repeats, threads=2, stage=None, keep_specimen=Fals
 
     The specimen moves into the System (Specimen.into_system); ``keep_specimen``: it is copied
     (Specimen.to_system) and kept beside it, as a lab test keeps its specimen. ``stage(name)``: a
-    context manager around each stage (benchmarks/memory.py meters them).
+    context manager around each stage (benchmarks/memory.py meters them). ``threads``: not used (the
+    caller sets the Numba threads; the blocks are timed by engine.fastest_block, which reads them).
     """
+    from engine import fastest_block
     from rockdem.io.specimen_file import load_specimen
 
     stage = stage or (lambda name: contextlib.nullcontext())
@@ -94,15 +96,8 @@ def run_specimen(path, steps, repeats, threads=2, stage=None, keep_specimen=Fals
     sim.add_wall((xmax + w, ymax), (xmin - w, ymax), velocity=(0.0, -5e-3))
     with stage("first block (neighbour lists, caches)"):
         sim.run(steps)
-    best, load = math.inf, None
     with stage("timed blocks"):
-        for _ in range(repeats):
-            l0 = machine_load()
-            t0 = time.perf_counter()
-            sim.run(steps)
-            sec = time.perf_counter() - t0
-            if sec < best:
-                best, load = sec, machine_load(l0, threads)
+        best, load = fastest_block(sim, steps, repeats)
     return sim, best, load
 
 

@@ -212,9 +212,9 @@ def machine_load(start=None, threads=1, children=False, during=None):
     the process). ``children``: count the CPU time of the child processes that finished in the interval
     (a benchmark that runs the CLI as a subprocess) as this process's; give it to both calls. ``during``: the
     :class:`SpeedDuring` that probed a long interval (its probes join the speed, :func:`speed_over`; their wall and
-    CPU time are taken off the interval's). /proc/stat
-    counts in ticks (10 ms) per CPU, so ``other_cores`` is good to about (CPUs x 10 ms) / wall: 0.02 cores
-    over a second, 2 cores over 10 ms; the busy rule adds that to :data:`OTHER_CORES`.
+    CPU time are taken off the interval's). /proc/stat counts in ticks (10 ms) per CPU, so ``other_cores`` is
+    good to about (CPUs x 10 ms) / wall: 0.02 cores over a second, 2 cores over 10 ms; the busy rule adds that
+    to :data:`OTHER_CORES`.
     """
     probe = speed_probe() if start is None else None
     steal, busy, total = _proc_stat()

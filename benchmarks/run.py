@@ -30,7 +30,6 @@ With ``--json`` each figure is one JSON line; the others carry a "benchmark" key
 import argparse
 import json
 import sys
-import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))

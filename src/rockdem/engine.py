@@ -635,7 +635,8 @@ class System:
         """Drop the flat joints where ``keep`` (F,) is False (their state and parameters go with them)."""
         old = self.fj
         idx = np.flatnonzero(keep)
-        fj = _make_fj(heap.copy(old.a[idx]), heap.copy(old.b[idx]), self.n, old.bonded.shape[1])
+        kept = lambda x: np.take(x, idx, out=heap.zeros(idx.size, x.dtype))  # noqa: E731  (staggered, one copy)
+        fj = _make_fj(kept(old.a), kept(old.b), self.n, old.bonded.shape[1])
         for name in ("gc0", "dth0", "active", "bonded", "fse", "fs1", "intact", "event", "flag", "out"):
             getattr(fj, name)[:] = getattr(old, name)[idx]
         self.fj_params = {k: compact(np.ascontiguousarray(v[idx])) for k, v in self.fj_params.items()}
@@ -950,8 +951,9 @@ class System:
         self.walls = get("walls", S.Walls)
         fields = {f: heap.copy(state[f"fj/{f}"]) for f in S.FlatJoints._fields if f"fj/{f}" in state}  # (staggered)
         nf = fields["a"].size
-        fields.setdefault("intact", heap.zeros(nf, np.uint8))  # derived at each run (older checkpoints lack them)
-        fields.setdefault("fs1", heap.zeros(nf))
+        for name, dtype in (("intact", np.uint8), ("fs1", np.float64)):  # derived at each run: older checkpoints
+            if name not in fields:  # lack them (made only then)
+                fields[name] = heap.zeros(nf, dtype)
         self.fj = S.FlatJoints(**fields)
         self.lin = get("lin", S.Linear)
         self.wc = get("wc", S.WallContacts)

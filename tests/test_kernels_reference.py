@@ -38,8 +38,10 @@ def same_state(kernel_tup, ref_tup, rtol=RTOL, skip=()):
             close(a, b, rtol, what=name)
 
 
-def random_system(seed, n_side=10, walls=True, bonded_every=1, smooth=True):
+def random_system(seed, n_side=10, walls=True, bonded_every=1, smooth=True, nr_hi=6):
     """A packed System with random joints and a random, partly damaged state (see the module docstring).
+
+    ``nr_hi``: the joints' element counts are drawn from 1 ... nr_hi - 1.
 
     With ``smooth`` a fifth of the pairs are smooth joints (random planes, parameters and state,
     bonded or not, some far apart with their shadows apart: out of range).
@@ -67,7 +69,7 @@ def random_system(seed, n_side=10, walls=True, bonded_every=1, smooth=True):
         fj_coh=rng.uniform(0.2, 2.0, k) * kn_typ * u_typ,
         fj_fa=rng.uniform(0, 60, k),
         fj_fric=rng.uniform(0, 1, k),
-        fj_nr=rng.integers(1, 6, k),
+        fj_nr=rng.integers(1, nr_hi, k),
         fj_rmul=rng.uniform(0.5, 1.0, k),
     )
     if smooth:
@@ -191,6 +193,39 @@ def test_flat_joint_forces_all_intact_fast_path():
     assert tuple(forces.flat_joint_forces(sim.balls, fj_k, dt)) == (0, 0)
     assert ref.flat_joint_forces(ref.copy_state(sim.balls), fj_r, dt) == (0, 0)
     same_state(fj_k, fj_r)
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_simd_pass_of_the_force_region_is_the_slot_bit_for_bit(seed):
+    """The force region does the intact joints that hold in a pass written for SIMD lanes (forces._fj_intact_pass)
+    and leaves the others to the slot: the same flat-joint state, bit for bit, as the slot alone
+    (flat_joint_forces), on a state with intact joints that hold and that break, partly broken and deleted ones,
+    and intact ones of more elements than the pass takes (laws.SHORT_SUM); and the element sums of the reference
+    once the intact joints' shear is spread into their elements."""
+    sim = random_system(seed, nr_hi=2 * laws.SHORT_SUM)
+    fj = sim.fj
+    full = fj.active.astype(bool) & np.all(fj.bonded == (np.arange(fj.bonded.shape[1]) < fj.nr[:, None]), axis=1)
+    fj.fse[full] = fj.fse[full][:, :1] * (np.arange(fj.fse.shape[1]) < fj.nr[full][:, None])  # equal shears
+    forces.mark_intact(fj)  # what a run's first step does
+    intact = fj.intact.astype(bool)
+    long = fj.nr > laws.SHORT_SUM
+    assert np.any(intact & long) and np.any(intact & ~long) and np.any(~intact & fj.active.astype(bool))
+    simd, slot = ref.copy_state(fj), ref.copy_state(fj)
+    slow = np.full(fj.a.size, 7, np.uint8)
+    reference = ref.copy_state(fj)
+    ref.flat_joint_forces(ref.copy_state(sim.balls), reference, sim.dt)
+    got = forces.contact_forces(sim.balls, sim.walls, simd, sim.lin, sim.sj, sim.wc, sim.dt, 2, slow)
+    want = forces.flat_joint_forces(sim.balls, slot, sim.dt)
+    assert got[1] == want[1] and got[0] >= want[0]  # the region's breaks add the smooth joints'
+    for name in slot._fields:
+        np.testing.assert_array_equal(getattr(simd, name), getattr(slot, name), err_msg=name)
+    # the pass did intact joints itself, and left every other one (and those that broke) to the slot
+    assert np.any(intact & (slow == 0))
+    assert np.all(slow[~intact | long] == 1)
+    assert np.any(intact & ~long & (slow == 1) & (simd.intact == 0)), "intact joints that broke went to the slot"
+    assert np.all(np.isin(slow, (0, 1)))
+    forces.spread_intact(simd)
+    same_state(simd, reference, skip=("intact", "fs1"))
 
 
 @pytest.mark.parametrize("seed", SEEDS)

@@ -6,7 +6,9 @@ results do not depend on the thread count. Families (docs/model.md 2):
 - flat joints (``FlatJoints``): an intact joint (every element bonded, equal element
   shears) uses :func:`.laws.fj_intact_law` on its one shear value ``fs1``; any other
   (or one whose outer element breaks) :func:`.laws.flat_joint_law` on its per-element
-  shears ``fse``; a deleted joint's slot holds the pair's linear contact (:func:`.laws.linear_law`);
+  shears ``fse``; a deleted joint's slot holds the pair's linear contact (:func:`.laws.linear_law`).
+  The intact joints that hold are done first, in SIMD lanes (:func:`_fj_intact_pass`); the
+  slot (:func:`_fj_slot`) redoes the joints that pass flags;
 - linear ball-ball candidates (``Linear``): :func:`.laws.linear_law`;
 - smooth joints (``SmoothJoints``): :func:`.laws.smooth_joint_law` in the joint's frame;
 - ball-wall candidates (``WallContacts``): :func:`.laws.linear_law`, the wall as body b.
@@ -31,8 +33,9 @@ import numpy as np
 
 from .fpmode import flush_subnormals, restore_mode
 from .geometry import segment_offset
-from .jit import njit, pjit, prange
+from .jit import njit, pjit, prange, vjit
 from .laws import (
+    SHORT_SUM,
     fj_interface_open,
     fj_intact_law,
     flat_joint_law,
@@ -122,6 +125,38 @@ def _fj_slot(c, kin, active, intact, gc0, dth0, fkn, fks, ften, fcoh, ftanfa, ff
         fout[c, 2] = -mc - ra * fs_sum
         fout[c, 3] = mc - rb * fs_sum
     return nb, deleted
+
+
+@vjit
+def _fj_intact_pass(lo, hi, pos, vel, radius, theta, omega, fa, fb, active, intact, gc0, dth0, fkn, fks, ften, fcoh,
+                    ftanfa, frbar, fle, fnr, fs1, fout_flat, slow, dt):  # fmt: skip
+    """Flat-joint slots lo ... hi - 1 that are intact and hold, as :func:`_fj_slot` would do them, in SIMD lanes.
+
+    For every slot it computes the kinematics and :func:`.laws.fj_intact_law`, writes the resultants
+    (``fout_flat``: ``fout`` as one row of 4 per slot) and, where the joint is active, intact, holds and has
+    nr <= SHORT_SUM elements, the new shear ``fs1``; ``slow[c]`` = 1 marks the others, whose
+    ``fout`` row is junk until :func:`_fj_slot` redoes them (deleted, broken or breaking joints, long
+    interfaces). Branch-free and without inner loops, so the compiler runs it 8 slots at a time where the
+    machine has the lanes (AVX-512): same operations, same order, same bits as the slot. Returns the number
+    of flagged slots.
+    """
+    nslow = 0
+    for c in range(lo, hi):
+        nx, ny, tx, ty, gc, ra, rb, ds, dth = _joint_kinematics(c, pos, vel, radius, theta, omega, fa, fb, dt)
+        nr = fnr[c]
+        holds, f_e, fn_sum, fs_sum, mc = fj_intact_law(gc - gc0[c], dth - dth0[c], ds, fkn[c], fks[c], ften[c],
+                                                       fcoh[c], ftanfa[c], frbar[c], fle[c], nr, fs1[c],
+                                                       True)  # fmt: skip
+        ok = holds & (active[c] != 0) & (intact[c] != 0) & (nr <= SHORT_SUM)
+        fs1[c] = f_e if ok else fs1[c]
+        slow[c] = 0 if ok else 1
+        nslow += 0 if ok else 1
+        r = np.uint64(4) * c
+        fout_flat[r] = -fn_sum * nx + fs_sum * tx
+        fout_flat[r + np.uint64(1)] = -fn_sum * ny + fs_sum * ty
+        fout_flat[r + np.uint64(2)] = -mc - ra * fs_sum
+        fout_flat[r + np.uint64(3)] = mc - rb * fs_sum
+    return nslow
 
 
 @njit(inline="always")
@@ -232,10 +267,11 @@ def _wall_slot(k, pos, vel, radius, omega, p0, p1, wvel, cball, cwall, ckn, cks,
 
 # ----------------------------------------------------------------- all families, one region
 @njit
-def contact_forces(balls, walls, fj, lin, sj, wc, dt, nthreads, mark=False, spread=False):
+def contact_forces(balls, walls, fj, lin, sj, wc, dt, nthreads, slow, mark=False, spread=False):
     """Every contact slot over one step (flat joints, linear pairs, smooth joints, ball-wall).
 
-    ``nthreads``: the Numba threads in use (kernels.jit.get_threads), one share of each family each.
+    ``nthreads``: the Numba threads in use (kernels.jit.get_threads), one share of each family each; ``slow``:
+    scratch, one uint8 per flat joint (the joints :func:`_fj_intact_pass` leaves to :func:`_fj_slot`).
     ``mark``: each flat joint is first marked as :func:`mark_intact` would (the first step of a run; in the
     step's flushed mode, where a subnormal shear compares equal to 0, which the loop's own steps never
     leave in ``fse``); ``spread``: each intact joint's shear is then written into its elements as
@@ -250,7 +286,7 @@ def contact_forces(balls, walls, fj, lin, sj, wc, dt, nthreads, mark=False, spre
         sj.a, sj.b, sj.normal, sj.kn, sj.ks, sj.area, sj.ten, sj.coh, sj.tanfa, sj.fric, sj.tanda, sj.un, sj.ud,
         sj.fs, sj.bonded, sj.event, sj.out,
         walls.p0, walls.p1, walls.vel, wc.ball, wc.wall, wc.kn, wc.ks, wc.mu, wc.fs, wc.out, dt, max(nthreads, 1),
-        mark, spread,
+        slow, mark, spread,
     )  # fmt: skip
 
 
@@ -260,7 +296,7 @@ def _contact_forces(pos, vel, radius, theta, omega, fa, fb, active, intact, gc0,
                     la, lb, llkn, llks, llmu, lfs, lout,
                     sa, sb, snormal, skn, sks, sarea, sten, scoh, stanfa, sfric, standa, sun, sud, sfs, sbonded, sevent,
                     sout,
-                    p0, p1, wvel, cball, cwall, ckn, cks, cmu, cfs, cout, dt, nt, mark, spread):  # fmt: skip
+                    p0, p1, wvel, cball, cwall, ckn, cks, cmu, cfs, cout, dt, nt, slow, mark, spread):  # fmt: skip
     nf = fa.shape[0]
     nl = la.shape[0]
     ns = sa.shape[0]
@@ -271,16 +307,26 @@ def _contact_forces(pos, vel, radius, theta, omega, fa, fb, active, intact, gc0,
         mode = flush_subnormals()  # the step loop's arithmetic on every thread (.fpmode)
         nb_t = 0
         nd_t = 0
-        for k in range(np.uint64(nf * t // nt), np.uint64(nf * (t + 1) // nt)):
-            if mark:
-                _mark_joint(k, active, fnr, fbonded, ffse, intact, fs1)
-            kin = _joint_kinematics(k, pos, vel, radius, theta, omega, fa, fb, dt)
-            nb, nd = _fj_slot(k, kin, active, intact, gc0, dth0, fkn, fks, ften, fcoh, ftanfa, ffric, frbar, fle, fnr,
-                              lkn, lks, lmu, fbonded, ffse, fs1, fevent, fflag, fout)  # fmt: skip
-            if spread:
-                _spread_joint(k, intact, fnr, fs1, ffse)
-            nb_t += nb
-            nd_t += nd
+        lo = np.uint64(nf * t // nt)
+        hi = np.uint64(nf * (t + 1) // nt)
+        nslow = np.int64(hi - lo)
+        if not (mark or spread):  # the intact joints in SIMD lanes; the others flagged for the slot below
+            nslow = _fj_intact_pass(lo, hi, pos, vel, radius, theta, omega, fa, fb, active, intact, gc0, dth0, fkn,
+                                    fks, ften, fcoh, ftanfa, frbar, fle, fnr, fs1, fout.reshape(-1), slow, dt)
+        k = lo
+        while nslow > 0:  # the flagged joints (all of them in a marking or spreading step), in order
+            if mark or spread or slow[k] != 0:
+                nslow -= 1
+                if mark:
+                    _mark_joint(k, active, fnr, fbonded, ffse, intact, fs1)
+                kin = _joint_kinematics(k, pos, vel, radius, theta, omega, fa, fb, dt)
+                nb, nd = _fj_slot(k, kin, active, intact, gc0, dth0, fkn, fks, ften, fcoh, ftanfa, ffric, frbar, fle,
+                                  fnr, lkn, lks, lmu, fbonded, ffse, fs1, fevent, fflag, fout)  # fmt: skip
+                if spread:
+                    _spread_joint(k, intact, fnr, fs1, ffse)
+                nb_t += nb
+                nd_t += nd
+            k += np.uint64(1)
         for k in range(np.uint64(nl * t // nt), np.uint64(nl * (t + 1) // nt)):
             _linear_slot(k, pos, vel, radius, omega, la, lb, llkn, llks, llmu, lfs, lout, dt)
         for k in range(np.uint64(ns * t // nt), np.uint64(ns * (t + 1) // nt)):

@@ -211,26 +211,45 @@ def unbonded_element(kn, ge, th, le):
     return fn, me
 
 
+# Element counts whose repeated sum :func:`repeated_sum` writes without a loop (the SIMD pass of the
+# flat-joint loop takes the intact joints with nr up to this; the law itself takes any nr).
+SHORT_SUM = 8
+
+
 @njit(inline="always")
-def fj_intact_law(un, th, ds, kn, ks, ten, coh, tanfa, rbar, le, nr, fs):
+def repeated_sum(f, n, short=False):
+    """``f`` added ``n`` >= 1 times to 0.0, in order [the unit of f]: the rounding of the element loop's sum.
+
+    The first SHORT_SUM terms are a chain of selects; the rest, if any, a loop, which ``short`` = True
+    (a constant: the caller knows n <= SHORT_SUM) leaves out, so that a loop calling this can vectorise.
+    """
+    s = 0.0 + f
+    for e in range(1, SHORT_SUM):
+        t = s + f
+        s = t if e < n else s
+    if not short:
+        for _ in range(SHORT_SUM, n):
+            s += f
+    return s
+
+
+@njit(inline="always")
+def fj_intact_law(un, th, ds, kn, ks, ten, coh, tanfa, rbar, le, nr, fs, short=False):
     """An intact flat joint (every element bonded, the element shears equal to ``fs`` [N]) over one step.
 
     The closed forms of :func:`flat_joint_law`'s fast path: F_s,e = fs - k_s A_e delta_s for
     every element, F_n = k_n 2Rbar t u_n, M_c = -k_n t theta (2Rbar)^3 / 12, F_s = sum_e F_s,e.
     Returns (holds, new element shear [N], F_n [N], F_s [N], M_c [N m]); ``holds`` is False
-    when the outermost element would break (nothing is then updated and the caller runs
-    the element law), with the same check and the same arithmetic as the fast path.
+    when the outermost element would break (the caller then keeps ``fs`` and runs the element
+    law), with the same check and the same arithmetic as the fast path. Branch-free where ``short``
+    (:func:`repeated_sum`): the SIMD pass of the flat-joint loop (kernels.forces) calls it so, for nr <= SHORT_SUM.
     """
     dfs = -ks * le * ds
     f_e = fs + dfs
     sig_max = kn * (un + abs(th) * (rbar - 0.5 * le))
-    if bonded_breaks(sig_max, max(0.0, abs(f_e)) * (1.0 / le), ten, coh, tanfa) != 0:
-        return False, fs, 0.0, 0.0, 0.0
-    fs_sum = 0.0
-    for _ in range(nr):
-        fs_sum += f_e
+    holds = bonded_breaks(sig_max, max(0.0, abs(f_e)) * (1.0 / le), ten, coh, tanfa) == 0
     w = 2.0 * rbar
-    return True, f_e, kn * w * un, fs_sum, -kn * th * (w * w * w) * (1.0 / 12.0)
+    return holds, f_e, kn * w * un, repeated_sum(f_e, nr, short), -kn * th * (w * w * w) * (1.0 / 12.0)
 
 
 @njit(inline="always")

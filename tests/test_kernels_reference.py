@@ -211,19 +211,27 @@ def test_simd_pass_of_the_force_region_is_the_slot_bit_for_bit(seed):
     long = fj.nr > laws.SHORT_SUM
     assert np.any(intact & long) and np.any(intact & ~long) and np.any(~intact & fj.active.astype(bool))
     simd, slot = ref.copy_state(fj), ref.copy_state(fj)
-    slow = np.full(fj.a.size, 7, np.uint8)
     reference = ref.copy_state(fj)
     ref.flat_joint_forces(ref.copy_state(sim.balls), reference, sim.dt)
-    got = forces.contact_forces(sim.balls, sim.walls, simd, sim.lin, sim.sj, sim.wc, sim.dt, 2, slow)
+    got = forces.contact_forces(sim.balls, sim.walls, simd, sim.lin, sim.sj, sim.wc, sim.dt, 2,
+                                np.empty(fj.a.size, np.uint32))  # fmt: skip
     want = forces.flat_joint_forces(sim.balls, slot, sim.dt)
     assert got[1] == want[1] and got[0] >= want[0]  # the region's breaks add the smooth joints'
     for name in slot._fields:
         np.testing.assert_array_equal(getattr(simd, name), getattr(slot, name), err_msg=name)
-    # the pass did intact joints itself, and left every other one (and those that broke) to the slot
-    assert np.any(intact & (slow == 0))
-    assert np.all(slow[~intact | long] == 1)
-    assert np.any(intact & ~long & (slow == 1) & (simd.intact == 0)), "intact joints that broke went to the slot"
-    assert np.all(np.isin(slow, (0, 1)))
+    # the pass alone does intact joints itself, and leaves every other one (and those that break) to the slot
+    alone, b = ref.copy_state(fj), sim.balls
+    slow = np.full(fj.a.size, 7, np.uint32)
+    nslow = forces._fj_intact_pass(np.uint64(0), np.uint64(fj.a.size), b.pos, b.vel, b.radius, b.theta, b.omega,
+                                   alone.a, alone.b, alone.active, alone.intact, alone.gc0, alone.dth0, alone.kn,
+                                   alone.ks, alone.ten, alone.coh, alone.tanfa, alone.rbar, alone.le, alone.nr,
+                                   alone.fs1, alone.out.reshape(-1), slow, sim.dt)  # fmt: skip
+    assert np.all(np.isin(slow, (0, 1))) and nslow == slow.sum()
+    done = slow == 0
+    assert np.any(intact & done) and not np.any(done & (~intact | long))
+    assert np.any(intact & ~long & ~done & (simd.intact == 0)), "intact joints that broke went to the slot"
+    np.testing.assert_array_equal(alone.out[done], simd.out[done])
+    np.testing.assert_array_equal(alone.fs1[done], simd.fs1[done])
     forces.spread_intact(simd)
     same_state(simd, reference, skip=("intact", "fs1"))
 

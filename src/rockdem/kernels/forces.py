@@ -271,7 +271,7 @@ def contact_forces(balls, walls, fj, lin, sj, wc, dt, nthreads, slow, mark=False
     """Every contact slot over one step (flat joints, linear pairs, smooth joints, ball-wall).
 
     ``nthreads``: the Numba threads in use (kernels.jit.get_threads), one share of each family each; ``slow``:
-    scratch, one uint8 per flat joint (the joints :func:`_fj_intact_pass` leaves to :func:`_fj_slot`).
+    scratch, one uint32 per flat joint: the flags of :func:`_fj_intact_pass`, then the flagged joints' indices.
     ``mark``: each flat joint is first marked as :func:`mark_intact` would (the first step of a run; in the
     step's flushed mode, where a subnormal shear compares equal to 0, which the loop's own steps never
     leave in ``fse``); ``spread``: each intact joint's shear is then written into its elements as
@@ -309,24 +309,29 @@ def _contact_forces(pos, vel, radius, theta, omega, fa, fb, active, intact, gc0,
         nd_t = 0
         lo = np.uint64(nf * t // nt)
         hi = np.uint64(nf * (t + 1) // nt)
-        nslow = np.int64(hi - lo)
-        if not (mark or spread):  # the intact joints in SIMD lanes; the others flagged for the slot below
-            nslow = _fj_intact_pass(lo, hi, pos, vel, radius, theta, omega, fa, fb, active, intact, gc0, dth0, fkn,
-                                    fks, ften, fcoh, ftanfa, frbar, fle, fnr, fs1, fout.reshape(-1), slow, dt)
-        k = lo
-        while nslow > 0:  # the flagged joints (all of them in a marking or spreading step), in order
-            if mark or spread or slow[k] != 0:
-                nslow -= 1
-                if mark:
-                    _mark_joint(k, active, fnr, fbonded, ffse, intact, fs1)
-                kin = _joint_kinematics(k, pos, vel, radius, theta, omega, fa, fb, dt)
-                nb, nd = _fj_slot(k, kin, active, intact, gc0, dth0, fkn, fks, ften, fcoh, ftanfa, ffric, frbar, fle,
-                                  fnr, lkn, lks, lmu, fbonded, ffse, fs1, fevent, fflag, fout)  # fmt: skip
-                if spread:
-                    _spread_joint(k, intact, fnr, fs1, ffse)
-                nb_t += nb
-                nd_t += nd
-            k += np.uint64(1)
+        if mark:  # the run's first step: which joints are intact, before any of them steps
+            for k in range(lo, hi):
+                _mark_joint(k, active, fnr, fbonded, ffse, intact, fs1)
+        # the intact joints that hold, in SIMD lanes; the others flagged, then their indices in order from slow[lo] on
+        # (the compaction never writes ahead of the flag it reads) for the slot
+        nslow = _fj_intact_pass(lo, hi, pos, vel, radius, theta, omega, fa, fb, active, intact, gc0, dth0, fkn, fks,
+                                ften, fcoh, ftanfa, frbar, fle, fnr, fs1, fout.reshape(-1), slow, dt)  # fmt: skip
+        if nslow > 0:
+            n = lo
+            for k in range(lo, hi):
+                f = slow[k]
+                slow[n] = k
+                n += f
+        for j in range(lo, lo + np.uint64(nslow)):
+            k = np.uint64(slow[j])
+            kin = _joint_kinematics(k, pos, vel, radius, theta, omega, fa, fb, dt)
+            nb, nd = _fj_slot(k, kin, active, intact, gc0, dth0, fkn, fks, ften, fcoh, ftanfa, ffric, frbar, fle, fnr,
+                              lkn, lks, lmu, fbonded, ffse, fs1, fevent, fflag, fout)  # fmt: skip
+            nb_t += nb
+            nd_t += nd
+        if spread:  # the run's last step: the intact joints' shear into their elements
+            for k in range(lo, hi):
+                _spread_joint(k, intact, fnr, fs1, ffse)
         for k in range(np.uint64(nl * t // nt), np.uint64(nl * (t + 1) // nt)):
             _linear_slot(k, pos, vel, radius, omega, la, lb, llkn, llks, llmu, lfs, lout, dt)
         for k in range(np.uint64(ns * t // nt), np.uint64(ns * (t + 1) // nt)):

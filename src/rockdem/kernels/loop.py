@@ -63,7 +63,7 @@ def run_steps(nsteps, balls, walls, fj, lin, sj, wc, sv, sim, istate, ci, cf, ba
     """
     dt = sim[SIM_DT]
     half_skin = 0.5 * sim[SIM_SKIN]
-    slow = np.empty(fj.a.shape[0], np.uint8)  # the force loop's scratch
+    slow = np.empty(fj.a.shape[0], np.uint32)  # the force loop's scratch
     for s in range(nsteps):
         nbreak, ndel = contact_forces(balls, walls, fj, lin, sj, wc, dt, nthreads, slow, mark_first and s == 0,
                                       s == nsteps - 1)

@@ -5,7 +5,7 @@ import math
 import numpy as np
 
 from .fpmode import flush_subnormals, restore_mode
-from .jit import njit, pjit, prange
+from .jit import njit, pjit, prange, vjit
 
 
 @njit(inline="always")
@@ -151,9 +151,8 @@ def _gather_and_integrate(
 def _gather_share(pos, vel, theta, omega, radius, bmass, binertia, bfix, ext_force, ext_moment, bforce, bmoment,
                   pos_build, fout, frow, ftstart, ftidx, lout, lrow, ltstart, ltidx, sout, sstart, sslot, wout, wstart,
                   dt, alpha, gx, gy, has_ext, half_skin, blow_frac, has_lin, has_sj, lo, hi):  # fmt: skip
-    """Balls lo ... hi - 1 of :func:`_gather_and_integrate`; returns (moved, bad) counts."""
-    nmoved = 0
-    nbad = 0
+    """Balls lo ... hi - 1 of :func:`_gather_and_integrate`: each ball's slots summed in order (scalar: a variable
+    number of slots per ball), then :func:`_integrate_share`; returns (moved, bad) counts."""
     for i in range(lo, hi):
         fx, fy, m = _gather_pairs(0.0, 0.0, 0.0, i, fout, frow, ftstart, ftidx)
         if has_lin:
@@ -174,36 +173,52 @@ def _gather_share(pos, vel, theta, omega, radius, bmass, binertia, bfix, ext_for
         bforce[i, 0] = fx
         bforce[i, 1] = fy
         bmoment[i] = m
+    return _integrate_share(lo, hi, pos.reshape(-1), vel.reshape(-1), theta, omega, radius, bmass, binertia, bfix,
+                            ext_force.reshape(-1), ext_moment, bforce.reshape(-1), bmoment, pos_build.reshape(-1), dt,
+                            alpha, gx, gy, has_ext, half_skin, blow_frac)  # fmt: skip
+
+
+@vjit
+def _integrate_share(lo, hi, pos, vel, theta, omega, radius, bmass, binertia, bfix, ext_force, ext_moment, bforce,
+                     bmoment, pos_build, dt, alpha, gx, gy, has_ext, half_skin, blow_frac):  # fmt: skip
+    """The centred-difference step of balls lo ... hi - 1 from their gathered forces, in SIMD lanes (kernels.jit.vjit);
+    returns (moved, bad) counts. The (N, 2) arrays come as flat views (x, y of ball i at 2i, 2i + 1); a fixed
+    component is computed and left as it was (a select, not a branch)."""
+    nmoved = 0
+    nbad = 0
+    for i in range(lo, hi):
+        ix = np.uint64(2) * i
+        iy = ix + np.uint64(1)
+        fx = bforce[ix]
+        fy = bforce[iy]
+        m = bmoment[i]
         mass = bmass[i]
         if has_ext:
-            fx += ext_force[i, 0] + mass * gx
-            fy += ext_force[i, 1] + mass * gy
+            fx += ext_force[ix] + mass * gx
+            fy += ext_force[iy] + mass * gy
             m += ext_moment[i]
         fix = bfix[i]
-        vx = vel[i, 0]
-        vy = vel[i, 1]
+        free = fix & 1 == 0
+        vx = vel[ix]
+        vy = vel[iy]
         w = omega[i]
-        if fix & 1 == 0:
-            vx += _damp(fx, vx, alpha) / mass * dt
-            vy += _damp(fy, vy, alpha) / mass * dt
-            vel[i, 0] = vx
-            vel[i, 1] = vy
-        if fix & 2 == 0:
-            w += _damp(m, w, alpha) / binertia[i] * dt
-            omega[i] = w
-        x = pos[i, 0] + vx * dt
-        y = pos[i, 1] + vy * dt
-        pos[i, 0] = x
-        pos[i, 1] = y
+        vx = vx + _damp(fx, vx, alpha) / mass * dt if free else vx
+        vy = vy + _damp(fy, vy, alpha) / mass * dt if free else vy
+        vel[ix] = vx
+        vel[iy] = vy
+        w = w + _damp(m, w, alpha) / binertia[i] * dt if fix & 2 == 0 else w
+        omega[i] = w
+        x = pos[ix] + vx * dt
+        y = pos[iy] + vy * dt
+        pos[ix] = x
+        pos[iy] = y
         theta[i] += w * dt
-        ddx = x - pos_build[i, 0]
-        ddy = y - pos_build[i, 1]
-        if ddx * ddx + ddy * ddy > half_skin * half_skin:
-            nmoved += 1
+        ddx = x - pos_build[ix]
+        ddy = y - pos_build[iy]
+        nmoved += 1 if ddx * ddx + ddy * ddy > half_skin * half_skin else 0
         step = math.sqrt(vx * vx + vy * vy) * dt
-        if not (step <= blow_frac * radius[i]) or not math.isfinite(w):
-            if fix & 1 == 0:
-                nbad += 1
+        bad = (not (step <= blow_frac * radius[i])) | (not math.isfinite(w))
+        nbad += 1 if bad & free else 0
     return nmoved, nbad
 
 

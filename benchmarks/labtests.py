@@ -8,7 +8,8 @@ and not timed.
 
 Besides steps and seconds, each test reports ``in_steps`` (the share of its wall time spent
 inside System.run: the rest is the test's own measurements, snapshots and files) and
-``end_state_ball_steps_per_s`` (the engine alone on a copy of the state the test ended in).
+``end_state_ball_steps_per_s`` (the engine alone on a copy of the state the test ended in: fastest of 3 blocks
+of 1,000 steps after 20, since 2026-12-24; of 500 after 10 before).
 A test's effective throughput below the engine benchmark's is then told apart: overhead
 (``in_steps`` < 1) or a costlier state (after the peak more joints are partly broken and take
 the element loop, and broken ones leave linear contacts), which is physics, not overhead.
@@ -23,6 +24,16 @@ also probed during it, at its samples, every 10 s (timing.SpeedDuring), so its `
 the whole test, not its two ends (a shorter one: the slower end). The probes' time is not counted in
 ``wall_seconds`` (the summary's own ``seconds`` and ``peak_seconds``, from the test's clock, include it:
 about 0.25%).
+
+*Its share of the engine along the test* (``of_engine_along``, since 2026-12-24): once the intact joints ran in
+SIMD lanes (docs/performance.md) a damaged state costs the engine more than the intact start state (a joint
+that is partly broken, breaking or deleted takes the scalar slot), so the start state's engine no longer stands
+for the work a whole test does. The test keeps a copy of its state every ``keep_every`` steps (at its samples;
+:class:`KeepStates`, whose copying time is taken off ``wall_seconds`` as the probes' is) and, after the test, the
+engine is timed on each (``along_states``: [step, ball-steps/s, speed], fastest of 3 blocks of 1,000 steps) and
+on the end state. ``of_engine_along`` is the time the engine alone would take for the test's steps over its
+wall time (:func:`engine_seconds_along`): what the test's own work, its measurements, snapshots and files,
+cost on top of the steps it had to make.
 """
 
 import json
@@ -55,8 +66,48 @@ def state_rate(state, steps=2000, repeats=3, warm=50):
     return round(sim.n * steps / sec), load["speed"]
 
 
+class KeepStates:
+    """A progress callback that keeps the test's state (``states``: [(step, state dict)], System.state_dict's own
+    copies) at its first sample and then every ``every`` steps; ``seconds``: the wall time the copies took (their
+    CPU time stays in the row's ``cpu_per_wall``: about 10 ms a copy on the thesis specimen). ``sim_of``: a
+    callable giving the test's System; ``then``: a callable every call's arguments are handed on to."""
+
+    def __init__(self, sim_of, every=25_000, then=None):
+        self.sim_of, self.every, self.then = sim_of, every, then
+        self.states, self.seconds = [], 0.0
+        self._next = 0
+
+    def __call__(self, *args):
+        if self.then is not None:
+            self.then(*args)
+        sim = self.sim_of()
+        if sim.step < self._next:
+            return
+        t0 = time.perf_counter()
+        self.states.append((sim.step, sim.state_dict()))
+        self.seconds += time.perf_counter() - t0
+        self._next = sim.step + self.every
+
+
+def engine_seconds_along(points, steps, balls):
+    """Seconds the engine alone takes for a test's ``steps`` steps of ``balls`` balls, from its throughput
+    [ball-steps/s] on the test's states: ``points`` [(step, ball-steps/s)] in increasing step order.
+
+    Each step between two points costs the mean of the two points' seconds a step (the trapezoid rule on
+    balls / throughput); the steps before the first point cost the first point's, those after the last the
+    last's.
+    """
+    if not points:
+        raise ValueError("engine_seconds_along: no points")
+    per = [(s, balls / r) for s, r in points]
+    sec = min(per[0][0], steps) * per[0][1]
+    for (s0, t0), (s1, t1) in zip(per, per[1:]):
+        sec += (min(s1, steps) - min(s0, steps)) * 0.5 * (t0 + t1)
+    return sec + max(0, steps - per[-1][0]) * per[-1][1]
+
+
 def labtest_benchmark(specimen, speed=5e-3, threads=None, stop_fraction=0.9, tests=("ucs", "tension"),
-                      progress=None):  # fmt: skip
+                      progress=None, keep_every=25_000):  # fmt: skip
     """Run the benchmark tests on ``specimen``; returns a dict with steps, seconds and results per test."""
     if threads is not None:
         set_threads(threads)
@@ -70,22 +121,27 @@ def labtest_benchmark(specimen, speed=5e-3, threads=None, stop_fraction=0.9, tes
         # the start state from a job of its own: the timed job's System must not be run (or rebuilt) before it starts
         start = make_job(test, specimen, params, MATERIAL).main.sim.state_dict()
         before = state_rate(start)
-        during = SpeedDuring(then=progress)
         snap = machine_load()
         t0 = time.perf_counter()
         job = make_job(test, specimen, params, MATERIAL)
+        keep = KeepStates(lambda: job.main.sim, keep_every, then=progress)  # noqa: B023 (called in this iteration)
+        during = SpeedDuring(then=keep)
         job.run(progress=during)
-        sec = time.perf_counter() - t0 - during.seconds
+        sec = time.perf_counter() - t0 - during.seconds - keep.seconds
         load = machine_load(snap, threads=out["threads"], during=during)
         after = state_rate(start)
         s = job.summary()
         engine = 0.5 * (before[0] + after[0])
+        end_rate = state_rate(job.main.sim.state_dict(), 1000, 3, 20)
+        along = [[step, *state_rate(st, 1000, 3, 20)] for step, st in keep.states] + [[s["steps"], *end_rate]]
+        along_sec = engine_seconds_along([(p[0], p[1]) for p in along], s["steps"], specimen.n_balls)
         out[test] = {**s, "wall_seconds": round(sec, 2), "steps_per_s": round(s["steps"] / sec, 1),
                      "in_steps": round(job.main.sim.run_seconds / sec, 3),
                      "start_state_ball_steps_per_s": [before[0], after[0]],
                      "start_state_speed": [before[1], after[1]],
                      "of_engine": round(specimen.n_balls * s["steps"] / sec / engine, 3),
-                     "end_state_ball_steps_per_s": state_rate(job.main.sim.state_dict(), 500, 3, 10)[0],
+                     "end_state_ball_steps_per_s": end_rate[0],
+                     "along_states": along, "of_engine_along": round(along_sec / sec, 3),
                      "stop_reason": job.main.state.stop_reason, **load}  # fmt: skip
     return out
 

@@ -98,6 +98,7 @@ def main(argv=None):
                    "ball_steps_per_s": round(lab["balls"] * r["steps_per_s"]),
                    "of_engine": r["of_engine"], "start_state_ball_steps_per_s": r["start_state_ball_steps_per_s"],
                    "in_steps": r["in_steps"], "end_state_ball_steps_per_s": r["end_state_ball_steps_per_s"],
+                   "of_engine_along": r["of_engine_along"], "along_states": r["along_states"],
                    "peak_pa": r.get("ucs_pa", r.get("tensile_pa")),
                    "stop_reason": r["stop_reason"],
                    "start_state_speed": r["start_state_speed"],
@@ -111,7 +112,8 @@ def main(argv=None):
                       f"{row['ball_steps_per_s']:.3g} ball-steps/s, {row['of_engine']:.0%} of the engine on its "
                       f"start state ({before:.3g} before at speed {sb:.2f}, {after:.3g} after at {sa:.2f}), "
                       f"{row['in_steps']:.0%} of the wall time stepping; the engine alone on its end state "
-                      f"{row['end_state_ball_steps_per_s']:.3g}")  # fmt: skip
+                      f"{row['end_state_ball_steps_per_s']:.3g}; {row['of_engine_along']:.0%} of the engine on the "
+                      f"test's own states along it ({len(row['along_states'])} states)")  # fmt: skip
     if "scaling" in chosen:
         from scaling import scaling
 

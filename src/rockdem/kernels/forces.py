@@ -67,12 +67,19 @@ def _joint_kinematics(c, pos, vel, radius, theta, omega, fa, fb, dt):
 
 
 @njit(inline="always")
+def _fj_resultants(nx, ny, tx, ty, ra, rb, fn, fs, mc):
+    """A flat joint's slot from its resultants (F_n tension positive [N], F_s [N], M_c [N m]): (force on b, x and
+    y [N]; M_a, M_b [N m]) = (-F_n n + F_s t; -M_c - r_a F_s, M_c - r_b F_s)."""
+    return -fn * nx + fs * tx, -fn * ny + fs * ty, -mc - ra * fs, mc - rb * fs
+
+
+@njit(inline="always")
 def _fj_slot(c, kin, active, intact, gc0, dth0, fkn, fks, ften, fcoh, ftanfa, ffric, frbar, fle, fnr, lkn, lks, lmu,
              fbonded, ffse, fs1, fevent, fflag, fout):  # fmt: skip
     """Flat-joint slot ``c`` over one step (``kin`` from :func:`_joint_kinematics`); returns
     (element breaks, 1 if the joint was deleted else 0).
 
-    Resultants: force on b = -F_n n + F_s t, M_b = M_c - r_b F_s, M_a = -M_c - r_a F_s.
+    Resultants: :func:`_fj_resultants`.
     A joint whose elements are all broken and whose interface is open at both ends is
     deleted (active = 0); its slot then holds the linear contact of the same pair.
     """
@@ -120,10 +127,7 @@ def _fj_slot(c, kin, active, intact, gc0, dth0, fkn, fks, ften, fcoh, ftanfa, ff
                 fn_sum = 0.0
                 fs_sum = 0.0
                 mc = 0.0
-        fout[c, 0] = -fn_sum * nx + fs_sum * tx
-        fout[c, 1] = -fn_sum * ny + fs_sum * ty
-        fout[c, 2] = -mc - ra * fs_sum
-        fout[c, 3] = mc - rb * fs_sum
+        fout[c, 0], fout[c, 1], fout[c, 2], fout[c, 3] = _fj_resultants(nx, ny, tx, ty, ra, rb, fn_sum, fs_sum, mc)
     return nb, deleted
 
 
@@ -151,11 +155,12 @@ def _fj_intact_pass(lo, hi, pos, vel, radius, theta, omega, fa, fb, active, inta
         fs1[c] = f_e if ok else fs1[c]
         slow[c] = 0 if ok else 1
         nslow += 0 if ok else 1
-        r = np.uint64(4) * c
-        fout_flat[r] = -fn_sum * nx + fs_sum * tx
-        fout_flat[r + np.uint64(1)] = -fn_sum * ny + fs_sum * ty
-        fout_flat[r + np.uint64(2)] = -mc - ra * fs_sum
-        fout_flat[r + np.uint64(3)] = mc - rb * fs_sum
+        r = np.uint64(4) * np.uint64(c)
+        fx, fy, m_a, m_b = _fj_resultants(nx, ny, tx, ty, ra, rb, fn_sum, fs_sum, mc)
+        fout_flat[r] = fx
+        fout_flat[r + np.uint64(1)] = fy
+        fout_flat[r + np.uint64(2)] = m_a
+        fout_flat[r + np.uint64(3)] = m_b
     return nslow
 
 

@@ -187,7 +187,7 @@ def _integrate_share(lo, hi, pos, vel, theta, omega, radius, bmass, binertia, bf
     nmoved = 0
     nbad = 0
     for i in range(lo, hi):
-        ix = np.uint64(2) * i
+        ix = np.uint64(2) * np.uint64(i)
         iy = ix + np.uint64(1)
         fx = bforce[ix]
         fy = bforce[iy]

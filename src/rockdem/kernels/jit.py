@@ -43,7 +43,8 @@ def vjit(func=None, **kw):
 
     Write such a loop branch-free (selects, not early exits), with no inner loop of variable length, and
     store through 1-D arrays or flat views: a 2-D store ``a[k, j]`` has a run-time row length that the
-    compiler cannot prove to be at least the column count, so it must assume the rows overlap.
+    compiler cannot prove to be at least the column count, so it must assume the rows overlap. The kernel
+    must not return or keep a view of an argument (the declaration covers the call's memory too).
     """
     return njit(func, pipeline_class=_NoAliasPipeline, **kw)
 

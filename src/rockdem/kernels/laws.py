@@ -218,12 +218,12 @@ SHORT_SUM = 8
 
 @njit(inline="always")
 def repeated_sum(f, n, short=False):
-    """``f`` added ``n`` >= 1 times to 0.0, in order [the unit of f]: the rounding of the element loop's sum.
+    """``f`` added ``n`` times to 0.0, in order [the unit of f]: the rounding of the element loop's sum.
 
     The first SHORT_SUM terms are a chain of selects; the rest, if any, a loop, which ``short`` = True
     (a constant: the caller knows n <= SHORT_SUM) leaves out, so that a loop calling this can vectorise.
     """
-    s = 0.0 + f
+    s = 0.0 + f if 0 < n else 0.0
     for e in range(1, SHORT_SUM):
         t = s + f
         s = t if e < n else s

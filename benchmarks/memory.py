@@ -184,7 +184,7 @@ def make(n, path, meter):
     return spec.n_balls
 
 
-def run(path, steps, threads, meter, keep_specimen=False):
+def run(path, steps, meter, keep_specimen=False):
     """Load ``path``, build the System, add two platens and run ``steps`` steps twice, metered."""
     from scaling import run_specimen
 
@@ -200,11 +200,11 @@ def run(path, steps, threads, meter, keep_specimen=False):
 
     _engine_stages(meter, engine)
     with meter.stage("run_specimen (scaling.py)"):
-        sim = run_specimen(path, steps, 1, threads, stage=meter.stage, keep_specimen=keep_specimen)[0]
+        sim = run_specimen(path, steps, 1, stage=meter.stage, keep_specimen=keep_specimen)[0]
     return sim.n
 
 
-def _warm_io(spec, run_it, steps, threads):
+def _warm_io(spec, run_it, steps):
     """The warm-up specimen saved and loaded again (and, with ``run_it``, run as ``run`` runs a specimen)."""
     from scaling import run_specimen
 
@@ -214,7 +214,7 @@ def _warm_io(spec, run_it, steps, threads):
         path = Path(d) / "warm.h5"
         save_specimen(spec, path)
         if run_it:
-            run_specimen(path, steps, 1, threads)
+            run_specimen(path, steps, 1)
         else:
             load_specimen(path)
     gc.collect()
@@ -244,7 +244,7 @@ def main(argv=None):
     warm_jit_cache()
     warm = make_specimen("small", seed=1, overrides={"width": 0.02, "height": 0.04})  # JIT warm-up of genesis
     if a.warm_io:
-        _warm_io(warm, a.what == "run", a.steps, a.threads)
+        _warm_io(warm, a.what == "run", a.steps)
     del warm
     speed_probe(1)  # the timed blocks' speed probe (timing.py): its 16 MB table is in the baseline
     meter = Meter(a.tracemalloc)
@@ -252,7 +252,7 @@ def main(argv=None):
         _genesis_stages(meter)
         n = make(int(float(a.args[0])), a.args[1], meter)
     else:
-        n = run(a.args[0], a.steps, a.threads, meter, a.keep_specimen)
+        n = run(a.args[0], a.steps, meter, a.keep_specimen)
     rows, total = meter.report(n)
     for r in rows:
         if a.json:

@@ -71,14 +71,13 @@ def make(n, path):
             "genesis_peak_total_bytes_per_ball": round(peak / n)}  # fmt: skip
 
 
-def run_specimen(path, steps, repeats, threads=2, stage=None, keep_specimen=False):
+def run_specimen(path, steps, repeats, stage=None, keep_specimen=False):
     """(System, best seconds, its load) of ``repeats`` timed blocks of ``steps`` steps on the specimen in ``path``,
     loaded with the thesis material, between two closing platens, after one untimed block.
 
     The specimen moves into the System (Specimen.into_system); ``keep_specimen``: it is copied
     (Specimen.to_system) and kept beside it, as a lab test keeps its specimen. ``stage(name)``: a
-    context manager around each stage (benchmarks/memory.py meters them). ``threads``: not used (the
-    caller sets the Numba threads; the blocks are timed by engine.fastest_block, which reads them).
+    context manager around each stage (benchmarks/memory.py meters them). The caller sets the Numba threads.
     """
     from engine import fastest_block
     from rockdem.io.specimen_file import load_specimen
@@ -111,7 +110,7 @@ def run(path, steps, repeats, threads):
     speed_probe(1)  # its table (16 MB) and its compilation are in the baseline, not the specimen's bytes
     base = rss()
     reset_hwm()
-    sim, best, load = run_specimen(path, steps, repeats, threads)
+    sim, best, load = run_specimen(path, steps, repeats)
     peak = hwm()
     state = state_bytes(sim)
     return {"threads": threads, "steps": steps, "seconds": round(best, 4),

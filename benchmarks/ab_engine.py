@@ -4,11 +4,15 @@
 
 Both sides run the same timed block (benchmarks/engine.py: the thesis-parametric specimen, seed 1,
 between closing platens; the fastest of 3 blocks of ``steps`` steps) in their own process, A then B,
-``rounds`` times; the best ball-steps/s of each side is compared (the machine's noise only ever
-slows a run down). Each row also has ball-steps per CPU second of the process: on a machine
-shared with other jobs that is the steadier figure (with 1 thread it is the work alone; with 2
-it includes the threads' short spins at the barriers). The specimen is made once with this checkout and saved to a temporary file that
-both read (a specimen file without smooth joints is format 1, which any rockdem reads). Each row
+``rounds`` times (B then A in odd rounds, so that a drift of the machine's speed does not favour one
+side); the best ball-steps/s of each side is compared (the machine's noise only ever slows a run
+down), and so is each round's pair, run a minute apart: on a machine whose speed swings between
+rounds the best of each side can come from different speeds, and the rounds' ratios (their median,
+range, and whether every round puts the same side ahead, :func:`summarize`) say how firm the verdict
+is. Each row also has ball-steps per CPU second of the process: on a machine shared with other jobs
+that is the steadier figure (with 1 thread it is the work alone; with 2 it includes the threads'
+short spins at the barriers). The specimen is made once with this checkout and saved to a temporary
+file that both read (a specimen file without smooth joints is format 1, which any rockdem reads). Each row
 carries the machine load (benchmarks/timing.py). The other tree is typically ``git archive`` of a
 commit: ``git archive HEAD~1 | tar -x -C /tmp/base``.
 """
@@ -20,6 +24,8 @@ import subprocess
 import sys
 import tempfile
 from pathlib import Path
+
+import numpy as np
 
 HERE = Path(__file__).resolve().parent
 
@@ -72,17 +78,31 @@ def main(argv=None):
 
             path = Path(tmp) / "thesis.h5"
             save_specimen(make_preset_specimen("thesis-parametric", seed=1), path)
-        best = {"A": 0.0, "B": 0.0}
-        cpu = {"A": 0.0, "B": 0.0}
+        rows = []
         for r in range(args.rounds):
-            for side, src in (("A", args.base), ("B", None)):
-                row = run_side(src, path, args.threads, args.steps)
-                best[side] = max(best[side], row["ball_steps_per_s"])
-                cpu[side] = max(cpu[side], row["ball_steps_per_cpu_s"])
-                print(json.dumps({"round": r, "side": side, **row}), flush=True)
-        print(json.dumps({"threads": args.threads, "best_A": round(best["A"]), "best_B": round(best["B"]),
-                          "B_over_A": round(best["B"] / best["A"], 4), "best_cpu_A": round(cpu["A"]),
-                          "best_cpu_B": round(cpu["B"]), "cpu_B_over_A": round(cpu["B"] / cpu["A"], 4)}))  # fmt: skip
+            sides = (("A", args.base), ("B", None))
+            for side, src in sides if r % 2 == 0 else sides[::-1]:
+                row = {"round": r, "side": side, **run_side(src, path, args.threads, args.steps)}
+                rows.append(row)
+                print(json.dumps(row), flush=True)
+        print(json.dumps({"threads": args.threads, **summarize(rows)}))
+
+
+def summarize(rows):
+    """The verdict of the rounds (``rows``: round, side "A" or "B", ball_steps_per_s, ball_steps_per_cpu_s): the
+    best of each side and B over A of the bests (``B_over_A``; also per CPU second), each round's B over A
+    (``round_ratios``), their median and range, and ``consistent``: every round puts the same side ahead."""
+    best = {side: max(r["ball_steps_per_s"] for r in rows if r["side"] == side) for side in "AB"}
+    cpu = {side: max(r["ball_steps_per_cpu_s"] for r in rows if r["side"] == side) for side in "AB"}
+    rate = {(r["round"], r["side"]): r["ball_steps_per_s"] for r in rows}
+    both = sorted(k for k, side in rate if side == "A" and (k, "B") in rate)
+    ratios = [rate[k, "B"] / rate[k, "A"] for k in both]
+    return {"best_A": round(best["A"]), "best_B": round(best["B"]), "B_over_A": round(best["B"] / best["A"], 4),
+            "best_cpu_A": round(cpu["A"]), "best_cpu_B": round(cpu["B"]),
+            "cpu_B_over_A": round(cpu["B"] / cpu["A"], 4), "round_ratios": [round(x, 4) for x in ratios],
+            "median_round_ratio": round(float(np.median(ratios)), 4),
+            "round_ratio_range": [round(min(ratios), 4), round(max(ratios), 4)],
+            "consistent": all(x > 1 for x in ratios) or all(x < 1 for x in ratios)}  # fmt: skip
 
 
 if __name__ == "__main__":

@@ -70,6 +70,8 @@ def main(argv=None):
     ap.add_argument("--steps", type=int, default=2000)
     ap.add_argument("--specimen", default=None, help="a thesis-parametric specimen file (default: made once)")
     args = ap.parse_args(argv)
+    if args.rounds < 1 or args.steps < 1:
+        ap.error(f"--rounds {args.rounds} and --steps {args.steps} must be >= 1")
     with tempfile.TemporaryDirectory() as tmp:
         path = args.specimen
         if path is None:

@@ -115,10 +115,10 @@ def main(argv=None):
                       f"{row['end_state_ball_steps_per_s']:.3g}; {row['of_engine_along']:.0%} of the engine on the "
                       f"test's own states along it ({len(row['along_states'])} states)")  # fmt: skip
     if "scaling" in chosen:
-        from scaling import scaling
+        from scaling import interleaved_line, scaling
 
         for row in scaling(tuple(float(x) for x in a.sizes.split(","))):
-            show({"benchmark": "scaling", **row},
+            show({"benchmark": "scaling", **row}, interleaved_line(row) if row.get("interleaved") else
                  f"scaling: {row['balls']:>8d} balls  genesis {row['genesis_seconds']:8.1f} s  "
                  f"{row['ball_steps_per_s']:.3g} ball-steps/s  state {row['state_bytes_per_ball']} B/ball  "
                  f"peak {row['peak_bytes_per_ball']} B/ball")  # fmt: skip

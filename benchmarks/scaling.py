@@ -15,6 +15,18 @@ per-ball cost of a specimen, and the 1 kB per ball target applies to it; the ``.
 figures add the baseline (150-250 MB of Python, NumPy, Numba and LLVM with a warm cache, far
 more while the JIT compiles), which dominates small specimens. benchmarks/memory.py breaks the
 peak down by stage. Each row also says how loaded the machine was (timing.py).
+
+*Interleaved* (since 2026-12-24): the rows above are timed in their own processes, minutes apart (the 1e6
+genesis alone takes about 8 minutes), and on a machine whose speed swings from minute to minute their ratios mix
+the machine's speed with the program's: the 1e6 row read 0.71 of the 1e4 row at what looked like full speed, and
+0.78-0.82 when the two ran in one process, block for block. So once every specimen is made, one more process
+loads them all and times one block of each in turn, ``--rounds`` times (the order reversed in odd rounds), each
+block from the same start state (the state after the first block, System.from_state_dict, then 20 untimed
+steps), of ``block_steps`` = ``--steps`` x 1e5 / N steps, at least ``--steps`` and at most 2,000, so that a
+small specimen's block is not too short to time. The rows this yields after the per-size rows
+(``interleaved``: true; :func:`interleaved_rows`) give each size's fastest block and each round's ratio to the
+size nearest 1e4 balls (``of_ref``: the median over rounds, ``of_ref_range``): the figure the issue's "within 20%
+of the 1e4 value" is read from.
 """
 
 import argparse
@@ -119,6 +131,52 @@ def run(path, steps, repeats, threads):
             "baseline_mb": round(base / 1e6), **load}  # fmt: skip
 
 
+def interleaved(paths, steps, rounds, threads):
+    """Every specimen in ``paths`` loaded in this process and timed block for block (module docstring,
+    "Interleaved"); returns {"balls", "block_steps", "rates": rates[round][size] in ball-steps/s}."""
+    from rockdem import System
+    from rockdem.kernels.jit import set_threads
+    from rockdem.studies.warmup import warm_jit_cache
+
+    set_threads(threads)
+    warm_jit_cache()
+    starts, balls, block = [], [], []
+    for path in paths:
+        sim, _, _ = run_specimen(path, steps, 0)
+        starts.append(sim.state_dict())
+        balls.append(sim.n)
+        block.append(int(min(2000, max(steps, math.ceil(steps * 1e5 / sim.n)))))
+        del sim
+    rates = []
+    for r in range(rounds):
+        row = [0.0] * len(paths)
+        for k in range(len(paths)) if r % 2 == 0 else reversed(range(len(paths))):
+            sim = System.from_state_dict(starts[k])
+            sim.run(20)
+            t0 = time.perf_counter()
+            sim.run(block[k])
+            row[k] = balls[k] * block[k] / (time.perf_counter() - t0)
+            del sim
+        rates.append(row)
+    return {"balls": balls, "block_steps": block, "rates": rates}
+
+
+def interleaved_rows(result):
+    """One row per size from :func:`interleaved`'s ``result``: its fastest block (``ball_steps_per_s``), and each
+    round's rate over the same round's rate of the size nearest 1e4 balls (``ref_balls``): their median
+    (``of_ref``) and range (``of_ref_range``)."""
+    balls, rates = result["balls"], np.asarray(result["rates"], float)
+    ref = int(np.argmin([abs(math.log10(n) - 4.0) for n in balls]))
+    rows = []
+    for k, n in enumerate(balls):
+        of = rates[:, k] / rates[:, ref]
+        rows.append({"interleaved": True, "balls": n, "block_steps": result["block_steps"][k],
+                     "rounds": len(rates), "ball_steps_per_s": round(float(rates[:, k].max())),
+                     "ref_balls": balls[ref], "of_ref": round(float(np.median(of)), 3),
+                     "of_ref_range": [round(float(of.min()), 3), round(float(of.max()), 3)]})  # fmt: skip
+    return rows
+
+
 def _child(fn, *args):
     out = subprocess.run([sys.executable, __file__, "--child", fn, *map(str, args)], capture_output=True, text=True)
     if out.returncode != 0:
@@ -126,16 +184,19 @@ def _child(fn, *args):
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
-def scaling(sizes=(1e3, 1e4, 1e5, 1e6), steps=300, repeats=3, threads=2):
-    """Yield one row per size (see the module docstring)."""
+def scaling(sizes=(1e3, 1e4, 1e5, 1e6), steps=300, repeats=3, threads=2, rounds=5):
+    """Yield one row per size, then (``rounds`` > 0) one interleaved row per size (see the module docstring)."""
     with tempfile.TemporaryDirectory() as d:
+        paths = []
         for n in sizes:
             path = Path(d) / f"s{int(n)}.h5"
             row = {"target_balls": int(n), **_child("make", int(n), path)}
             reps = repeats if n < 5e5 else max(1, repeats - 1)
             row.update(_child("run", path, steps, reps, threads))
-            path.unlink()
+            paths.append(path)
             yield row
+        if rounds > 0:
+            yield from interleaved_rows(_child("interleaved", ",".join(map(str, paths)), steps, rounds, threads))
 
 
 def main(argv=None):
@@ -144,10 +205,14 @@ def main(argv=None):
     ap.add_argument("--steps", type=int, default=300)
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--rounds", type=int, default=5, help="interleaved rounds (0: none)")
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args(argv)
-    for row in scaling(tuple(float(s) for s in a.sizes.split(",")), a.steps, a.repeats, a.threads):
-        print(json.dumps({"benchmark": "scaling", **row}) if a.json else
+    if a.steps < 1 or a.repeats < 1 or a.rounds < 0:
+        ap.error(f"--steps {a.steps} and --repeats {a.repeats} must be >= 1, --rounds {a.rounds} >= 0")
+    for row in scaling(tuple(float(s) for s in a.sizes.split(",")), a.steps, a.repeats, a.threads, a.rounds):
+        print(json.dumps({"benchmark": "scaling", **row}) if a.json else interleaved_line(row) if
+              row.get("interleaved") else
               f"scaling: {row['balls']:>8d} balls  genesis {row['genesis_seconds']:8.1f} s  "
               f"{row['ball_steps_per_s']:.3g} ball-steps/s  state {row['state_bytes_per_ball']} B/ball  "
               f"peak {row['peak_bytes_per_ball']} B/ball above {row['baseline_mb']} MB, genesis peak "
@@ -155,11 +220,21 @@ def main(argv=None):
               f"{row['cpu_per_wall']:.2f}{', BUSY' if row['busy'] else ''})", flush=True)  # fmt: skip
 
 
+def interleaved_line(row):
+    """The text line of an interleaved row."""
+    lo, hi = row["of_ref_range"]
+    return (f"scaling, interleaved: {row['balls']:>8d} balls  {row['ball_steps_per_s']:.3g} ball-steps/s  "
+            f"{row['of_ref']:.2f} of the {row['ref_balls']}-ball row (rounds {lo:.2f}-{hi:.2f}, "
+            f"{row['rounds']} rounds of {row['block_steps']} steps)")
+
+
 if __name__ == "__main__":
     if len(sys.argv) > 2 and sys.argv[1] == "--child":
         fn, args = sys.argv[2], sys.argv[3:]
         if fn == "make":
             print(json.dumps(make(int(args[0]), args[1])))
+        elif fn == "interleaved":
+            print(json.dumps(interleaved(args[0].split(","), int(args[1]), int(args[2]), int(args[3]))))
         else:
             print(json.dumps(run(args[0], int(args[1]), int(args[2]), int(args[3]))))
     else:

@@ -14,7 +14,8 @@ Sections (``--only`` picks some; default all; the whole takes about an hour on 2
   fj_emod 20 GPa, fj_kratio 2, fj_ten 4 MPa, fj_coh 10 MPa (steps, seconds, and the effective
   throughput balls x steps / wall seconds against the engine's on the test's start state, measured right
   before and after it: labtests.py);
-- scaling: genesis seconds, ball-steps/s and memory per ball at 1e3 ... 1e6 balls (scaling.py);
+- scaling: genesis seconds, ball-steps/s and memory per ball at 1e3 ... 1e6 balls, then every size timed
+  block for block in one process against the 1e4 row (its `interleaved` rows; scaling.py);
 - study: a random sample of 12 of the 108 parametric materials, both tests, run by the default
   executor, timed, and the full study extrapolated from it (study_sample.py);
 - split: the same two materials with 1 worker x 2 threads and 2 workers x 1 thread.

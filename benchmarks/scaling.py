@@ -18,15 +18,17 @@ peak down by stage. Each row also says how loaded the machine was (timing.py).
 
 *Interleaved* (since 2026-12-24): the rows above are timed in their own processes, minutes apart (the 1e6
 genesis alone takes about 8 minutes), and on a machine whose speed swings from minute to minute their ratios mix
-the machine's speed with the program's: the 1e6 row read 0.71 of the 1e4 row at what looked like full speed, and
-0.78-0.82 when the two ran in one process, block for block. So once every specimen is made, one more process
-loads them all and times one block of each in turn, ``--rounds`` times (the order reversed in odd rounds), each
-block from the same start state (the state after the first block, System.from_state_dict, then 20 untimed
-steps), of ``block_steps`` = ``--steps`` x 1e5 / N steps, at least ``--steps`` and at most 2,000, so that a
-small specimen's block is not too short to time. The rows this yields after the per-size rows
-(``interleaved``: true; :func:`interleaved_rows`) give each size's fastest block and each round's ratio to the
-size nearest 1e4 balls (``of_ref``: the median over rounds, ``of_ref_range``): the figure the issue's "within 20%
-of the 1e4 value" is read from.
+the machine's speed with the program's: the 1e6 row read 0.71 of the 1e4 row with every row's speed probe at
+0.91-1.00, and a median of 0.82 over rounds (0.74-0.85) when the two ran in one process, block for block. So once
+every specimen is made, one more process loads them all and times one block of each in turn, ``--rounds`` times
+(the order reversed in odd rounds), each block from the same start state (the state after the first block,
+System.from_state_dict, then 20 untimed steps), of ``block_steps`` (:func:`block_steps`: ``--steps`` x 1e5 / N,
+at most 2,000 but never fewer than ``--steps``), so that a small specimen's block is not too short to time. The
+rows this yields after the per-size rows (``interleaved``: true; :func:`interleaved_rows`) give each size's
+fastest block, each round's ratio to the same round's block of the size nearest 1e4 balls (``of_ref``: the
+median over rounds, ``of_ref_range``) and the ratio of the fastest blocks (``of_ref_best``), with the machine's
+load over the whole process. One process holds every size, so the smaller ones run with its allocation
+threshold (rockdem.heap) set for the largest, not their own.
 """
 
 import argparse
@@ -44,7 +46,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).parent))
 
 from memory import hwm, reset_hwm, rss  # noqa: E402
-from timing import speed_probe  # noqa: E402
+from timing import machine_load, speed_probe  # noqa: E402
 
 CLOUD_AREA_PER_BALL = math.pi * (0.30**2 + 0.30 * 0.40 + 0.40**2) / 3.0 * 1e-6 / 0.9  # [m^2], porosity 0.1
 
@@ -145,12 +147,13 @@ def interleaved(paths, steps, rounds, threads):
         sim, _, _ = run_specimen(path, steps, 0)
         starts.append(sim.state_dict())
         balls.append(sim.n)
-        block.append(int(min(2000, max(steps, math.ceil(steps * 1e5 / sim.n)))))
+        block.append(block_steps(sim.n, steps))
         del sim
     rates = []
+    snap = machine_load()
     for r in range(rounds):
         row = [0.0] * len(paths)
-        for k in range(len(paths)) if r % 2 == 0 else reversed(range(len(paths))):
+        for k in round_order(r, len(paths)):
             sim = System.from_state_dict(starts[k])
             sim.run(20)
             t0 = time.perf_counter()
@@ -158,13 +161,24 @@ def interleaved(paths, steps, rounds, threads):
             row[k] = balls[k] * block[k] / (time.perf_counter() - t0)
             del sim
         rates.append(row)
-    return {"balls": balls, "block_steps": block, "rates": rates}
+    return {"balls": balls, "block_steps": block, "rates": rates, "load": machine_load(snap, threads=threads)}
+
+
+def block_steps(n, steps):
+    """Steps of an interleaved block of ``n`` balls: ``steps`` x 1e5 / n, at most 2,000, never fewer than ``steps``."""
+    return int(max(steps, min(2000, math.ceil(steps * 1e5 / n))))
+
+
+def round_order(r, m):
+    """The order of the ``m`` sizes in round ``r``: as given in even rounds, reversed in odd ones."""
+    return list(range(m)) if r % 2 == 0 else list(range(m))[::-1]
 
 
 def interleaved_rows(result):
-    """One row per size from :func:`interleaved`'s ``result``: its fastest block (``ball_steps_per_s``), and each
-    round's rate over the same round's rate of the size nearest 1e4 balls (``ref_balls``): their median
-    (``of_ref``) and range (``of_ref_range``)."""
+    """One row per size from :func:`interleaved`'s ``result``: its fastest block (``ball_steps_per_s``), each
+    round's rate over the same round's rate of the size nearest 1e4 balls on a log scale (``ref_balls``): their
+    median (``of_ref``) and range (``of_ref_range``), the ratio of the two fastest blocks (``of_ref_best``), and
+    the process's machine load."""
     balls, rates = result["balls"], np.asarray(result["rates"], float)
     ref = int(np.argmin([abs(math.log10(n) - 4.0) for n in balls]))
     rows = []
@@ -173,7 +187,9 @@ def interleaved_rows(result):
         rows.append({"interleaved": True, "balls": n, "block_steps": result["block_steps"][k],
                      "rounds": len(rates), "ball_steps_per_s": round(float(rates[:, k].max())),
                      "ref_balls": balls[ref], "of_ref": round(float(np.median(of)), 3),
-                     "of_ref_range": [round(float(of.min()), 3), round(float(of.max()), 3)]})  # fmt: skip
+                     "of_ref_range": [round(float(of.min()), 3), round(float(of.max()), 3)],
+                     "of_ref_best": round(float(rates[:, k].max() / rates[:, ref].max()), 3),
+                     **result.get("load", {})})  # fmt: skip
     return rows
 
 
@@ -196,7 +212,7 @@ def scaling(sizes=(1e3, 1e4, 1e5, 1e6), steps=300, repeats=3, threads=2, rounds=
             paths.append(path)
             yield row
         if rounds > 0:
-            yield from interleaved_rows(_child("interleaved", ",".join(map(str, paths)), steps, rounds, threads))
+            yield from interleaved_rows(_child("interleaved", steps, rounds, threads, *paths))
 
 
 def main(argv=None):
@@ -225,7 +241,9 @@ def interleaved_line(row):
     lo, hi = row["of_ref_range"]
     return (f"scaling, interleaved: {row['balls']:>8d} balls  {row['ball_steps_per_s']:.3g} ball-steps/s  "
             f"{row['of_ref']:.2f} of the {row['ref_balls']}-ball row (rounds {lo:.2f}-{hi:.2f}, "
-            f"{row['rounds']} rounds of {row['block_steps']} steps)")
+            f"{row['rounds']} rounds of {row['block_steps']} steps; fastest blocks {row['of_ref_best']:.2f}; "
+            f"load {row.get('load_1min', float('nan')):.2f}, cpu/wall {row.get('cpu_per_wall', float('nan')):.2f}"
+            f"{', BUSY' if row.get('busy') else ''})")
 
 
 if __name__ == "__main__":
@@ -234,7 +252,7 @@ if __name__ == "__main__":
         if fn == "make":
             print(json.dumps(make(int(args[0]), args[1])))
         elif fn == "interleaved":
-            print(json.dumps(interleaved(args[0].split(","), int(args[1]), int(args[2]), int(args[3]))))
+            print(json.dumps(interleaved(args[3:], int(args[0]), int(args[1]), int(args[2]))))
         else:
             print(json.dumps(run(args[0], int(args[1]), int(args[2]), int(args[3]))))
     else:

@@ -19,12 +19,32 @@ def test_interleaved_rows_compare_each_round_with_the_1e4_row_of_the_same_round(
     assert all(r["ref_balls"] == 10_030 and r["rounds"] == 3 for r in rows)
     big = rows[2]
     assert big["ball_steps_per_s"] == 30_000_000 and big["block_steps"] == 300
-    assert big["of_ref"] == 0.8 and big["of_ref_range"] == [0.75, 0.85]
+    assert big["of_ref"] == 0.8 and big["of_ref_range"] == [0.75, 0.85] and big["of_ref_best"] == 0.75
     assert rows[1]["of_ref"] == 1.0 and rows[0]["of_ref_range"] == [0.5, 0.55]
-    assert "0.80 of the 10030-ball row (rounds 0.75-0.85, 3 rounds of 300 steps)" in scaling.interleaved_line(big)
+    assert "0.80 of the 10030-ball row (rounds 0.75-0.85, 3 rounds of 300 steps" in scaling.interleaved_line(big)
 
 
-def test_scaling_rejects_counts_below_one_before_any_work(capsys):
+def test_the_reference_is_the_size_nearest_1e4_on_a_log_scale():
+    # 30,000 is nearer than 3,000 on a log scale (a factor 3 against 3.3), farther on a linear one
+    rows = scaling.interleaved_rows({"balls": [3_000, 30_000], "block_steps": [2000, 2000],
+                                     "rates": [[2.0e7, 4.0e7]]})  # fmt: skip
+    assert [r["ref_balls"] for r in rows] == [30_000, 30_000] and rows[0]["of_ref"] == 0.5
+
+
+def test_blocks_and_rounds():
+    # steps x 1e5 / n, capped at 2,000, never below steps; the order reversed in odd rounds
+    assert [scaling.block_steps(n, 300) for n in (1_000_000, 100_000, 30_000, 10_000, 1_000)] == [300, 300, 1000,
+                                                                                                 2000, 2000]
+    assert scaling.block_steps(1_000, 5000) == 5000
+    assert scaling.round_order(0, 3) == [0, 1, 2] and scaling.round_order(1, 3) == [2, 1, 0]
+
+
+@pytest.mark.parametrize("args", [["--steps", "0"], ["--repeats", "0"], ["--rounds", "-1"]])
+def test_scaling_rejects_bad_counts_before_any_work(args, capsys, monkeypatch):
+    def no_work(*a, **k):
+        raise AssertionError("the benchmark started")
+
+    monkeypatch.setattr(scaling, "scaling", no_work)
     with pytest.raises(SystemExit):
-        scaling.main(["--steps", "0"])
-    assert "--steps 0" in capsys.readouterr().err
+        scaling.main(args)
+    assert " ".join(args) in capsys.readouterr().err

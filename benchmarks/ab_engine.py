@@ -25,9 +25,10 @@ import sys
 import tempfile
 from pathlib import Path
 
-import numpy as np
-
 HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+
+from timing import ratio_spread, round_order  # noqa: E402
 
 CHILD = r"""
 import json, sys, time
@@ -83,7 +84,7 @@ def main(argv=None):
         rows = []
         for r in range(args.rounds):
             sides = (("A", args.base), ("B", None))
-            for side, src in sides if r % 2 == 0 else sides[::-1]:
+            for side, src in (sides[i] for i in round_order(r, 2)):
                 row = {"round": r, "side": side, **run_side(src, path, args.threads, args.steps)}
                 rows.append(row)
                 print(json.dumps(row), flush=True)
@@ -99,11 +100,11 @@ def summarize(rows):
     rate = {(r["round"], r["side"]): r["ball_steps_per_s"] for r in rows}
     both = sorted(k for k, side in rate if side == "A" and (k, "B") in rate)
     ratios = [rate[k, "B"] / rate[k, "A"] for k in both]
+    median, spread = ratio_spread(ratios, 4)
     return {"best_A": round(best["A"]), "best_B": round(best["B"]), "B_over_A": round(best["B"] / best["A"], 4),
             "best_cpu_A": round(cpu["A"]), "best_cpu_B": round(cpu["B"]),
             "cpu_B_over_A": round(cpu["B"] / cpu["A"], 4), "round_ratios": [round(x, 4) for x in ratios],
-            "median_round_ratio": round(float(np.median(ratios)), 4),
-            "round_ratio_range": [round(min(ratios), 4), round(max(ratios), 4)],
+            "median_round_ratio": median, "round_ratio_range": spread,
             "consistent": all(x > 1 for x in ratios) or all(x < 1 for x in ratios)}  # fmt: skip
 
 

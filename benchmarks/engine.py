@@ -63,6 +63,15 @@ def fastest_block(sim, steps=2000, repeats=3):
     return sec, load
 
 
+def state_rate(state, steps=2000, repeats=3, warm=50):
+    """The engine alone on a System made from ``state`` (a state dict): (ball-steps/s, the machine's ``speed``
+    over that block), the fastest of ``repeats`` blocks of ``steps`` steps after ``warm`` untimed ones."""
+    sim = System.from_state_dict(state)
+    sim.run(warm)
+    sec, load = fastest_block(sim, steps, repeats)
+    return round(sim.n * steps / sec), load["speed"]
+
+
 def engine_benchmark(threads=(1, 2), steps=2000, seed=1, repeats=3, specimen="genesis"):
     """Yield one result dict per thread count (same specimen and steps each time).
 

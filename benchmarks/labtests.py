@@ -41,7 +41,7 @@ import time
 
 import numba
 
-from engine import fastest_block
+from engine import fastest_block, state_rate
 from timing import SpeedDuring, machine_load
 
 from rockdem import System
@@ -55,15 +55,6 @@ MATERIAL = {"fj_emod": 20e9, "fj_kratio": 2.0, "fj_ten": 4e6, "fj_coh": 10e6}
 def standin_specimen(seed=0):
     """The full-size stand-in: 50 x 100 mm, radii 0.3-0.4 mm (rockdem.genesis.lattice.flat_lattice_specimen)."""
     return flat_lattice_specimen(seed=seed)
-
-
-def state_rate(state, steps=2000, repeats=3, warm=50):
-    """The engine alone on a System made from ``state`` (a state dict): (ball-steps/s, the machine's ``speed``
-    over that block), the fastest of ``repeats`` blocks of ``steps`` steps after ``warm`` untimed ones."""
-    sim = System.from_state_dict(state)
-    sim.run(warm)
-    sec, load = fastest_block(sim, steps, repeats)
-    return round(sim.n * steps / sec), load["speed"]
 
 
 class KeepStates:

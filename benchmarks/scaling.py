@@ -21,9 +21,10 @@ genesis alone takes about 8 minutes), and on a machine whose speed swings from m
 the machine's speed with the program's: the 1e6 row read 0.71 of the 1e4 row with every row's speed probe at
 0.91-1.00, and a median of 0.82 over rounds (0.74-0.85) when the two ran in one process, block for block. So once
 every specimen is made, one more process loads them all and times one block of each in turn, ``--rounds`` times
-(the order reversed in odd rounds), each block from the same start state (the state after the first block,
-System.from_state_dict, then 20 untimed steps), of ``block_steps`` (:func:`block_steps`: ``--steps`` x 1e5 / N,
-at most 2,000 but never fewer than ``--steps``), so that a small specimen's block is not too short to time. The
+(the order reversed in odd rounds; timing.round_order), each block from the same start state (the state after
+the first block; engine.state_rate: System.from_state_dict, then 20 untimed steps), of ``block_steps``
+(:func:`block_steps`: ``--steps`` x 1e5 / N, at most 2,000 but never fewer than ``--steps``), so that a small
+specimen's block is not too short to time. The
 rows this yields after the per-size rows (``interleaved``: true; :func:`interleaved_rows`) give each size's
 fastest block, each round's ratio to the same round's block of the size nearest 1e4 balls (``of_ref``: the
 median over rounds, ``of_ref_range``) and the ratio of the fastest blocks (``of_ref_best``), with the machine's
@@ -46,7 +47,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).parent))
 
 from memory import hwm, reset_hwm, rss  # noqa: E402
-from timing import machine_load, speed_probe  # noqa: E402
+from timing import machine_load, ratio_spread, round_order, speed_probe  # noqa: E402
 
 CLOUD_AREA_PER_BALL = math.pi * (0.30**2 + 0.30 * 0.40 + 0.40**2) / 3.0 * 1e-6 / 0.9  # [m^2], porosity 0.1
 
@@ -136,7 +137,7 @@ def run(path, steps, repeats, threads):
 def interleaved(paths, steps, rounds, threads):
     """Every specimen in ``paths`` loaded in this process and timed block for block (module docstring,
     "Interleaved"); returns {"balls", "block_steps", "rates": rates[round][size] in ball-steps/s}."""
-    from rockdem import System
+    from engine import state_rate
     from rockdem.kernels.jit import set_threads
     from rockdem.studies.warmup import warm_jit_cache
 
@@ -154,12 +155,7 @@ def interleaved(paths, steps, rounds, threads):
     for r in range(rounds):
         row = [0.0] * len(paths)
         for k in round_order(r, len(paths)):
-            sim = System.from_state_dict(starts[k])
-            sim.run(20)
-            t0 = time.perf_counter()
-            sim.run(block[k])
-            row[k] = balls[k] * block[k] / (time.perf_counter() - t0)
-            del sim
+            row[k] = state_rate(starts[k], block[k], 1, 20)[0]
         rates.append(row)
     return {"balls": balls, "block_steps": block, "rates": rates, "load": machine_load(snap, threads=threads)}
 
@@ -167,11 +163,6 @@ def interleaved(paths, steps, rounds, threads):
 def block_steps(n, steps):
     """Steps of an interleaved block of ``n`` balls: ``steps`` x 1e5 / n, at most 2,000, never fewer than ``steps``."""
     return int(max(steps, min(2000, math.ceil(steps * 1e5 / n))))
-
-
-def round_order(r, m):
-    """The order of the ``m`` sizes in round ``r``: as given in even rounds, reversed in odd ones."""
-    return list(range(m)) if r % 2 == 0 else list(range(m))[::-1]
 
 
 def interleaved_rows(result):
@@ -183,11 +174,10 @@ def interleaved_rows(result):
     ref = int(np.argmin([abs(math.log10(n) - 4.0) for n in balls]))
     rows = []
     for k, n in enumerate(balls):
-        of = rates[:, k] / rates[:, ref]
+        of_ref, of_ref_range = ratio_spread(rates[:, k] / rates[:, ref], 3)
         rows.append({"interleaved": True, "balls": n, "block_steps": result["block_steps"][k],
                      "rounds": len(rates), "ball_steps_per_s": round(float(rates[:, k].max())),
-                     "ref_balls": balls[ref], "of_ref": round(float(np.median(of)), 3),
-                     "of_ref_range": [round(float(of.min()), 3), round(float(of.max()), 3)],
+                     "ref_balls": balls[ref], "of_ref": of_ref, "of_ref_range": of_ref_range,
                      "of_ref_best": round(float(rates[:, k].max() / rates[:, ref].max()), 3),
                      **result.get("load", {})})  # fmt: skip
     return rows

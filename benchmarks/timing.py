@@ -33,6 +33,7 @@ steps (:class:`SpeedDuring`, since 2026-12-23), and its ``speed`` is then the me
 
 import json
 import os
+import statistics
 import time
 
 
@@ -237,3 +238,15 @@ def machine_load(start=None, threads=1, children=False, during=None):
     return {"load_1min": round(os.getloadavg()[0], 2), "cpu_per_wall": round(per_wall, 2),
             "other_cores": round(others, 2), "steal_fraction": round(stolen, 3), **speed,
             "busy": bool(others > OTHER_CORES + slack or stolen > 0.05 or speed["slowed"])}  # fmt: skip
+
+
+def round_order(r, m):
+    """The order of ``m`` sides or sizes in round ``r``: as given in even rounds, reversed in odd ones, so that a
+    drift of the machine's speed over the rounds favours none of them."""
+    return list(range(m)) if r % 2 == 0 else list(range(m))[::-1]
+
+
+def ratio_spread(ratios, digits):
+    """(median, [min, max]) of per-round ratios, rounded to ``digits``."""
+    ratios = [float(x) for x in ratios]
+    return round(statistics.median(ratios), digits), [round(min(ratios), digits), round(max(ratios), digits)]

@@ -29,9 +29,12 @@ about 0.25%).
 SIMD lanes (docs/performance.md) a damaged state costs the engine more than the intact start state (a joint
 that is partly broken, breaking or deleted takes the scalar slot), so the start state's engine no longer stands
 for the work a whole test does. The test keeps a copy of its state every ``keep_every`` steps (at its samples;
-:class:`KeepStates`, whose copying time is taken off ``wall_seconds`` as the probes' is) and, after the test, the
-engine is timed on each (``along_states``: [step, ball-steps/s, speed], fastest of 3 blocks of 1,000 steps) and
-on the end state. ``of_engine_along`` is the time the engine alone would take for the test's steps over its
+:class:`KeepStates`) and the engine is timed on each at once, while the test waits, and on the end state right
+after the test (``along_states``: [step, ball-steps/s, speed], fastest of 3 blocks of 1,000 steps); the copies'
+and these blocks' time is taken off ``wall_seconds`` as the probes' is. Until 2026-12-24 (session 14) the
+engine was timed on the copies after the test, minutes later: on this machine, whose speed moves from minute to
+minute, that read 0.76 for a test whose in-run rate was within 1-7% of the engine's on its own states, and its
+wall-clock rate within 5-9%, when both were timed at the same points (docs/performance.md). ``of_engine_along`` is the time the engine alone would take for the test's steps over its
 wall time (:func:`engine_seconds_along`): what the test's own work, its measurements, snapshots and files,
 cost on top of the steps it had to make.
 """
@@ -59,13 +62,17 @@ def standin_specimen(seed=0):
 
 class KeepStates:
     """A progress callback that keeps the test's state (``states``: [(step, state dict)], System.state_dict's own
-    copies) at its first sample and then every ``every`` steps; ``seconds``: the wall time the copies took (their
-    CPU time stays in the row's ``cpu_per_wall``: about 10 ms a copy on the thesis specimen). ``sim_of``: a
-    callable giving the test's System; ``then``: a callable every call's arguments are handed on to."""
+    copies) at its first sample and then every ``every`` steps; ``seconds``: the wall time this took (its CPU
+    time stays in the row's ``cpu_per_wall``: about 10 ms a copy on the thesis specimen). ``sim_of``: a
+    callable giving the test's System; ``then``: a callable every call's arguments are handed on to.
 
-    def __init__(self, sim_of, every=25_000, then=None):
-        self.sim_of, self.every, self.then = sim_of, every, then
-        self.states, self.seconds = [], 0.0
+    ``rate``: a callable timing the engine on a state dict, returning (ball-steps/s, speed); given, it is called
+    on each copy at once, while the test waits (``rates``: [step, ball-steps/s, speed]; its time counted in
+    ``seconds``), so that the engine and the test are timed in the same minutes."""
+
+    def __init__(self, sim_of, every=25_000, then=None, rate=None):
+        self.sim_of, self.every, self.then, self.rate = sim_of, every, then, rate
+        self.states, self.rates, self.seconds = [], [], 0.0
         self._next = 0
 
     def __call__(self, *args):
@@ -76,6 +83,8 @@ class KeepStates:
             return
         t0 = time.perf_counter()
         self.states.append((sim.step, sim.state_dict()))
+        if self.rate is not None:
+            self.rates.append([sim.step, *self.rate(self.states[-1][1])])
         self.seconds += time.perf_counter() - t0
         self._next = sim.step + self.every
 
@@ -115,16 +124,17 @@ def labtest_benchmark(specimen, speed=5e-3, threads=None, stop_fraction=0.9, tes
         snap = machine_load()
         t0 = time.perf_counter()
         job = make_job(test, specimen, params, MATERIAL)
-        keep = KeepStates(lambda: job.main.sim, keep_every, then=progress)  # noqa: B023 (called in this iteration)
+        keep = KeepStates(lambda: job.main.sim, keep_every, then=progress,  # noqa: B023 (called in this iteration)
+                          rate=lambda st: state_rate(st, 1000, 3, 20))  # fmt: skip
         during = SpeedDuring(then=keep)
         job.run(progress=during)
         sec = time.perf_counter() - t0 - during.seconds - keep.seconds
         load = machine_load(snap, threads=out["threads"], during=during)
+        end_rate = state_rate(job.main.sim.state_dict(), 1000, 3, 20)  # at once, as the states along it
         after = state_rate(start)
         s = job.summary()
         engine = 0.5 * (before[0] + after[0])
-        end_rate = state_rate(job.main.sim.state_dict(), 1000, 3, 20)
-        along = [[step, *state_rate(st, 1000, 3, 20)] for step, st in keep.states] + [[s["steps"], *end_rate]]
+        along = keep.rates + [[s["steps"], *end_rate]]
         along_sec = engine_seconds_along([(p[0], p[1]) for p in along], s["steps"], specimen.n_balls)
         out[test] = {**s, "wall_seconds": round(sec, 2), "steps_per_s": round(s["steps"] / sec, 1),
                      "in_steps": round(job.main.sim.run_seconds / sec, 3),
@@ -137,11 +147,16 @@ def labtest_benchmark(specimen, speed=5e-3, threads=None, stop_fraction=0.9, tes
     return out
 
 
-def main():
-    import sys
+def main(argv=None):
+    import argparse
 
-    threads = int(sys.argv[1]) if len(sys.argv) > 1 else None
-    print(json.dumps(labtest_benchmark(standin_specimen(), threads=threads)), flush=True)
+    ap = argparse.ArgumentParser(description="Compression to 90% post-peak and direct tension on the full-size "
+                                             "stand-in specimen: steps, seconds, shares of the engine (one JSON line).")
+    ap.add_argument("threads", nargs="?", type=int, help="Numba threads (default: all)")
+    a = ap.parse_args(argv)
+    if a.threads is not None and a.threads < 1:
+        ap.error(f"threads must be at least 1, not {a.threads}")
+    print(json.dumps(labtest_benchmark(standin_specimen(), threads=a.threads)), flush=True)
 
 
 if __name__ == "__main__":

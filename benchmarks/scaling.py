@@ -28,7 +28,10 @@ specimen's block is not too short to time. The
 rows this yields after the per-size rows (``interleaved``: true; :func:`interleaved_rows`) give each size's
 fastest block, each round's ratio to the same round's block of the size nearest 1e4 balls (``of_ref``: the
 median over rounds, ``of_ref_range``) and the ratio of the fastest blocks (``of_ref_best``), with the machine's
-load over the whole process. One process holds every size, so the smaller ones run with its allocation
+load over the whole process; since 2026-12-24 (session 14) also each block's speed probe and the median ratio
+over the rounds in which neither block ran slowed (``of_ref_unslowed``): the ratio moves with the machine's
+speed (a slowed round slows the cache-held 1e4 block, hardly the memory-bound 1e6 one), so the figure at full
+speed is that one. One process holds every size, so the smaller ones run with its allocation
 threshold (rockdem.heap) set for the largest, not their own.
 """
 
@@ -47,7 +50,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).parent))
 
 from memory import hwm, reset_hwm, rss  # noqa: E402
-from timing import machine_load, ratio_spread, round_order, speed_probe  # noqa: E402
+from timing import SLOWED, machine_load, ratio_spread, round_order, speed_probe  # noqa: E402
 
 CLOUD_AREA_PER_BALL = math.pi * (0.30**2 + 0.30 * 0.40 + 0.40**2) / 3.0 * 1e-6 / 0.9  # [m^2], porosity 0.1
 
@@ -136,7 +139,8 @@ def run(path, steps, repeats, threads):
 
 def interleaved(paths, steps, rounds, threads):
     """Every specimen in ``paths`` loaded in this process and timed block for block (module docstring,
-    "Interleaved"); returns {"balls", "block_steps", "rates": rates[round][size] in ball-steps/s}."""
+    "Interleaved"); returns {"balls", "block_steps", "rates": rates[round][size] in ball-steps/s, "speeds": the
+    machine's speed over each block (timing.speed_probe, engine.state_rate), "load"}."""
     from engine import state_rate
     from rockdem.kernels.jit import set_threads
     from rockdem.studies.warmup import warm_jit_cache
@@ -150,14 +154,16 @@ def interleaved(paths, steps, rounds, threads):
         balls.append(sim.n)
         block.append(block_steps(sim.n, steps))
         del sim
-    rates = []
+    rates, speeds = [], []
     snap = machine_load()
     for r in range(rounds):
-        row = [0.0] * len(paths)
+        row, sp = [0.0] * len(paths), [0.0] * len(paths)
         for k in round_order(r, len(paths)):
-            row[k] = state_rate(starts[k], block[k], 1, 20)[0]
+            row[k], sp[k] = state_rate(starts[k], block[k], 1, 20)
         rates.append(row)
-    return {"balls": balls, "block_steps": block, "rates": rates, "load": machine_load(snap, threads=threads)}
+        speeds.append(sp)
+    return {"balls": balls, "block_steps": block, "rates": rates, "speeds": speeds,
+            "load": machine_load(snap, threads=threads)}  # fmt: skip
 
 
 def block_steps(n, steps):
@@ -169,17 +175,29 @@ def interleaved_rows(result):
     """One row per size from :func:`interleaved`'s ``result``: its fastest block (``ball_steps_per_s``), each
     round's rate over the same round's rate of the size nearest 1e4 balls on a log scale (``ref_balls``): their
     median (``of_ref``) and range (``of_ref_range``), the ratio of the two fastest blocks (``of_ref_best``), and
-    the process's machine load."""
+    the process's machine load.
+
+    With the blocks' ``speeds``, also the range of its blocks' speeds (``speed_range``) and the median ratio over
+    the rounds in which neither its block nor the reference's ran slowed (speed >= 1 / timing.SLOWED:
+    ``of_ref_unslowed``, None if no round; ``unslowed_rounds``). On this machine the ratio moves with the
+    machine's speed: a slowed round slows the cache-held 1e4 block and hardly the memory-bound 1e6 one."""
     balls, rates = result["balls"], np.asarray(result["rates"], float)
     ref = int(np.argmin([abs(math.log10(n) - 4.0) for n in balls]))
+    speeds = np.asarray(result["speeds"], float) if "speeds" in result else None
     rows = []
     for k, n in enumerate(balls):
-        of_ref, of_ref_range = ratio_spread(rates[:, k] / rates[:, ref], 3)
-        rows.append({"interleaved": True, "balls": n, "block_steps": result["block_steps"][k],
-                     "rounds": len(rates), "ball_steps_per_s": round(float(rates[:, k].max())),
-                     "ref_balls": balls[ref], "of_ref": of_ref, "of_ref_range": of_ref_range,
-                     "of_ref_best": round(float(rates[:, k].max() / rates[:, ref].max()), 3),
-                     **result.get("load", {})})  # fmt: skip
+        ratios = rates[:, k] / rates[:, ref]
+        of_ref, of_ref_range = ratio_spread(ratios, 3)
+        row = {"interleaved": True, "balls": n, "block_steps": result["block_steps"][k],
+               "rounds": len(rates), "ball_steps_per_s": round(float(rates[:, k].max())),
+               "ref_balls": balls[ref], "of_ref": of_ref, "of_ref_range": of_ref_range,
+               "of_ref_best": round(float(rates[:, k].max() / rates[:, ref].max()), 3)}  # fmt: skip
+        if speeds is not None:
+            fast = (speeds[:, k] >= 1.0 / SLOWED) & (speeds[:, ref] >= 1.0 / SLOWED)
+            row["speed_range"] = [float(speeds[:, k].min()), float(speeds[:, k].max())]
+            row["unslowed_rounds"] = int(fast.sum())
+            row["of_ref_unslowed"] = ratio_spread(ratios[fast], 3)[0] if fast.any() else None
+        rows.append({**row, **result.get("load", {})})
     return rows
 
 
@@ -232,8 +250,17 @@ def interleaved_line(row):
     return (f"scaling, interleaved: {row['balls']:>8d} balls  {row['ball_steps_per_s']:.3g} ball-steps/s  "
             f"{row['of_ref']:.2f} of the {row['ref_balls']}-ball row (rounds {lo:.2f}-{hi:.2f}, "
             f"{row['rounds']} rounds of {row['block_steps']} steps; fastest blocks {row['of_ref_best']:.2f}; "
-            f"load {row.get('load_1min', float('nan')):.2f}, cpu/wall {row.get('cpu_per_wall', float('nan')):.2f}"
-            f"{', BUSY' if row.get('busy') else ''})")
+            f"{_unslowed(row)}load {row.get('load_1min', float('nan')):.2f}, cpu/wall "
+            f"{row.get('cpu_per_wall', float('nan')):.2f}{', BUSY' if row.get('busy') else ''})")
+
+
+def _unslowed(row):
+    if "speed_range" not in row:
+        return ""
+    lo, hi = row["speed_range"]
+    u = row["of_ref_unslowed"]
+    return (f"speed {lo:.2f}-{hi:.2f}, rounds not slowed {row['unslowed_rounds']}"
+            f"{f' at {u:.2f}' if u is not None else ''}; ")
 
 
 if __name__ == "__main__":

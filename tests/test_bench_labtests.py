@@ -1,6 +1,7 @@
 """The lab-test benchmark's share of the engine along a test (benchmarks/labtests.py): its arithmetic and its copies."""
 
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -46,3 +47,36 @@ def test_keep_states_copies_at_the_first_sample_then_every_so_many_steps():
     assert [float(st["x"][0]) for _, st in keep.states] == [10, 110, 260]
     assert seen == [(s, "sample") for s in (10, 60, 110, 150, 209, 260)], "every call handed on"
     assert keep.seconds > 0
+
+
+def test_keep_states_times_the_engine_on_each_copy_at_once():
+    """With ``rate`` each copy is timed when it is made (the test waits), not after the test: the step, the
+    copy's own values and the time it took are those of that moment."""
+    sim, seen = _Sim(), []
+
+    def rate(state):
+        seen.append(float(state["x"][0]))
+        sim.x[:] = -1.0  # what the test's System does later must not reach a kept copy
+        time.sleep(0.01)
+        return 1e7 + float(state["x"][0]), 0.9
+
+    keep = labtests.KeepStates(lambda: sim, every=100, rate=rate)
+    for step in (10, 60, 110, 260):
+        sim.step = step
+        sim.x[:] = step
+        keep(step)
+        if step == 110:
+            assert seen == [10, 110], "timed at once, not later"
+    assert keep.rates == [[10, 1e7 + 10, 0.9], [110, 1e7 + 110, 0.9], [260, 1e7 + 260, 0.9]]
+    assert [float(st["x"][0]) for _, st in keep.states] == [10, 110, 260]
+    assert keep.seconds >= 0.03, "the timing's own time is counted, to be taken off the test's wall time"
+
+
+def test_the_command_line_checks_its_thread_count_before_any_work(monkeypatch, capsys):
+    monkeypatch.setattr(labtests, "labtest_benchmark", lambda *a, **k: pytest.fail("the benchmark started"))
+    with pytest.raises(SystemExit) as e:
+        labtests.main(["0"])
+    assert e.value.code == 2 and "threads must be at least 1, not 0" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as e:
+        labtests.main(["--help"])
+    assert e.value.code == 0 and "stand-in" in capsys.readouterr().out

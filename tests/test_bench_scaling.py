@@ -48,3 +48,33 @@ def test_scaling_rejects_bad_counts_before_any_work(args, capsys, monkeypatch):
     with pytest.raises(SystemExit):
         scaling.main(args)
     assert " ".join(args) in capsys.readouterr().err
+
+
+def test_the_bench_runner_hands_its_rounds_to_the_scaling_section(capsys, monkeypatch):
+    import run as bench_run
+
+    seen = []
+
+    def fake(sizes, **k):
+        seen.append((sizes, k))
+        return iter(())
+
+    monkeypatch.setattr(scaling, "scaling", fake)
+    bench_run.main(["--only", "scaling", "--sizes", "1e3,1e4", "--rounds", "2"])
+    assert seen == [((1e3, 1e4), {"rounds": 2})]
+    with pytest.raises(SystemExit):
+        bench_run.main(["--only", "scaling", "--rounds", "-1"])
+    assert "--rounds: -1 must be 0 or more" in capsys.readouterr().err and len(seen) == 1
+
+
+def test_the_ratio_at_full_speed_takes_only_the_rounds_in_which_neither_block_was_slowed():
+    # round 1: the 1e4 block slowed (speed 0.6), which lifts 1e6's ratio to 0.9; the other rounds read 0.6 and 0.7
+    result = {"balls": [10_030, 1_000_266], "block_steps": [2000, 300],
+              "rates": [[5.0e7, 3.0e7], [3.4e7, 3.06e7], [5.0e7, 3.5e7]],
+              "speeds": [[1.0, 0.98], [0.6, 0.97], [0.95, 0.9]]}  # fmt: skip
+    big = scaling.interleaved_rows(result)[1]
+    assert big["of_ref"] == 0.7 and big["of_ref_unslowed"] == 0.65 and big["unslowed_rounds"] == 2
+    assert big["speed_range"] == [0.9, 0.98]
+    assert "rounds not slowed 2 at 0.65" in scaling.interleaved_line(big)
+    result["speeds"] = [[0.5, 1.0]] * 3
+    assert scaling.interleaved_rows(result)[1]["of_ref_unslowed"] is None

@@ -28,15 +28,14 @@ about 0.25%).
 *Its share of the engine along the test* (``of_engine_along``, since 2026-12-24): once the intact joints ran in
 SIMD lanes (docs/performance.md) a damaged state costs the engine more than the intact start state (a joint
 that is partly broken, breaking or deleted takes the scalar slot), so the start state's engine no longer stands
-for the work a whole test does. The test keeps a copy of its state every ``keep_every`` steps (at its samples;
-:class:`KeepStates`) and the engine is timed on each at once, while the test waits, and on the end state right
-after the test (``along_states``: [step, ball-steps/s, speed], fastest of 3 blocks of 1,000 steps); the copies'
-and these blocks' time is taken off ``wall_seconds`` as the probes' is. Until 2026-12-24 (session 14) the
-engine was timed on the copies after the test, minutes later: on this machine, whose speed moves from minute to
-minute, that read 0.76 for a test whose in-run rate was within 1-7% of the engine's on its own states, and its
-wall-clock rate within 5-9%, when both were timed at the same points (docs/performance.md). ``of_engine_along`` is the time the engine alone would take for the test's steps over its
-wall time (:func:`engine_seconds_along`): what the test's own work, its measurements, snapshots and files,
-cost on top of the steps it had to make.
+for the work a whole test does. Every ``keep_every`` steps (at its samples) the test waits while the engine is
+timed on a copy of its state (:class:`KeepStates`, :func:`along_rate`), and on the end state right after the test
+(``along_states``: [step, ball-steps/s, speed]); that time (``keep_seconds``) is taken off ``wall_seconds`` and
+off the machine's load figures as the probes' is. ``of_engine_along`` is the time the engine alone would take
+for the test's steps over its wall time (:func:`engine_seconds_along`): what the test's own work, its
+measurements, snapshots and files, cost on top of the steps it had to make. (Until session 14 the copies were
+timed after the test, minutes later, which on this machine read the machine as much as the test:
+docs/performance.md, "Session 14".)
 """
 
 import json
@@ -61,18 +60,18 @@ def standin_specimen(seed=0):
 
 
 class KeepStates:
-    """A progress callback that keeps the test's state (``states``: [(step, state dict)], System.state_dict's own
-    copies) at its first sample and then every ``every`` steps; ``seconds``: the wall time this took (its CPU
-    time stays in the row's ``cpu_per_wall``: about 10 ms a copy on the thesis specimen). ``sim_of``: a
-    callable giving the test's System; ``then``: a callable every call's arguments are handed on to.
-
-    ``rate``: a callable timing the engine on a state dict, returning (ball-steps/s, speed); given, it is called
-    on each copy at once, while the test waits (``rates``: [step, ball-steps/s, speed]; its time counted in
-    ``seconds``), so that the engine and the test are timed in the same minutes."""
+    """A progress callback that, at the test's first sample and then every ``every`` steps, copies the test's
+    state (System.state_dict's own copies) and either keeps it (``states``: [(step, state dict)]) or, given
+    ``rate`` (a callable timing the engine on a state dict, returning (ball-steps/s, speed)), times it at once
+    while the test waits (``rates``: [step, ball-steps/s, speed]), so that the engine and the test are timed in
+    the same minutes. ``seconds``, ``cpu``: the wall and CPU time this took (a copy about 10 ms on the thesis
+    specimen; a rate about a second), to be taken off the test's (timing.machine_load's ``during``).
+    ``sim_of``: a callable giving the test's System; ``then``: a callable every call's arguments are handed on
+    to."""
 
     def __init__(self, sim_of, every=25_000, then=None, rate=None):
         self.sim_of, self.every, self.then, self.rate = sim_of, every, then, rate
-        self.states, self.rates, self.seconds = [], [], 0.0
+        self.states, self.rates, self.seconds, self.cpu = [], [], 0.0, 0.0
         self._next = 0
 
     def __call__(self, *args):
@@ -81,12 +80,30 @@ class KeepStates:
         sim = self.sim_of()
         if sim.step < self._next:
             return
-        t0 = time.perf_counter()
-        self.states.append((sim.step, sim.state_dict()))
-        if self.rate is not None:
-            self.rates.append([sim.step, *self.rate(self.states[-1][1])])
+        t0, c0 = time.perf_counter(), time.process_time()
+        state = sim.state_dict()
+        if self.rate is None:
+            self.states.append((sim.step, state))
+        else:
+            self.rates.append([sim.step, *self.rate(state)])
         self.seconds += time.perf_counter() - t0
+        self.cpu += time.process_time() - c0
         self._next = sim.step + self.every
+
+
+def along_rate(state):
+    """The engine on a state along a test: (ball-steps/s, speed), the fastest of 3 blocks of 1,000 steps after
+    20 untimed ones (engine.state_rate)."""
+    return state_rate(state, 1000, 3, 20)
+
+
+class _TimeOff:
+    """The probes' and the kept states' time together, as timing.machine_load's ``during`` takes it."""
+
+    def __init__(self, during, keep):
+        self.probes = during.probes
+        self.seconds = during.seconds + keep.seconds
+        self.cpu = during.cpu + keep.cpu
 
 
 def engine_seconds_along(points, steps, balls):
@@ -124,13 +141,12 @@ def labtest_benchmark(specimen, speed=5e-3, threads=None, stop_fraction=0.9, tes
         snap = machine_load()
         t0 = time.perf_counter()
         job = make_job(test, specimen, params, MATERIAL)
-        keep = KeepStates(lambda: job.main.sim, keep_every, then=progress,  # noqa: B023 (called in this iteration)
-                          rate=lambda st: state_rate(st, 1000, 3, 20))  # fmt: skip
+        keep = KeepStates(lambda: job.main.sim, keep_every, then=progress, rate=along_rate)  # noqa: B023 (this test's)
         during = SpeedDuring(then=keep)
         job.run(progress=during)
         sec = time.perf_counter() - t0 - during.seconds - keep.seconds
-        load = machine_load(snap, threads=out["threads"], during=during)
-        end_rate = state_rate(job.main.sim.state_dict(), 1000, 3, 20)  # at once, as the states along it
+        load = machine_load(snap, threads=out["threads"], during=_TimeOff(during, keep))
+        end_rate = along_rate(job.main.sim.state_dict())  # at once, as the states along it
         after = state_rate(start)
         s = job.summary()
         engine = 0.5 * (before[0] + after[0])
@@ -143,6 +159,7 @@ def labtest_benchmark(specimen, speed=5e-3, threads=None, stop_fraction=0.9, tes
                      "of_engine": round(specimen.n_balls * s["steps"] / sec / engine, 3),
                      "end_state_ball_steps_per_s": end_rate[0],
                      "along_states": along, "of_engine_along": round(along_sec / sec, 3),
+                     "keep_seconds": round(keep.seconds, 2),
                      "stop_reason": job.main.state.stop_reason, **load}  # fmt: skip
     return out
 

@@ -1,7 +1,7 @@
 """The benchmark figures the issues name: ``make bench`` (or ``rockdem bench``) runs this.
 
     python benchmarks/run.py [--json] [--only engine,smooth_joints,genesis,labtests,scaling,study,split]
-                             [--steps N] [--threads 1,2] [--sizes 1e3,1e4,1e5,1e6] [--materials 12]
+                             [--steps N] [--threads 1,2] [--sizes 1e3,1e4,1e5,1e6] [--rounds 5] [--materials 12]
 
 Sections (``--only`` picks some; default all; the whole takes about an hour on 2 cores):
 
@@ -45,10 +45,11 @@ def main(argv=None):
     ap.add_argument("--steps", type=int, default=2000, help="engine: timed steps per repeat")
     ap.add_argument("--threads", default="1,2", help="engine: comma-separated Numba thread counts")
     ap.add_argument("--sizes", default="1e3,1e4,1e5,1e6", help="scaling: target ball counts")
-    ap.add_argument("--rounds", type=int, default=5, help="scaling: interleaved rounds (0: none)")
+    ap.add_argument("--rounds", type=int, default=None, help="scaling: interleaved rounds (0: none; default: "
+                                                               "scaling.py's)")
     ap.add_argument("--materials", type=int, default=12, help="study: materials in the random sample")
     a = ap.parse_args(argv)
-    if a.rounds < 0:
+    if a.rounds is not None and a.rounds < 0:
         ap.error(f"--rounds: {a.rounds} must be 0 or more")
     chosen = [s.strip() for s in a.only.split(",") if s.strip()]
     bad = [s for s in chosen if s not in SECTIONS]
@@ -121,7 +122,8 @@ def main(argv=None):
     if "scaling" in chosen:
         from scaling import interleaved_line, scaling
 
-        for row in scaling(tuple(float(x) for x in a.sizes.split(",")), rounds=a.rounds):
+        kw = {} if a.rounds is None else {"rounds": a.rounds}
+        for row in scaling(tuple(float(x) for x in a.sizes.split(",")), **kw):
             show({"benchmark": "scaling", **row}, interleaved_line(row) if row.get("interleaved") else
                  f"scaling: {row['balls']:>8d} balls  genesis {row['genesis_seconds']:8.1f} s  "
                  f"{row['ball_steps_per_s']:.3g} ball-steps/s  state {row['state_bytes_per_ball']} B/ball  "

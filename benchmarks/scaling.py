@@ -50,8 +50,9 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).parent))
 
 from memory import hwm, reset_hwm, rss  # noqa: E402
-from timing import SLOWED, machine_load, ratio_spread, round_order, speed_probe  # noqa: E402
+from timing import is_slowed, machine_load, ratio_spread, round_order, speed_probe  # noqa: E402
 
+ROUNDS = 5  # interleaved rounds by default (scaling.py and run.py)
 CLOUD_AREA_PER_BALL = math.pi * (0.30**2 + 0.30 * 0.40 + 0.40**2) / 3.0 * 1e-6 / 0.9  # [m^2], porosity 0.1
 
 
@@ -178,9 +179,8 @@ def interleaved_rows(result):
     the process's machine load.
 
     With the blocks' ``speeds``, also the range of its blocks' speeds (``speed_range``) and the median ratio over
-    the rounds in which neither its block nor the reference's ran slowed (speed >= 1 / timing.SLOWED:
-    ``of_ref_unslowed``, None if no round; ``unslowed_rounds``). On this machine the ratio moves with the
-    machine's speed: a slowed round slows the cache-held 1e4 block and hardly the memory-bound 1e6 one."""
+    the rounds in which neither its block nor the reference's ran slowed (timing.is_slowed: ``of_ref_unslowed``,
+    None if no round; ``unslowed_rounds``): the module docstring says why."""
     balls, rates = result["balls"], np.asarray(result["rates"], float)
     ref = int(np.argmin([abs(math.log10(n) - 4.0) for n in balls]))
     speeds = np.asarray(result["speeds"], float) if "speeds" in result else None
@@ -193,7 +193,7 @@ def interleaved_rows(result):
                "ref_balls": balls[ref], "of_ref": of_ref, "of_ref_range": of_ref_range,
                "of_ref_best": round(float(rates[:, k].max() / rates[:, ref].max()), 3)}  # fmt: skip
         if speeds is not None:
-            fast = (speeds[:, k] >= 1.0 / SLOWED) & (speeds[:, ref] >= 1.0 / SLOWED)
+            fast = np.array([not (is_slowed(a) or is_slowed(b)) for a, b in zip(speeds[:, k], speeds[:, ref])])
             row["speed_range"] = [float(speeds[:, k].min()), float(speeds[:, k].max())]
             row["unslowed_rounds"] = int(fast.sum())
             row["of_ref_unslowed"] = ratio_spread(ratios[fast], 3)[0] if fast.any() else None
@@ -208,7 +208,7 @@ def _child(fn, *args):
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
-def scaling(sizes=(1e3, 1e4, 1e5, 1e6), steps=300, repeats=3, threads=2, rounds=5):
+def scaling(sizes=(1e3, 1e4, 1e5, 1e6), steps=300, repeats=3, threads=2, rounds=ROUNDS):
     """Yield one row per size, then (``rounds`` > 0) one interleaved row per size (see the module docstring)."""
     with tempfile.TemporaryDirectory() as d:
         paths = []
@@ -229,7 +229,7 @@ def main(argv=None):
     ap.add_argument("--steps", type=int, default=300)
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--threads", type=int, default=2)
-    ap.add_argument("--rounds", type=int, default=5, help="interleaved rounds (0: none)")
+    ap.add_argument("--rounds", type=int, default=ROUNDS, help="interleaved rounds (0: none)")
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args(argv)
     if a.steps < 1 or a.repeats < 1 or a.rounds < 0:

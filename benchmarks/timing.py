@@ -142,11 +142,16 @@ def _reference(probe):
     return sorted(hist)[len(hist) // 10]
 
 
+def is_slowed(speed):
+    """Whether a ``speed`` (reference over probe) is below 1 / :data:`SLOWED`: the figure is flagged slowed."""
+    return bool(speed < 1.0 / SLOWED)
+
+
 def machine_speed(*probes):
     """(speed, slowed) from the :func:`speed_probe` seconds at an interval's ends: this machine's reference
     probe over the slowest of them, and whether that is below 1 / :data:`SLOWED`."""
     speed = _reference(min(probes)) / max(probes)
-    return round(speed, 2), bool(speed < 1.0 / SLOWED)
+    return round(speed, 2), is_slowed(speed)
 
 
 def speed_over(ends, during=()):
@@ -166,7 +171,7 @@ def speed_over(ends, during=()):
     probes = [*ends, *during]
     ref = _reference(min(probes))
     mean = sum(ref / p for p in probes) / len(probes)
-    return {"speed": round(mean, 2), "slowed": bool(mean < 1.0 / SLOWED), "speed_min": round(ref / max(probes), 2),
+    return {"speed": round(mean, 2), "slowed": is_slowed(mean), "speed_min": round(ref / max(probes), 2),
             "probes": len(probes)}  # fmt: skip
 
 

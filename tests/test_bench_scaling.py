@@ -77,4 +77,7 @@ def test_the_ratio_at_full_speed_takes_only_the_rounds_in_which_neither_block_wa
     assert big["speed_range"] == [0.9, 0.98]
     assert "rounds not slowed 2 at 0.65" in scaling.interleaved_line(big)
     result["speeds"] = [[0.5, 1.0]] * 3
-    assert scaling.interleaved_rows(result)[1]["of_ref_unslowed"] is None
+    big = scaling.interleaved_rows(result)[1]
+    assert big["of_ref_unslowed"] is None and big["unslowed_rounds"] == 0
+    line = scaling.interleaved_line(big)
+    assert "rounds not slowed 0;" in line and " at " not in line.split("rounds not slowed")[1]

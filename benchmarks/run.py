@@ -56,8 +56,8 @@ def main(argv=None):
     if bad:
         ap.error(f"--only: unknown section(s) {bad}; use {', '.join(SECTIONS)}")
 
-    def show(row, text):
-        if not a.json and "busy" in row:
+    def show(row, text, load=True):
+        if not a.json and load and "busy" in row:
             busy = (", SLOWED" if row.get("slowed") else "") + (", BUSY" if row["busy"] else "")
             speed = f", speed {row['speed']:.2f}" if "speed" in row else ""
             if "speed_min" in row:
@@ -124,10 +124,11 @@ def main(argv=None):
 
         kw = {} if a.rounds is None else {"rounds": a.rounds}
         for row in scaling(tuple(float(x) for x in a.sizes.split(",")), **kw):
-            show({"benchmark": "scaling", **row}, interleaved_line(row) if row.get("interleaved") else
+            inter = bool(row.get("interleaved"))  # its line gives the load itself
+            show({"benchmark": "scaling", **row}, interleaved_line(row) if inter else
                  f"scaling: {row['balls']:>8d} balls  genesis {row['genesis_seconds']:8.1f} s  "
                  f"{row['ball_steps_per_s']:.3g} ball-steps/s  state {row['state_bytes_per_ball']} B/ball  "
-                 f"peak {row['peak_bytes_per_ball']} B/ball")  # fmt: skip
+                 f"peak {row['peak_bytes_per_ball']} B/ball", load=not inter)  # fmt: skip
     if "study" in chosen:
         from study_sample import sample
 

@@ -31,7 +31,8 @@ median over rounds, ``of_ref_range``) and the ratio of the fastest blocks (``of_
 load over the whole process; since 2026-12-24 (session 14) also each block's speed probe and the median ratio
 over the rounds in which neither block ran slowed (``of_ref_unslowed``): the ratio moves with the machine's
 speed (a slowed round slows the cache-held 1e4 block, hardly the memory-bound 1e6 one), so the figure at full
-speed is that one. One process holds every size, so the smaller ones run with its allocation
+speed is that one, as far as the probe follows the cores' speed (in session 14 it did so poorly:
+docs/performance.md). One process holds every size, so the smaller ones run with its allocation
 threshold (rockdem.heap) set for the largest, not their own.
 """
 
@@ -255,6 +256,7 @@ def interleaved_line(row):
 
 
 def _unslowed(row):
+    """The interleaved line's part on the blocks' speeds ("" for a row without them)."""
     if "speed_range" not in row:
         return ""
     lo, hi = row["speed_range"]

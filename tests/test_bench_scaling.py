@@ -57,11 +57,15 @@ def test_the_bench_runner_hands_its_rounds_to_the_scaling_section(capsys, monkey
 
     def fake(sizes, **k):
         seen.append((sizes, k))
-        return iter(())
+        result = {"balls": [10_030], "block_steps": [2000], "rates": [[5e7]], "speeds": [[1.0]]}
+        load = {"load_1min": 1.5, "cpu_per_wall": 1.9, "busy": False, "speed": 0.9, "slowed": False}
+        return iter(scaling.interleaved_rows({**result, "load": load}))
 
     monkeypatch.setattr(scaling, "scaling", fake)
     bench_run.main(["--only", "scaling", "--sizes", "1e3,1e4", "--rounds", "2"])
     assert seen == [((1e3, 1e4), {"rounds": 2})]
+    out = capsys.readouterr().out
+    assert "scaling, interleaved:" in out and out.count("load 1.50") == 1, "the load printed once"
     with pytest.raises(SystemExit):
         bench_run.main(["--only", "scaling", "--rounds", "-1"])
     assert "--rounds: -1 must be 0 or more" in capsys.readouterr().err and len(seen) == 1

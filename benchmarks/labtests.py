@@ -65,7 +65,7 @@ class KeepStates:
     ``rate`` (a callable timing the engine on a state dict, returning (ball-steps/s, speed)), times it at once
     while the test waits (``rates``: [step, ball-steps/s, speed]), so that the engine and the test are timed in
     the same minutes. ``seconds``, ``cpu``: the wall and CPU time this took (a copy about 10 ms on the thesis
-    specimen; a rate about a second), to be taken off the test's (timing.machine_load's ``during``).
+    specimen; a rate about a second), to be taken off the test's (timing.machine_load's ``off``).
     ``sim_of``: a callable giving the test's System; ``then``: a callable every call's arguments are handed on
     to."""
 
@@ -95,15 +95,6 @@ def along_rate(state):
     """The engine on a state along a test: (ball-steps/s, speed), the fastest of 3 blocks of 1,000 steps after
     20 untimed ones (engine.state_rate)."""
     return state_rate(state, 1000, 3, 20)
-
-
-class _TimeOff:
-    """The probes' and the kept states' time together, as timing.machine_load's ``during`` takes it."""
-
-    def __init__(self, during, keep):
-        self.probes = during.probes
-        self.seconds = during.seconds + keep.seconds
-        self.cpu = during.cpu + keep.cpu
 
 
 def engine_seconds_along(points, steps, balls):
@@ -145,7 +136,7 @@ def labtest_benchmark(specimen, speed=5e-3, threads=None, stop_fraction=0.9, tes
         during = SpeedDuring(then=keep)
         job.run(progress=during)
         sec = time.perf_counter() - t0 - during.seconds - keep.seconds
-        load = machine_load(snap, threads=out["threads"], during=_TimeOff(during, keep))
+        load = machine_load(snap, threads=out["threads"], during=during, off=(keep,))
         end_rate = along_rate(job.main.sim.state_dict())  # at once, as the states along it
         after = state_rate(start)
         s = job.summary()

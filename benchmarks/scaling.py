@@ -18,21 +18,19 @@ peak down by stage. Each row also says how loaded the machine was (timing.py).
 
 *Interleaved* (since 2026-12-24): the rows above are timed in their own processes, minutes apart (the 1e6
 genesis alone takes about 8 minutes), and on a machine whose speed swings from minute to minute their ratios mix
-the machine's speed with the program's: the 1e6 row read 0.71 of the 1e4 row with every row's speed probe at
-0.91-1.00, and a median of 0.82 over rounds (0.74-0.85) when the two ran in one process, block for block. So once
-every specimen is made, one more process loads them all and times one block of each in turn, ``--rounds`` times
-(the order reversed in odd rounds; timing.round_order), each block from the same start state (the state after
-the first block; engine.state_rate: System.from_state_dict, then 20 untimed steps), of ``block_steps``
-(:func:`block_steps`: ``--steps`` x 1e5 / N, at most 2,000 but never fewer than ``--steps``), so that a small
-specimen's block is not too short to time. The
-rows this yields after the per-size rows (``interleaved``: true; :func:`interleaved_rows`) give each size's
-fastest block, each round's ratio to the same round's block of the size nearest 1e4 balls (``of_ref``: the
-median over rounds, ``of_ref_range``) and the ratio of the fastest blocks (``of_ref_best``), with the machine's
-load over the whole process; since 2026-12-24 (session 14) also each block's speed probe and the median ratio
-over the rounds in which neither block ran slowed (``of_ref_unslowed``): the ratio moves with the machine's
-speed (a slowed round slows the cache-held 1e4 block, hardly the memory-bound 1e6 one), so the figure at full
-speed is that one, as far as the probe follows the cores' speed (in session 14 it did so poorly:
-docs/performance.md). One process holds every size, so the smaller ones run with its allocation
+the machine's speed with the program's (docs/performance.md, "The 1e4-to-1e6 ratio measured block for block").
+So once every specimen is made, one more process loads them all and times one block of each in turn,
+``--rounds`` times (the order reversed in odd rounds; timing.round_order), each block from the same start state
+(the state after the first block; engine.state_rate: System.from_state_dict, then 20 untimed steps), of
+``block_steps`` (:func:`block_steps`: ``--steps`` x 1e5 / N, at most 2,000 but never fewer than ``--steps``), so
+that a small specimen's block is not too short to time. The rows this yields after the per-size rows
+(``interleaved``: true; :func:`interleaved_rows`) give each size's fastest block, each round's ratio to the same
+round's block of the size nearest 1e4 balls (``of_ref``: the median over rounds, ``of_ref_range``) and the ratio
+of the fastest blocks (``of_ref_best``), with the machine's load over the whole process, the range of its
+blocks' speed probes and the median ratio over the rounds in which neither block ran slowed
+(``of_ref_unslowed``): the ratio moves with the machine's speed (a slowed round slows the cache-held 1e4 block,
+hardly the 1e6 one), so that is the figure at full speed, as far as the probe follows the cores' speed
+(docs/performance.md, "Session 14"). One process holds every size, so the smaller ones run with its allocation
 threshold (rockdem.heap) set for the largest, not their own.
 """
 
@@ -177,14 +175,12 @@ def interleaved_rows(result):
     """One row per size from :func:`interleaved`'s ``result``: its fastest block (``ball_steps_per_s``), each
     round's rate over the same round's rate of the size nearest 1e4 balls on a log scale (``ref_balls``): their
     median (``of_ref``) and range (``of_ref_range``), the ratio of the two fastest blocks (``of_ref_best``), and
-    the process's machine load.
-
-    With the blocks' ``speeds``, also the range of its blocks' speeds (``speed_range``) and the median ratio over
+    the process's machine load; the range of its blocks' ``speeds`` (``speed_range``) and the median ratio over
     the rounds in which neither its block nor the reference's ran slowed (timing.is_slowed: ``of_ref_unslowed``,
-    None if no round; ``unslowed_rounds``): the module docstring says why."""
+    None if no round; ``unslowed_rounds``)."""
     balls, rates = result["balls"], np.asarray(result["rates"], float)
     ref = int(np.argmin([abs(math.log10(n) - 4.0) for n in balls]))
-    speeds = np.asarray(result["speeds"], float) if "speeds" in result else None
+    speeds = np.asarray(result["speeds"], float)
     rows = []
     for k, n in enumerate(balls):
         ratios = rates[:, k] / rates[:, ref]
@@ -192,12 +188,11 @@ def interleaved_rows(result):
         row = {"interleaved": True, "balls": n, "block_steps": result["block_steps"][k],
                "rounds": len(rates), "ball_steps_per_s": round(float(rates[:, k].max())),
                "ref_balls": balls[ref], "of_ref": of_ref, "of_ref_range": of_ref_range,
-               "of_ref_best": round(float(rates[:, k].max() / rates[:, ref].max()), 3)}  # fmt: skip
-        if speeds is not None:
-            fast = np.array([not (is_slowed(a) or is_slowed(b)) for a, b in zip(speeds[:, k], speeds[:, ref])])
-            row["speed_range"] = [float(speeds[:, k].min()), float(speeds[:, k].max())]
-            row["unslowed_rounds"] = int(fast.sum())
-            row["of_ref_unslowed"] = ratio_spread(ratios[fast], 3)[0] if fast.any() else None
+               "of_ref_best": round(float(rates[:, k].max() / rates[:, ref].max()), 3),
+               "speed_range": [float(speeds[:, k].min()), float(speeds[:, k].max())]}  # fmt: skip
+        fast = np.array([not (is_slowed(a) or is_slowed(b)) for a, b in zip(speeds[:, k], speeds[:, ref])])
+        row["unslowed_rounds"] = int(fast.sum())
+        row["of_ref_unslowed"] = ratio_spread(ratios[fast], 3)[0] if fast.any() else None
         rows.append({**row, **result.get("load", {})})
     return rows
 
@@ -248,21 +243,14 @@ def main(argv=None):
 def interleaved_line(row):
     """The text line of an interleaved row."""
     lo, hi = row["of_ref_range"]
+    u = row["of_ref_unslowed"]
     return (f"scaling, interleaved: {row['balls']:>8d} balls  {row['ball_steps_per_s']:.3g} ball-steps/s  "
             f"{row['of_ref']:.2f} of the {row['ref_balls']}-ball row (rounds {lo:.2f}-{hi:.2f}, "
             f"{row['rounds']} rounds of {row['block_steps']} steps; fastest blocks {row['of_ref_best']:.2f}; "
-            f"{_unslowed(row)}load {row.get('load_1min', float('nan')):.2f}, cpu/wall "
+            f"speed {row['speed_range'][0]:.2f}-{row['speed_range'][1]:.2f}, rounds not slowed "
+            f"{row['unslowed_rounds']}{'' if u is None else f' at {u:.2f}'}; "
+            f"load {row.get('load_1min', float('nan')):.2f}, cpu/wall "
             f"{row.get('cpu_per_wall', float('nan')):.2f}{', BUSY' if row.get('busy') else ''})")
-
-
-def _unslowed(row):
-    """The interleaved line's part on the blocks' speeds ("" for a row without them)."""
-    if "speed_range" not in row:
-        return ""
-    lo, hi = row["speed_range"]
-    u = row["of_ref_unslowed"]
-    return (f"speed {lo:.2f}-{hi:.2f}, rounds not slowed {row['unslowed_rounds']}"
-            f"{f' at {u:.2f}' if u is not None else ''}; ")
 
 
 if __name__ == "__main__":

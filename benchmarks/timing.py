@@ -207,7 +207,7 @@ class SpeedDuring:
         self._next = t1 + self.every
 
 
-def machine_load(start=None, threads=1, children=False, during=None):
+def machine_load(start=None, threads=1, children=False, during=None, off=()):
     """A snapshot (``start`` None) to pass back later, or the load over the interval since ``start``.
 
     The interval's result: {"load_1min", "cpu_per_wall", "other_cores", "steal_fraction", "speed", "slowed",
@@ -218,7 +218,9 @@ def machine_load(start=None, threads=1, children=False, during=None):
     the process). ``children``: count the CPU time of the child processes that finished in the interval
     (a benchmark that runs the CLI as a subprocess) as this process's; give it to both calls. ``during``: the
     :class:`SpeedDuring` that probed a long interval (its probes join the speed, :func:`speed_over`; their wall and
-    CPU time are taken off the interval's). /proc/stat counts in ticks (10 ms) per CPU, so ``other_cores`` is
+    CPU time are taken off the interval's). ``off``: other parts of the interval that are not the work, each with
+    its ``seconds`` and ``cpu`` (a benchmark's own timings inside it, benchmarks/labtests.py KeepStates), taken
+    off as the probes' are. /proc/stat counts in ticks (10 ms) per CPU, so ``other_cores`` is
     good to about (CPUs x 10 ms) / wall: 0.02 cores over a second, 2 cores over 10 ms; the busy rule adds that
     to :data:`OTHER_CORES`.
     """
@@ -228,7 +230,9 @@ def machine_load(start=None, threads=1, children=False, during=None):
             "probe": probe}  # fmt: skip
     if start is None:
         return snap
-    probe_wall, probe_cpu = (during.seconds, during.cpu) if during is not None else (0.0, 0.0)  # [s]
+    parts = ([during] if during is not None else []) + list(off)
+    probe_wall = sum(p.seconds for p in parts)  # [s]
+    probe_cpu = sum(p.cpu for p in parts)  # [s]
     wall = snap["wall"] - start["wall"] - probe_wall
     cpu = snap["cpu"] - start["cpu"] - probe_cpu
     dtotal = snap["total"] - start["total"]

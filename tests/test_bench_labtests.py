@@ -2,7 +2,6 @@
 
 import sys
 import time
-import types
 from pathlib import Path
 
 import numpy as np
@@ -71,13 +70,6 @@ def test_keep_states_times_the_engine_on_each_copy_at_once():
     assert keep.rates == [[10, 1e7 + 10, 0.9], [110, 1e7 + 110, 0.9], [260, 1e7 + 260, 0.9]]
     assert keep.states == [], "timed copies are not kept"
     assert keep.seconds >= 0.03 and keep.cpu >= 0.0, "the timing's own time is counted"
-
-
-def test_the_kept_states_time_is_taken_off_the_machine_load_with_the_probes():
-    during = types.SimpleNamespace(probes=[0.0023], seconds=0.5, cpu=0.4)
-    keep = types.SimpleNamespace(seconds=2.0, cpu=3.5)
-    off = labtests._TimeOff(during, keep)
-    assert (off.probes, off.seconds, off.cpu) == ([0.0023], 2.5, 3.9)
 
 
 def test_the_command_line_checks_its_thread_count_before_any_work(monkeypatch, capsys):

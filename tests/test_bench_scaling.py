@@ -13,7 +13,8 @@ import scaling  # noqa: E402
 def test_interleaved_rows_compare_each_round_with_the_1e4_row_of_the_same_round():
     # the machine is twice as fast in round 1: the bests alone would put 1e6 at 3.0/4.0, the rounds at 0.8 (median)
     result = {"balls": [1_004, 10_030, 1_000_266], "block_steps": [2000, 2000, 300],
-              "rates": [[1.0e7, 2.0e7, 1.6e7], [2.0e7, 4.0e7, 3.0e7], [1.1e7, 2.0e7, 1.7e7]]}  # fmt: skip
+              "rates": [[1.0e7, 2.0e7, 1.6e7], [2.0e7, 4.0e7, 3.0e7], [1.1e7, 2.0e7, 1.7e7]],
+              "speeds": [[1.0] * 3] * 3}  # fmt: skip
     rows = scaling.interleaved_rows(result)
     assert [r["balls"] for r in rows] == result["balls"] and all(r["interleaved"] for r in rows)
     assert all(r["ref_balls"] == 10_030 and r["rounds"] == 3 for r in rows)
@@ -27,7 +28,7 @@ def test_interleaved_rows_compare_each_round_with_the_1e4_row_of_the_same_round(
 def test_the_reference_is_the_size_nearest_1e4_on_a_log_scale():
     # 30,000 is nearer than 3,000 on a log scale (a factor 3 against 3.3), farther on a linear one
     rows = scaling.interleaved_rows({"balls": [3_000, 30_000], "block_steps": [2000, 2000],
-                                     "rates": [[2.0e7, 4.0e7]]})  # fmt: skip
+                                     "rates": [[2.0e7, 4.0e7]], "speeds": [[1.0, 1.0]]})  # fmt: skip
     assert [r["ref_balls"] for r in rows] == [30_000, 30_000] and rows[0]["of_ref"] == 0.5
 
 

@@ -3,6 +3,7 @@
 import json
 import sys
 import time
+import types
 from pathlib import Path
 
 import pytest
@@ -110,3 +111,18 @@ def test_probes_during_an_interval_are_spaced_and_taken_off_its_time(fresh_refer
     assert during.cpu >= 0.2
     load = timing.machine_load(start, during=during)
     assert load["cpu_per_wall"] < 0.1  # the probes' CPU time is not the work's (with it: 0.2 s over 0.2 s)
+
+
+def test_other_parts_of_an_interval_are_taken_off_its_time_with_the_probes(fresh_reference, monkeypatch):
+    """``off``: a benchmark's own timing inside the interval (labtests' KeepStates) counts neither as the work's
+    wall time nor as its CPU time, like the probes."""
+    monkeypatch.setattr(timing, "speed_probe", lambda repeats=timing.PROBE_REPEATS: 0.010)
+    during = timing.SpeedDuring(every=3600.0)  # no probe during it
+    start = timing.machine_load()
+    time.sleep(0.2)  # the work: idle
+    w0, c0 = time.perf_counter(), time.process_time()
+    while time.process_time() - c0 < 0.2:  # the part that is not the work: busy
+        pass
+    part = types.SimpleNamespace(seconds=time.perf_counter() - w0, cpu=time.process_time() - c0)
+    assert timing.machine_load(start, during=during)["cpu_per_wall"] > 0.3  # with it: about half
+    assert timing.machine_load(start, during=during, off=(part,))["cpu_per_wall"] < 0.1

@@ -246,7 +246,7 @@ def main(argv=None):
     if a.warm_io:
         _warm_io(warm, a.what == "run", a.steps)
     del warm
-    speed_probe(1)  # the timed blocks' speed probe (timing.py): its 16 MB table is in the baseline
+    speed_probe(1)  # the timed blocks' speed probe (timing.py): its 12 MB of tables are in the baseline
     meter = Meter(a.tracemalloc)
     if a.what == "make":
         _genesis_stages(meter)

@@ -125,7 +125,7 @@ def run(path, steps, repeats, threads):
 
     set_threads(threads)
     warm_jit_cache()
-    speed_probe(1)  # its table (16 MB) and its compilation are in the baseline, not the specimen's bytes
+    speed_probe(1)  # its tables (12 MB) and its compilation are in the baseline, not the specimen's bytes
     base = rss()
     reset_hwm()
     sim, best, load = run_specimen(path, steps, repeats)

@@ -14,21 +14,31 @@ stolen.
 cores): a benchmark whose work is partly serial (genesis: the packing's neighbour rebuilds) gets
 fewer cores than its threads on an idle machine, and was flagged busy when it was not.
 
-*The machine's own speed* (``speed``, ``slowed``; since 2026-12-15). A virtual machine can run
-slower with none of that showing: on this one, with no other process, no stolen time and
-cpu/wall 2.0, the engine ran 2.0e7 ball-steps/s instead of 3.5e7 in one benchmark invocation and
-a compression test took 120 s instead of 93 (the host's other tenants share caches, memory and
-clock). So each interval also times a fixed serial probe (:func:`speed_probe`: a chain of
-multiply-adds reading an 8 MB table at random, 2.3 ms here, the best of 10: the best of 3 varied by
-up to 45% on the idle machine, of 10 by 10%) when it starts and when
-it ends, outside the interval, and compares the slower of the two with what this machine
-usually gives at its best (the 10th percentile of the fastest probes of its last 50 intervals, kept
-in ``$XDG_CACHE_HOME/rockdem/speed_probe.json`` per processor model and count and per probe):
-``speed`` is that ratio (1.0: as fast as it usually is at best), and a speed below 1 / :data:`SLOWED`
-flags the figure ``slowed``, and ``busy`` with it. A slowdown that starts and ends within a long
-interval is missed by the two ends, so a long interval (a lab test) also probes during it, between its
-steps (:class:`SpeedDuring`, since 2026-12-23), and its ``speed`` is then the mean over all its probes
+*The machine's own speed* (``speed``, ``slowed``; since 2026-12-15). A virtual machine can run slower
+with none of that showing: on this one, with no other process, no stolen time and cpu/wall 2.0, the
+engine ran 2.0e7 ball-steps/s instead of 3.5e7 in one benchmark invocation and a compression test took
+120 s instead of 93 (the host's other tenants share caches, memory and clock). So each interval also
+times a fixed probe (:func:`speed_probe`: a triad streamed through 12 MB of tables on
+:data:`PROBE_THREADS` threads at once, 3.3 ms here, the best of 10) when it starts and when it ends,
+outside the interval, and compares the slower of the two with what this machine usually gives at its
+best (the 10th percentile of the fastest probes of its last 50 intervals, kept in
+``$XDG_CACHE_HOME/rockdem/speed_probe.json`` per processor model and count and per probe): ``speed`` is
+that ratio (1.0: as fast as it usually is at best), and a speed below 1 / :data:`SLOWED` flags the
+figure ``slowed``, and ``busy`` with it. A slowdown that starts and ends within a long interval is
+missed by the two ends, so a long interval (a lab test) also probes during it, between its steps
+(:class:`SpeedDuring`, since 2026-12-23), and its ``speed`` is then the mean over all its probes
 (:func:`speed_over`). The first probe on a new machine is its own reference.
+
+*Why this probe* (since 2026-12-24; docs/performance.md, "Session 15"). Until then the probe was a
+serial chain of multiply-adds reading an 8 MB table at random, on one thread. Timed beside the engine
+(blocks of the thesis specimen on 2 threads, each from one saved state) for 6 minutes in which the engine
+ran at 0.45-1.0 of its best, the chain's speed followed the engine's with a correlation of 0.75 and this
+triad's with 0.98 (1,358 rounds); over 80 s in which the engine ran at 0.53-0.60, the chain read 0.85-0.92
+(not slowed) and the triad 0.48-0.53. A loop of arithmetic on both threads did worse than the chain (an
+earlier run: it read 0.84-1.0 while the engine ran at 0.53-1.0). The triad's loop runs here at about
+16 GB/s whether its tables are in the L2 or the L3, far below what either delivers: it times the two
+cores' work on loads and stores, which the engine is mostly made of, rather than the memory's bandwidth. It reads a slowdown somewhat deeper than
+the engine feels it (0.4 where the engine runs at 0.5), on the side of flagging.
 """
 
 import json
@@ -39,7 +49,9 @@ import time
 
 OTHER_CORES = 0.25  # [cores]: more than this used by other processes while a figure was taken flags it busy
 SLOWED = 1.15  # a probe this many times slower than the machine's fastest flags the figure slowed (and busy)
-_PROBE_N = 1 << 20  # table entries (8 MB of float64: beyond a core's L2 here, within the L3)
+_PROBE_N = 1 << 19  # entries of each of the probe's 3 tables (12 MB of float64: beyond the L2s, within the L3)
+PROBE_THREADS = 2  # the probe's threads (fewer where the machine has fewer): the engine's two cores at once
+_PROBE_SWEEPS = 4  # triads over the tables per probe run
 PROBE_REPEATS = 10  # a probe is the fastest of this many runs
 HISTORY = 50  # intervals whose fastest probe the reference is drawn from
 _probe = {}  # the jitted kernel and its table, made at the first probe; "history": this process's probes [s]
@@ -75,33 +87,51 @@ def _cpu(children):
 
 
 def _probe_kernel():
-    from numba import njit
+    from numba import njit, prange
 
-    @njit(cache=False, nogil=True)
-    def chain(table, idx):
-        s = 0.0
-        for i in range(idx.shape[0]):
-            s = s * 0.999999 + table[idx[i]]  # a dependent chain: the clock, and one random read per link
-        return s
+    @njit(cache=False, nogil=True, parallel=True)
+    def triad(x, y, z, nt, sweeps):
+        n = x.shape[0]
+        for t in prange(nt):  # thread t streams its own contiguous share of the three tables
+            lo = n * t // nt
+            hi = n * (t + 1) // nt
+            for _ in range(sweeps):
+                for i in range(lo, hi):
+                    x[i] = y[i] + 0.5 * z[i]
+        return x[0]
 
-    return chain
+    return triad
+
+
+def _probe_threads():
+    import numba
+
+    return max(1, min(PROBE_THREADS, numba.config.NUMBA_NUM_THREADS))
 
 
 def speed_probe(repeats=PROBE_REPEATS):
-    """Seconds of a fixed serial workload, the fastest of ``repeats`` (about 2.3 ms each on this machine)."""
+    """Seconds of a fixed workload, the fastest of ``repeats`` (about 3.3 ms each on this machine): a triad
+    x = y + z / 2 over 3 tables of :data:`_PROBE_N` float64 (12 MB, within the L3), :data:`_PROBE_SWEEPS` times, on
+    :data:`PROBE_THREADS` threads whatever the caller's Numba thread count (set back after)."""
+    import numba
     import numpy as np
 
-    if "chain" not in _probe:
+    if "triad" not in _probe:
         rng = np.random.default_rng(0)
-        _probe["table"] = rng.random(_PROBE_N)
-        _probe["idx"] = rng.integers(0, _PROBE_N, _PROBE_N)
-        _probe["chain"] = _probe_kernel()
-        _probe["chain"](_probe["table"], _probe["idx"][:16])  # compile
-    best = float("inf")
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        _probe["chain"](_probe["table"], _probe["idx"])
-        best = min(best, time.perf_counter() - t0)
+        _probe["tables"] = (np.zeros(_PROBE_N), rng.random(_PROBE_N), rng.random(_PROBE_N))
+        _probe["triad"] = _probe_kernel()
+    nt = _probe_threads()
+    caller = numba.get_num_threads()
+    numba.set_num_threads(nt)
+    try:
+        _probe["triad"](*_probe["tables"], nt, 1)  # compiled at the first probe; the tables into the caches
+        best = float("inf")
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            _probe["triad"](*_probe["tables"], nt, _PROBE_SWEEPS)
+            best = min(best, time.perf_counter() - t0)
+    finally:
+        numba.set_num_threads(caller)
     return best
 
 
@@ -113,7 +143,8 @@ def _machine_key():
             model = next((ln.split(":", 1)[1].strip() for ln in f if ln.startswith("model name")), model)
     except OSError:
         pass
-    return f"{model} x{os.cpu_count()}; probe {_PROBE_N} x{PROBE_REPEATS} v1"
+    return (f"{model} x{os.cpu_count()}; probe triad 3 x {_PROBE_N} x{_PROBE_SWEEPS} on {_probe_threads()} threads, "
+            f"best of {PROBE_REPEATS} v2")
 
 
 def _reference(probe):
@@ -182,8 +213,8 @@ class SpeedDuring:
     least ``every`` seconds have passed since its last probe (or since it was made), and keeps the probes
     (``probes`` [s]) and the wall and CPU time they took (``seconds``, ``cpu``), which :func:`machine_load` takes
     off the interval's (as does the caller off its own timing). The work's own threads are idle while it probes
-    (the step loop has returned), so the probe does not compete with them; it costs about 25 ms every ``every``
-    seconds (0.25% at 10 s), and its 16 MB of tables pass through the caches once. An interval shorter than
+    (the step loop has returned), so the probe does not compete with them; it costs about 35 ms every ``every``
+    seconds (0.35% at 10 s), and its 12 MB of tables pass through the caches. An interval shorter than
     ``every`` gets no probe during it. ``then``: a callable every call's arguments are handed on to (a progress
     report).
     """

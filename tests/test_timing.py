@@ -126,3 +126,37 @@ def test_other_parts_of_an_interval_are_taken_off_its_time_with_the_probes(fresh
     part = types.SimpleNamespace(seconds=time.perf_counter() - w0, cpu=time.process_time() - c0)
     assert timing.machine_load(start, during=during)["cpu_per_wall"] > 0.3  # with it: about half
     assert timing.machine_load(start, during=during, off=(part,))["cpu_per_wall"] < 0.1
+
+
+def test_the_probe_runs_on_its_own_threads_and_gives_the_callers_back():
+    """The probe times the same work whatever the benchmark's thread count (a 1-thread engine row probes on
+    PROBE_THREADS threads like a 2-thread one, so both compare with one reference), and the caller's count
+    is set back, also when the probe fails."""
+    import numba
+
+    caller = numba.get_num_threads()
+    seen = []
+
+    def spy(x, y, z, nt, sweeps):
+        seen.append((nt, numba.get_num_threads()))
+        return 0.0
+
+    try:
+        numba.set_num_threads(1)
+        timing.speed_probe(1)  # the real kernel made
+        kernel = timing._probe["triad"]
+        timing._probe["triad"] = spy
+        timing.speed_probe(2)
+        assert seen and all(s == (timing._probe_threads(),) * 2 for s in seen)
+        assert numba.get_num_threads() == 1
+
+        def broken(*args):
+            raise RuntimeError("probe failed")
+
+        timing._probe["triad"] = broken
+        with pytest.raises(RuntimeError):
+            timing.speed_probe(1)
+        assert numba.get_num_threads() == 1
+    finally:
+        timing._probe["triad"] = kernel
+        numba.set_num_threads(caller)

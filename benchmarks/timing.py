@@ -19,25 +19,26 @@ with none of that showing: on this one, with no other process, no stolen time an
 engine ran 2.0e7 ball-steps/s instead of 3.5e7 in one benchmark invocation and a compression test took
 120 s instead of 93 (the host's other tenants share caches, memory and clock). So each interval also
 times a fixed probe (:func:`speed_probe`: a triad streamed through 12 MB of tables on
-:data:`PROBE_THREADS` threads at once, 3.3 ms here, the best of 10) when it starts and when it ends,
-outside the interval, and compares the slower of the two with what this machine usually gives at its
-best (the 10th percentile of the fastest probes of its last 50 intervals, kept in
+:data:`PROBE_THREADS` threads at once, 1.35 ms here, the best of 10) when it starts and when it ends,
+outside the interval, and compares the slower of the two with what this machine usually gives at its best
+(the 10th percentile of the fastest probes of its last 50 intervals, kept in
 ``$XDG_CACHE_HOME/rockdem/speed_probe.json`` per processor model and count and per probe): ``speed`` is
-that ratio (1.0: as fast as it usually is at best), and a speed below 1 / :data:`SLOWED` flags the
-figure ``slowed``, and ``busy`` with it. A slowdown that starts and ends within a long interval is
-missed by the two ends, so a long interval (a lab test) also probes during it, between its steps
-(:class:`SpeedDuring`, since 2026-12-23), and its ``speed`` is then the mean over all its probes
-(:func:`speed_over`). The first probe on a new machine is its own reference.
+that ratio (1.0: as fast as it usually is at best), and a speed below 1 / :data:`SLOWED` flags the figure
+``slowed``, and ``busy`` with it. A slowdown that starts and ends within a long interval is missed by the
+two ends, so a long interval (a lab test) also probes during it, between its steps (:class:`SpeedDuring`,
+since 2026-12-23), and its ``speed`` is then the mean over all its probes (:func:`speed_over`). The first
+probe on a new machine is its own reference.
 
-*Why this probe* (since 2026-12-24; docs/performance.md, "Session 15"). Until then the probe was a
-serial chain of multiply-adds reading an 8 MB table at random, on one thread. Timed beside the engine
-(blocks of the thesis specimen on 2 threads, each from one saved state) for 6 minutes in which the engine
-ran at 0.45-1.0 of its best, the chain's speed followed the engine's with a correlation of 0.75 and this
-triad's with 0.98 (1,358 rounds); over 80 s in which the engine ran at 0.53-0.60, the chain read 0.85-0.92
-(not slowed) and the triad 0.48-0.53. A loop of arithmetic on both threads did worse than the chain (an
-earlier run: it read 0.84-1.0 while the engine ran at 0.53-1.0). The triad's loop runs here at about
-16 GB/s whether its tables are in the L2 or the L3, far below what either delivers: it times the two
-cores' work on loads and stores, which the engine is mostly made of, rather than the memory's bandwidth. It reads a slowdown somewhat deeper than
+*Why this probe* (since 2026-12-24; docs/performance.md, "Session 15"). Until then the probe was a serial
+chain of multiply-adds reading an 8 MB table at random, on one thread. Timed beside the engine (blocks of
+the thesis specimen on 2 threads, each from one saved state) for 6 minutes in which the engine ran at
+0.45-1.0 of its best, the chain's speed followed the engine's with a correlation of 0.75 and this triad's
+with 0.98 (1,358 rounds); of the rounds in which the engine ran below 0.8 of its best (53%), the triad
+left 2.4% unflagged and the chain 17%, and neither flagged a round in which the engine ran above 0.95. A
+loop of arithmetic on both threads did worse than the chain (an earlier run: it read 0.84-1.0 while the
+engine ran at 0.53-1.0). The triad runs here at about 37 GB/s on the two threads (19 on one) whether its
+tables are in the L2 or the L3, and at 26 GB/s from memory: it is held by the cores' work on loads and
+stores, which the engine is mostly made of, not by the caches. It reads a slowdown somewhat deeper than
 the engine feels it (0.4 where the engine runs at 0.5), on the side of flagging.
 """
 
@@ -50,11 +51,13 @@ import time
 OTHER_CORES = 0.25  # [cores]: more than this used by other processes while a figure was taken flags it busy
 SLOWED = 1.15  # a probe this many times slower than the machine's fastest flags the figure slowed (and busy)
 _PROBE_N = 1 << 19  # entries of each of the probe's 3 tables (12 MB of float64: beyond the L2s, within the L3)
-PROBE_THREADS = 2  # the probe's threads (fewer where the machine has fewer): the engine's two cores at once
+# the probe's threads: the engine's two cores at once (fewer where Numba has fewer, NUMBA_NUM_THREADS; such a
+# process probes other work, under its own key and history)
+PROBE_THREADS = 2
 _PROBE_SWEEPS = 4  # triads over the tables per probe run
 PROBE_REPEATS = 10  # a probe is the fastest of this many runs
 HISTORY = 50  # intervals whose fastest probe the reference is drawn from
-_probe = {}  # the jitted kernel and its table, made at the first probe; "history": this process's probes [s]
+_probe = {}  # the jitted kernel and its tables, made at the first probe; "history": this process's probes [s]
 
 
 def _proc_stat():
@@ -110,9 +113,10 @@ def _probe_threads():
 
 
 def speed_probe(repeats=PROBE_REPEATS):
-    """Seconds of a fixed workload, the fastest of ``repeats`` (about 3.3 ms each on this machine): a triad
+    """Seconds of a fixed workload, the fastest of ``repeats`` (1.35 ms each on this machine at full speed): a triad
     x = y + z / 2 over 3 tables of :data:`_PROBE_N` float64 (12 MB, within the L3), :data:`_PROBE_SWEEPS` times, on
-    :data:`PROBE_THREADS` threads whatever the caller's Numba thread count (set back after)."""
+    :data:`PROBE_THREADS` threads whatever the caller's Numba thread count (set back after). A parallel kernel:
+    call it from one Python thread at a time."""
     import numba
     import numpy as np
 
@@ -213,8 +217,8 @@ class SpeedDuring:
     least ``every`` seconds have passed since its last probe (or since it was made), and keeps the probes
     (``probes`` [s]) and the wall and CPU time they took (``seconds``, ``cpu``), which :func:`machine_load` takes
     off the interval's (as does the caller off its own timing). The work's own threads are idle while it probes
-    (the step loop has returned), so the probe does not compete with them; it costs about 35 ms every ``every``
-    seconds (0.35% at 10 s), and its 12 MB of tables pass through the caches. An interval shorter than
+    (the step loop has returned), so the probe does not compete with them; it costs about 15 ms every ``every``
+    seconds (0.15% at 10 s), and its 12 MB of tables pass through the caches. An interval shorter than
     ``every`` gets no probe during it. ``then``: a callable every call's arguments are handed on to (a progress
     report).
     """

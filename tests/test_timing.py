@@ -128,35 +128,35 @@ def test_other_parts_of_an_interval_are_taken_off_its_time_with_the_probes(fresh
     assert timing.machine_load(start, during=during, off=(part,))["cpu_per_wall"] < 0.1
 
 
-def test_the_probe_runs_on_its_own_threads_and_gives_the_callers_back():
-    """The probe times the same work whatever the benchmark's thread count (a 1-thread engine row probes on
-    PROBE_THREADS threads like a 2-thread one, so both compare with one reference), and the caller's count
-    is set back, also when the probe fails."""
+@pytest.mark.skipif(__import__("numba").config.NUMBA_NUM_THREADS < 2, reason="needs 2 Numba threads")
+def test_the_probe_asks_for_its_own_thread_count_and_gives_the_callers_back(restore_threads):
+    """The probe's kernel is launched with PROBE_THREADS threads whatever the benchmark's own count (a 1-thread
+    engine row probes the same work as a 2-thread one, against one reference), and the caller's count is set
+    back, also when the probe fails."""
     import numba
 
-    caller = numba.get_num_threads()
+    want = min(timing.PROBE_THREADS, numba.config.NUMBA_NUM_THREADS)
+    assert want == 2  # this machine: the engine's two cores
+    numba.set_num_threads(1)
+    timing.speed_probe(1)  # the real kernel made
+    kernel = timing._probe["triad"]
     seen = []
 
     def spy(x, y, z, nt, sweeps):
         seen.append((nt, numba.get_num_threads()))
         return 0.0
 
+    def broken(*args):
+        raise RuntimeError("probe failed")
+
     try:
-        numba.set_num_threads(1)
-        timing.speed_probe(1)  # the real kernel made
-        kernel = timing._probe["triad"]
         timing._probe["triad"] = spy
         timing.speed_probe(2)
-        assert seen and all(s == (timing._probe_threads(),) * 2 for s in seen)
+        assert seen == [(want, want)] * 3  # the warm-up sweep and the 2 timed runs
         assert numba.get_num_threads() == 1
-
-        def broken(*args):
-            raise RuntimeError("probe failed")
-
         timing._probe["triad"] = broken
         with pytest.raises(RuntimeError):
             timing.speed_probe(1)
         assert numba.get_num_threads() == 1
     finally:
         timing._probe["triad"] = kernel
-        numba.set_num_threads(caller)

@@ -36,10 +36,10 @@ the thesis specimen on 2 threads, each from one saved state) for 6 minutes in wh
 with 0.98 (1,358 rounds); of the rounds in which the engine ran below 0.8 of its best (53%), the triad
 left 2.4% unflagged and the chain 17%, and neither flagged a round in which the engine ran above 0.95. A
 loop of arithmetic on both threads did worse than the chain (an earlier run: it read 0.84-1.0 while the
-engine ran at 0.53-1.0). The triad runs here at about 37 GB/s on the two threads (19 on one) whether its
-tables are in the L2 or the L3, and at 26 GB/s from memory: it is held by the cores' work on loads and
-stores, which the engine is mostly made of, not by the caches. It reads a slowdown somewhat deeper than
-the engine feels it (0.4 where the engine runs at 0.5), on the side of flagging.
+engine ran at 0.53-1.0). The triad runs here at about 37 GB/s on the two threads (19 on one) with tables
+of 0.8 to 12 MB, in the L2s or the L3, and at 26 GB/s from memory (50 MB): it is held by the cores' work
+on loads and stores, which the engine is mostly made of, not by the caches. It reads a slowdown somewhat
+deeper than the engine feels it (0.4 where the engine runs at 0.5), on the side of flagging.
 """
 
 import json

@@ -135,8 +135,7 @@ def test_the_probe_asks_for_its_own_thread_count_and_gives_the_callers_back(rest
     back, also when the probe fails."""
     import numba
 
-    want = min(timing.PROBE_THREADS, numba.config.NUMBA_NUM_THREADS)
-    assert want == 2  # this machine: the engine's two cores
+    want = min(timing.PROBE_THREADS, numba.config.NUMBA_NUM_THREADS)  # 2 here: the engine's two cores
     numba.set_num_threads(1)
     timing.speed_probe(1)  # the real kernel made
     kernel = timing._probe["triad"]

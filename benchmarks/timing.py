@@ -32,9 +32,9 @@ probe on a new machine is its own reference.
 *Why this probe* (since 2026-12-24; docs/performance.md, "Session 15"). Until then the probe was a serial
 chain of multiply-adds reading an 8 MB table at random, on one thread. Timed beside the engine (blocks of
 the thesis specimen on 2 threads, each from one saved state) for 6 minutes in which the engine ran at
-0.45-1.0 of its best, the chain's speed followed the engine's with a correlation of 0.75 and this triad's
-with 0.98 (1,358 rounds); of the rounds in which the engine ran below 0.8 of its best (53%), the triad
-left 2.4% unflagged and the chain 17%, and neither flagged a round in which the engine ran above 0.95. A
+0.45-1.0 of its usual best, the chain's speed followed the engine's with a correlation of 0.75 and this
+triad's with 0.98 (1,358 rounds); of the rounds in which the engine ran below 0.8 of it (53%), the triad
+left 4.5% unflagged and the chain 32%, and neither flagged a round in which the engine ran above 0.95. A
 loop of arithmetic on both threads did worse than the chain (an earlier run: it read 0.84-1.0 while the
 engine ran at 0.53-1.0). The triad runs here at about 37 GB/s on the two threads (19 on one) with tables
 of 0.8 to 12 MB, in the L2s or the L3, and at 26 GB/s from memory (50 MB): it is held by the cores' work

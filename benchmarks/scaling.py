@@ -29,9 +29,10 @@ round's block of the size nearest 1e4 balls (``of_ref``: the median over rounds,
 of the fastest blocks (``of_ref_best``), with the machine's load over the whole process, the range of its
 blocks' speed probes and the median ratio over the rounds in which neither block ran slowed
 (``of_ref_unslowed``): the ratio moves with the machine's speed (a slowed round slows the cache-held 1e4 block,
-hardly the 1e6 one), so that is the figure at full speed, as far as the probe follows the cores' speed
-(docs/performance.md, "Session 14"). One process holds every size, so the smaller ones run with its allocation
-threshold (rockdem.heap) set for the largest, not their own.
+hardly the 1e6 one), so that is the figure at full speed, as far as the probe follows the machine (since
+session 15 it follows the sharp slowdowns, not a slow drift of 10%: docs/performance.md, "Session 15"). One
+process holds every size, so the smaller ones run with its allocation threshold (rockdem.heap) set for the
+largest, not their own.
 """
 
 import argparse

@@ -109,7 +109,7 @@ def _probe_kernel():
 def _probe_threads():
     import numba
 
-    return max(1, min(PROBE_THREADS, numba.config.NUMBA_NUM_THREADS))
+    return min(PROBE_THREADS, numba.config.NUMBA_NUM_THREADS)
 
 
 def speed_probe(repeats=PROBE_REPEATS):

@@ -51,15 +51,20 @@ def platens(spec, speed=5e-3):
 
 
 def fastest_block(sim, steps=2000, repeats=3):
-    """(seconds, machine load) of the fastest of ``repeats`` blocks of ``steps`` steps of ``sim`` (advanced by them)."""
+    """(seconds, machine load) of the fastest of ``repeats`` blocks of ``steps`` steps of ``sim`` (advanced by them).
+
+    The load carries ``capped_stretches``: the block's stretches that ran on fewer threads than asked because the
+    cores were shared (rockdem.threadcap; 0 on cores of its own)."""
     sec, load = np.inf, None
     for _ in range(repeats):
         snap = machine_load()
+        capped = sim.thread_cap.capped_stretches
         t0 = time.perf_counter()
         sim.run(steps)
         dt = time.perf_counter() - t0
         if dt < sec:
             sec, load = dt, machine_load(snap, threads=numba.get_num_threads())
+            load["capped_stretches"] = sim.thread_cap.capped_stretches - capped
     return sec, load
 
 

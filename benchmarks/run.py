@@ -1,12 +1,14 @@
 """The benchmark figures the issues name: ``make bench`` (or ``rockdem bench``) runs this.
 
-    python benchmarks/run.py [--json] [--only engine,smooth_joints,genesis,labtests,scaling,study,split]
+    python benchmarks/run.py [--json] [--only engine,shared_cores,smooth_joints,genesis,labtests,scaling,study,split]
                              [--steps N] [--threads 1,2] [--sizes 1e3,1e4,1e5,1e6] [--rounds 5] [--materials 12]
 
 Sections (``--only`` picks some; default all; the whole takes about an hour on 2 cores):
 
 - engine: ball-steps per second on the thesis-parametric genesis specimen (~11,600 disks), 1 and 2 threads
   (fastest of 3 blocks);
+- shared_cores: the engine on 2 threads beside a process that spins on one of the cores, with the thread cap
+  (rockdem.threadcap) and without it, against 1 thread (benchmarks/shared_cores.py; busy by design);
 - smooth_joints: the same with 10% of its contacts as smooth joints against none, 2 threads
   (benchmarks/smooth_joints.py);
 - genesis: time to make the thesis-parametric specimen;
@@ -35,7 +37,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-SECTIONS = ("engine", "smooth_joints", "genesis", "labtests", "scaling", "study", "split")
+SECTIONS = ("engine", "shared_cores", "smooth_joints", "genesis", "labtests", "scaling", "study", "split")
 
 
 def main(argv=None):
@@ -69,9 +71,19 @@ def main(argv=None):
         from engine import engine_benchmark
 
         for row in engine_benchmark(tuple(int(t) for t in a.threads.split(",")), a.steps):
+            capped = f" (capped stretches {row['capped_stretches']})" if row.get("capped_stretches") else ""
             show({"benchmark": "engine", **row},
                  f"engine: threads={row['threads']} balls={row['balls']} bonds={row['bonds']} steps={row['steps']} "
-                 f"seconds={row['seconds']} ball_steps_per_s={row['ball_steps_per_s']:.3g}")  # fmt: skip
+                 f"seconds={row['seconds']} ball_steps_per_s={row['ball_steps_per_s']:.3g}{capped}")  # fmt: skip
+    if "shared_cores" in chosen:
+        from shared_cores import shared_cores_benchmark
+
+        row = shared_cores_benchmark()
+        if "skipped" not in row:
+            show({"benchmark": "shared_cores", **row},
+                 f"shared cores: beside a spinning process, 2 threads at {row['cap_ball_steps_per_s']:.3g} "
+                 f"ball-steps/s with the thread cap, {row['no_cap_ball_steps_per_s']:.3g} without it "
+                 f"(x {row['cap_over_no_cap']}), 1 thread {row['one_thread_ball_steps_per_s']:.3g}")  # fmt: skip
     if "smooth_joints" in chosen:
         from smooth_joints import smooth_joint_benchmark
 

@@ -177,6 +177,10 @@ CASES = [
      "consolidation_tolerance"),
     (["biaxial", S, "--confining", "1MPa", "--set", "servo_max_speed=-1", "-o", OUT + "/r.h5"], "servo_max_speed"),
     (["ucs", S, "--confining", "1MPa", "-o", OUT + "/r.h5"], "biaxial"),
+    (["ucs", S, "--grip-fraction", "0.1", "-o", OUT + "/r.h5"], "only the tension test has grips"),
+    (["ucs", S, "--set", "fj_emod=20", "-o", OUT + "/r.h5"], "has no unit"),
+    (["study", "envelope", "--specimen", S, "--confining", "0,2MPa,5", "-o", OUT + "/st"], "'5' has no unit"),
+    (["calibrate", "--ucs", "29.24", "--preset", "small", "-o", OUT + "/cal"], "'29.24' has no unit"),
     (["ucs", S, "--set", "confining=1MPa", "-o", OUT + "/r.h5"], "confining"),
     (["ucs", S, "--set", "stop_rule=split", "-o", OUT + "/r.h5"], "split"),
     # resume

@@ -20,7 +20,7 @@ def test_json_output_and_reproducible_file(tmp_path):
     lines = r.stdout.strip().splitlines()
     assert len(lines) == 1
     row = json.loads(lines[0])
-    assert set(row) == KEYS
+    assert set(row) == KEYS | {"path"} and row["path"] == str(out.resolve()), "the figures and the file written"
     spec = load_specimen(out)
     assert row["hash"] == spec.content_hash() and row["balls"] == spec.n_balls and row["bonds"] == spec.n_bonds
     assert row["pressure_pa"] == pytest.approx(1e5, rel=0.01)
@@ -40,7 +40,7 @@ def test_fractures_from_a_config_with_a_csv_next_to_it(tmp_path):
     r = invoke("specimen", d / "rock.toml", "-o", tmp_path / "j.h5", "--json", "--set", "smooth_joint.sj_fric=0.3")
     assert r.exit_code == 0, r.output
     row = json.loads(r.stdout)
-    assert set(row) == KEYS | {"fractures", "smooth_joints"} and row["fractures"] == 1 and row["smooth_joints"] > 10
+    assert set(row) == KEYS | {"fractures", "smooth_joints", "path"} and row["fractures"] == 1 and row["smooth_joints"] > 10
     spec = load_specimen(tmp_path / "j.h5")
     assert spec.n_smooth == row["smooth_joints"] and set(spec.smooth_joints["params"]["sj_fric"]) == {0.3}
     r = invoke("specimen", d / "rock.toml", "-o", tmp_path / "k.h5")

@@ -607,7 +607,8 @@ def test_run_steps_against_reference_loop(seed):
     )  # fmt: skip
     k_args, r_args = args(1), args(cap)  # the kernel starts with one row and grows its buffers
     kept = np.empty(0), np.empty(0, np.uint8)  # no critical steps kept; no marking (as the reference)
-    *got, ci, cf, _, _ = loop.run_steps(5, *k_args, *kept, True, 0.25, True, 2, False)
+    slow = np.empty(sim.fj.a.size, np.uint32)
+    *got, ci, cf, _, _ = loop.run_steps(5, *k_args, *kept, True, 0.25, True, 2, False, True, slow)
     want = ref.run_steps(5, *r_args, True, 0.25)
     assert tuple(got) == want
     for k, r in zip(k_args[:7], r_args[:7], strict=True):  # balls, walls, fj, lin, sj, wc, servos
@@ -640,8 +641,8 @@ def test_marking_and_spreading_in_the_loop_are_the_passes_around_it():
             forces.mark_intact(s.fj)
         marked = int(s.fj.intact.sum())
         out = loop.run_steps(100, s.balls, s.walls, s.fj, s.lin, s.sj, s.wc, s.servos, s.sim, s.istate, s._crack_int,
-                             s._crack_float, np.empty(0), np.empty(0, np.uint8), True, 0.25, False, 2,
-                             inside)  # fmt: skip
+                             s._crack_float, np.empty(0), np.empty(0, np.uint8), True, 0.25, False, 2, inside,
+                             inside, np.empty(s.fj.a.size, np.uint32))  # fmt: skip
         assert out[1] == loop.DONE and out[0] == 100
         if not inside:
             forces.spread_intact(s.fj)
@@ -678,3 +679,36 @@ def test_a_run_that_blows_up_leaves_the_element_shears_whole():
     elements = np.arange(sim.fj.fse.shape[1]) < sim.fj.nr[rows][:, None]
     assert np.all((sim.fj.fse[rows] == sim.fj.fs1[rows][:, None]) | ~elements)
     assert np.any(sim.fj.fse[rows] != before[rows]), "the step changed the shears, so the spread mattered"
+
+
+def test_the_force_loops_scratch_kept_between_runs_holds_nothing_a_run_reads():
+    """System.run keeps the force loop's scratch (``slow``) from run to run; the loop writes it before it reads it
+    every step, so whatever the last run left there changes nothing: junk in it gives the same state, bit for bit,
+    as a fresh one. The scratch follows the flat joints' count, and the loop refuses one that is too short."""
+    from helpers import platen_lattice_system
+
+    sim = platen_lattice_system(width=0.008, height=0.016, speed=0.5)
+    sim.run(1700)  # to just before the peak: elements break in the next steps, so joints leave the SIMD lanes
+    state = {k: v.copy() for k, v in sim.state_dict().items()}
+    runs = []
+    for junk in (None, 0xFFFFFFFF, 7):
+        s = System.from_state_dict({k: v.copy() for k, v in state.items()})
+        s.run(1)
+        kept = s._slow
+        assert kept is not None and kept.shape == (s.fj.a.size,) and kept.dtype == np.uint32
+        if junk is not None:
+            kept[:] = junk
+        s.run(100)
+        assert s._slow is kept, "kept, not made again"
+        runs.append(s)
+    assert runs[0].istate[1] > state["istate"][1], "elements broke on the way"
+    for s in runs[1:]:
+        for name in ("fse", "intact", "fs1", "bonded", "active", "out"):
+            np.testing.assert_array_equal(getattr(s.fj, name), getattr(runs[0].fj, name), err_msg=name)
+        for name in ("pos", "vel", "omega", "theta"):
+            np.testing.assert_array_equal(getattr(s.balls, name), getattr(runs[0].balls, name), err_msg=name)
+    s = runs[0]
+    with pytest.raises(ValueError, match="one entry per flat joint"):
+        loop.run_steps(1, s.balls, s.walls, s.fj, s.lin, s.sj, s.wc, s.servos, s.sim, s.istate, s._crack_int,
+                       s._crack_float, np.empty(0), np.empty(0, np.uint8), True, 0.25, False, 2, False, True,
+                       np.empty(s.fj.a.size - 1, np.uint32))  # fmt: skip

@@ -127,7 +127,7 @@ def test_ucs_json_contract_and_run_file(tmp_path, spec_file):
     lines = p.stdout.splitlines()
     assert len(lines) == 1
     res = json.loads(lines[0])
-    assert list(res) == UCS_KEYS
+    assert list(res) == [*UCS_KEYS, "path"] and res["path"] == str(out.resolve()), "the results and the file written"
     assert res["steps"] == 1500
     assert "warning: step strain rate" in p.stderr  # 50 mm/s on 12 mm: far above 1.1e-8
     with h5py.File(out, "r") as f:
@@ -147,7 +147,7 @@ def test_tension_json_contract(tmp_path, spec_file):
               "-o", out, "--json"], tmp_path)  # fmt: skip
     assert p.returncode == 0, p.stderr
     res = json.loads(p.stdout)
-    assert list(res) == TENSION_KEYS and res["tensile_pa"] > 0
+    assert list(res) == [*TENSION_KEYS, "path"] and res["tensile_pa"] > 0 and res["path"] == str(out.resolve())
     with h5py.File(out, "r") as f:
         h = f["specimen"].attrs["height"]
         assert f["parameters"].attrs["grip_fraction"] == pytest.approx(0.6e-3 / h)

@@ -20,10 +20,10 @@ import time
 
 import numpy as np
 
-from . import heap
+from . import heap, threadcap
 from . import state as S
 from .kernels import loop
-from .kernels.jit import get_threads
+from .kernels.jit import get_threads, set_threads
 from .kernels.laws import fj_geometry, fj_stiffness, linear_pair_stiffness, sj_area, wall_normal_stiffness
 from .kernels.forces import spread_intact
 from .kernels.fpmode import flush_subnormals, restore_mode, start_threads
@@ -31,6 +31,11 @@ from .kernels.neighbors import find_in_rows, unjointed_pairs, wall_candidates
 from .kernels.timestep import critical_step
 from .model.params import compact, flat_joint_arrays, positive_array, smooth_joint_arrays
 from .model.units import parse_quantity
+
+
+def _compiled():
+    """The step loop's compiled versions so far (0 without the JIT): a call that adds one loaded or compiled it."""
+    return len(getattr(loop.run_steps, "overloads", ()))
 
 
 class SimulationBlowup(RuntimeError):
@@ -772,6 +777,10 @@ class System:
     # Wall seconds spent in run() so far (steps and neighbour rebuilds): a lab test's wall time less
     # this is its own overhead (measurements, snapshots, files), which the benchmarks report.
     run_seconds = 0.0
+    _slow = None  # the force loop's scratch (_slow_scratch)
+    # The threads of each stretch of the step loop, fewer while the cores are shared (rockdem.threadcap): one for
+    # the process, as its runs share its cores.
+    thread_cap = threadcap.shared
 
     def run(self, nsteps):
         """Advance ``nsteps`` steps; raises SimulationBlowup on instability."""
@@ -791,23 +800,34 @@ class System:
         # intact joints step on one shear value (kernels.forces): marked in the run's first step and spread into
         # their elements in its last, or here if the run stops before it (fse is whole between runs)
         marked = False
-        nthreads = get_threads()
-        start_threads(nthreads)  # workers made in the caller's mode, not the flushed one (kernels.fpmode)
+        asked = get_threads()
+        cap = self.thread_cap
+        chunk = cap.chunk(asked, self.n)  # a long run in stretches, each read by the cap (rockdem.threadcap)
+        start_threads(asked)  # workers made in the caller's mode, not the flushed one (kernels.fpmode)
         try:
             while done < nsteps:
                 if self._stale:
                     self.rebuild()
+                nthreads = cap.threads(asked)
+                todo = nsteps - done if chunk is None else min(nsteps - done, chunk)
                 mode = flush_subnormals()  # this thread's part of the step loop's arithmetic
+                if nthreads != asked:
+                    set_threads(nthreads)  # the parallel regions' own count, not only their shares
                 try:
                     first, marked = not marked, True
+                    w0, c0, made = time.perf_counter(), time.process_time(), _compiled()
                     k, status, bad, self._crack_int, self._crack_float, self._ball_dt, self._active_seen = (
-                        loop.run_steps(nsteps - done, self.balls, self.walls, self.fj, self.lin, self.sj, self.wc,
+                        loop.run_steps(todo, self.balls, self.walls, self.fj, self.lin, self.sj, self.wc,
                                        self.servos, self.sim, self.istate, self._crack_int, self._crack_float,
                                        self._ball_dt, self._active_seen, self.auto_dt, self.blow_frac, has_ext,
-                                       nthreads, first)
+                                       nthreads, first, done + todo == nsteps, self._slow_scratch())
                     )  # fmt: skip
+                    if _compiled() == made:  # not a stretch that loaded or compiled the loop (serial, seconds)
+                        cap.observe(nthreads, asked, time.perf_counter() - w0, time.process_time() - c0)
                 finally:
                     restore_mode(mode)
+                    if nthreads != asked:
+                        set_threads(asked)
                 done += k
                 if status == loop.BLOWUP:
                     b = self.balls
@@ -822,6 +842,15 @@ class System:
             if marked:
                 spread_intact(self.fj)
             raise
+
+    def _slow_scratch(self):
+        """The force loop's scratch (kernels.loop.run_steps ``slow``), one uint32 per flat joint, kept from run to
+        run: made once a run it cost a fresh mapping and its page faults at every lab-test sample of a large
+        specimen (rockdem.heap maps large arrays)."""
+        f = self.fj.a.shape[0]
+        if self._slow is None or self._slow.shape[0] != f:
+            self._slow = heap.zeros(f, np.uint32)
+        return self._slow
 
     def set_context(self, stress, strain):
         """Axial stress [Pa] and strain [-] of the test, stored with the next crack records."""

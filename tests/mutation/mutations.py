@@ -38,6 +38,8 @@ FPMODE = "src/rockdem/kernels/fpmode.py"
 KMEASURE = "src/rockdem/kernels/measure.py"
 NEIGHBORS = "src/rockdem/kernels/neighbors.py"
 HEAP = "src/rockdem/heap.py"
+THREADCAP = "src/rockdem/threadcap.py"
+UNITS = "src/rockdem/model/units.py"
 
 T_ANALYSIS = "tests/test_analysis.py"
 T_COMP = "tests/test_labtests_compression.py"
@@ -46,6 +48,7 @@ T_CAL = "tests/test_calibrate.py"
 T_PRIOR = "tests/test_prior.py"
 T_REF = "tests/test_kernels_reference.py"
 T_SJ = "tests/test_smooth_joint.py"
+T_CAP = "tests/test_threadcap.py"
 
 
 @dataclass(frozen=True)
@@ -137,7 +140,8 @@ MUTATIONS = [
              ((KMEASURE, "for e in range(fbonded.shape[1]):", "for e in range(fbonded.shape[1] - 1):"),),
              ("tests/test_measure_reference.py::test_sample_sums_are_the_serial_sums_bit_for_bit",)),
     Mutation("intact-shear-not-spread", "the run's last step leaves the intact joints' element shears stale",
-             (("src/rockdem/kernels/loop.py", "                                      s == nsteps - 1)", "False)"),),
+             (("src/rockdem/kernels/loop.py", "                                      spread_last and s == nsteps - 1)",
+               "False)"),),
              (f"{T_REF}::test_marking_and_spreading_in_the_loop_are_the_passes_around_it",)),
     Mutation("early-stop-not-spread", "a run that stops before its last step leaves the intact joints' element "
              "shears stale", ((ENGINE, "            if marked:\n                spread_intact(self.fj)\n",
@@ -172,7 +176,7 @@ MUTATIONS = [
                "                finally:\n                    pass\n"),),
              ("tests/test_fpmode.py::test_every_threads_mode_is_put_back",)),
     Mutation("workers-born-flushed", "the pool's workers are made inside the flushed call and keep its mode",
-             ((ENGINE, "start_threads(nthreads)  #", "nthreads + 0  #"),),
+             ((ENGINE, "start_threads(asked)  #", "asked + 0  #"),),
              ("tests/test_fpmode.py::test_workers_a_run_starts_keep_the_default_mode",)),
     Mutation("kinetic-energy-without-spin", "the kinetic energy without its rotational part",
              ((ENGINE, " + 0.5 * np.sum(b.inertia * (w * w)))", ")"),),
@@ -305,4 +309,22 @@ MUTATIONS = [
              ((HEAP, "    if nbytes < STAGGER_FROM or dtype.hasobject:", "    if True:"),),
              ("tests/test_heap.py::test_staggered_zeros_are_zeros_at_successive_lines",
               "tests/test_heap.py::test_mapped_joint_arrays_are_staggered_and_give_the_same_results"), "issue 13"),
+    # ------------------------------------------------------------------ shared cores and units (session 16)
+    Mutation("capped-count-not-set", "a capped stretch that splits its work in fewer shares but runs every thread",
+             ((ENGINE, "                    set_threads(nthreads)  #", "                    pass  #"),),
+             (f"{T_CAP}::test_a_capped_run_cut_in_stretches_is_the_same_run_on_one_thread_per_stretch",), "issue 13"),
+    Mutation("cut-run-never-spread", "a run cut in stretches that never spreads the intact joints' shear",
+             ((ENGINE, "nthreads, first, done + todo == nsteps,", "nthreads, first, False,"),),
+             (f"{T_CAP}::test_a_capped_run_cut_in_stretches_is_the_same_run_on_one_thread_per_stretch",), "issue 13"),
+    Mutation("cap-never-lifted", "a cap that stays after the full count got its cores again",
+             ((THREADCAP, "self.cap, self.backoff = None, BACKOFF_S", "self.backoff = BACKOFF_S"),),
+             (f"{T_CAP}::test_threads_that_shared_their_cores_are_capped_then_tried_again_with_a_doubling_back_off",),
+             "issue 13"),
+    Mutation("cap-on-idle-cores", "a cap that reads a stretch's cores against one thread, not all of them",
+             ((THREADCAP, "if got >= SHARED * used:", "if got >= SHARED:"),),
+             (f"{T_CAP}::test_threads_that_shared_their_cores_are_capped_then_tried_again_with_a_doubling_back_off",),
+             "issue 13"),
+    Mutation("bare-pressure-accepted", "a pressure typed without its unit read as a few Pa",
+             ((UNITS, "0.0 < abs(number) < BARE_PRESSURE_FLOOR", "False"),),
+             ("tests/test_units.py",), "issue 13"),
 ]

@@ -70,7 +70,7 @@ def register(app):
         from ..studies.grid import parse_seeds
         from ..genesis.presets import preset_names
         from ..io.specimen_file import load_specimen
-        from ..studies.calibrate import PROPERTIES, check_targets
+        from ..studies.calibrate import PROPERTIES, check_budget, check_targets
 
         try:
             check_output_dir(out)
@@ -106,6 +106,7 @@ def register(app):
                 raise ValueError("give at least one target: --ucs, --young, --tensile, --brazilian, --poisson, "
                                  "--friction-angle or a --lab-* file")  # fmt: skip
             check_targets(targets)
+            check_budget(tol, max_sims)  # before the specimens are made
             test_raw, fj_p = split_parameters(parse_sets(sets))
             conf = _envelope_confinements(targets, confining, lab_s3, test_raw)
             test_p = {k: TEST[k].parse(v) for k, v in test_raw.items()}  # fixed test options, SI

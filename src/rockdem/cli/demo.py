@@ -90,10 +90,11 @@ def macro_lines(ucs, ten):
                                     f"{_fmt(ten.get('tensile_grip_pa'), 1e-6, 'MPa')}"),  # fmt: skip
         ("UCS / sigma_t", _fmt(ucs["ucs_pa"] / ten["tensile_pa"] if ucs.get("ucs_pa") and ten.get("tensile_pa")
                                else None, digits=3)),  # fmt: skip
-        ("cracks (ucs: tension/shear)", f"{ucs.get('cracks_tension')}/{ucs.get('cracks_shear')}, "
-                                        f"{_count(ucs.get('fragments'), 'fragment')}"),  # fmt: skip
-        ("cracks (tension: tension/shear)", f"{ten.get('cracks_tension')}/{ten.get('cracks_shear')}, "
-                                            f"{_count(ten.get('fragments'), 'fragment')}"),  # fmt: skip
+        # one crack per broken joint element (docs/model.md 5), so a specimen can have more cracks than joints
+        ("element cracks (ucs: tension/shear)", f"{ucs.get('cracks_tension')}/{ucs.get('cracks_shear')}, "
+                                                f"{_count(ucs.get('fragments'), 'fragment')}"),  # fmt: skip
+        ("element cracks (tension: tension/shear)", f"{ten.get('cracks_tension')}/{ten.get('cracks_shear')}, "
+                                                    f"{_count(ten.get('fragments'), 'fragment')}"),  # fmt: skip
     ]
     return rows
 

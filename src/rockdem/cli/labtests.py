@@ -85,9 +85,11 @@ def _value(summary, key, scale=1.0, unit="", digits=4):
     return text
 
 
-def _print_result(test, summary, json_out):
+def _print_result(test, summary, json_out, path):
+    """The result on stdout: one line, or with ``json_out`` one JSON object (the summary and the run file's
+    ``path``)."""
     if json_out:
-        emit_json(summary)
+        emit_json({**summary, "path": str(Path(path).resolve())})
         return
     if test == "ucs":
         typer.echo(f"UCS {_value(summary, 'ucs_pa', 1e-6, 'MPa')}  E {_value(summary, 'young_pa', 1e-9, 'GPa')}  "
@@ -134,7 +136,7 @@ def _lab_command(test):
         stop_fraction: str | None = typer.Option(None, "--stop-fraction", help="Post-peak stop fraction (0.9)."),
         speed: str | None = typer.Option(None, "--speed", help="Platen/grip speed each, e.g. 5mm/s (default)."),
         grip_thickness: str | None = typer.Option(
-            None, "--grip-fraction", "--grip-thickness",
+            None, "--grip-fraction", "--grip-thickness", hidden=test != "tension",
             help="Tension grips' thickness: grip_fraction of H (0.05) or a length (5mm).",
         ),
         circle_size: str | None = typer.Option(
@@ -158,6 +160,8 @@ def _lab_command(test):
         try:
             if confining is not None and test != "biaxial":
                 raise ValueError("--confining: only the biaxial test has a confining stress")
+            if grip_thickness is not None and test != "tension":
+                raise ValueError("--grip-fraction: only the tension test has grips")
             spec, test_p, mat = _prepare(specimen, out, sets, material, stop_fraction, speed, grip_thickness,
                                          circle_size, max_strain, checkpoint_every, snapshot_every,
                                          sample_every, confining)  # fmt: skip
@@ -167,7 +171,7 @@ def _lab_command(test):
         except ValueError as exc:
             fail(str(exc))
         execute(lambda progress, warn: job.run(progress=progress, on_warning=warn), out)
-        _print_result(test, job.summary(), json_out)
+        _print_result(test, job.summary(), json_out, out)
 
     command.__doc__ = {
         "ucs": "Unconfined compression test: UCS, E, nu, crack stresses, cracks, fragments.",
@@ -202,4 +206,4 @@ def register(app):
             typer.echo(f"{run_file}: the run is already complete", err=True)
         else:
             execute(lambda progress, warn: job.run(progress=progress, on_warning=warn), run_file)
-        _print_result(job.test, job.summary(), json_out)
+        _print_result(job.test, job.summary(), json_out, run_file)

@@ -132,6 +132,7 @@ def register(app):
             row.update({k: st[k] for k in ("fractures", "smooth_joints") if k in st})
             row["seconds"] = st["seconds"]
             row["hash"] = spec.content_hash()
+            row["path"] = str(Path(out).resolve())
             emit_json(row)
         else:
             for line in summary_lines(spec, out):

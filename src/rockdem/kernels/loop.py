@@ -43,7 +43,7 @@ DONE, REBUILD, BLOWUP = 0, 1, 2
 
 @njit
 def run_steps(nsteps, balls, walls, fj, lin, sj, wc, sv, sim, istate, ci, cf, ball_dt, active_seen, auto_dt, blow_frac,
-              has_ext, nthreads, mark_first):
+              has_ext, nthreads, mark_first, spread_last, slow):
     """Advance up to ``nsteps`` steps. The parallel regions flush subnormal numbers to zero on every thread's
     share (:mod:`.fpmode`); the caller sets the same mode on its own thread around the call (System._run).
 
@@ -56,17 +56,22 @@ def run_steps(nsteps, balls, walls, fj, lin, sj, wc, sv, sim, istate, ci, cf, ba
     then updated at each deletion for the balls of the joints deleted since (timestep.update_critical_steps: the
     values of a full pass, at a fraction of its cost). They hold while the contacts, stiffnesses and masses do:
     the caller keeps them from one call to the next and empties them at each neighbour rebuild (System.rebuild).
-    ``mark_first``: the first step marks the intact flat joints (System.run's first call); the step ``nsteps``,
-    if reached, writes the intact joints' shear into their elements (kernels.forces: what ``mark_intact`` and
-    ``spread_intact`` do, inside the force region; a no-op where no joint is marked intact). Returns (steps done, status, bad ball or -1,
-    ci, cf, ball_dt, active_seen), status DONE, REBUILD (neighbour lists are stale) or BLOWUP.
+    ``mark_first``: the first step marks the intact flat joints (System.run's first call); ``spread_last``: the
+    step ``nsteps``, if reached, writes the intact joints' shear into their elements (System.run's last call;
+    kernels.forces: what ``mark_intact`` and ``spread_intact`` do, inside the force region; a no-op where no joint
+    is marked intact). ``slow``: the force
+    loop's scratch, at least one uint32 per flat joint (kernels.forces.contact_forces writes it before it reads it,
+    every step, so the caller keeps one array from call to call instead of one made a call: System.run). Returns
+    (steps done, status, bad ball or -1, ci, cf, ball_dt, active_seen), status DONE, REBUILD (neighbour lists are
+    stale) or BLOWUP.
     """
+    if slow.shape[0] < fj.a.shape[0]:  # the kernels do not check their bounds
+        raise ValueError("run_steps: the scratch `slow` needs one entry per flat joint")
     dt = sim[SIM_DT]
     half_skin = 0.5 * sim[SIM_SKIN]
-    slow = np.empty(fj.a.shape[0], np.uint32)  # the force loop's scratch
     for s in range(nsteps):
         nbreak, ndel = contact_forces(balls, walls, fj, lin, sj, wc, dt, nthreads, slow, mark_first and s == 0,
-                                      s == nsteps - 1)
+                                      spread_last and s == nsteps - 1)
         wall_reactions(walls, wc)
         if sv.wall.shape[0] > 0:
             servo_walls(walls, wc, sv, dt)

@@ -2,6 +2,9 @@
 
 A value's dimension is fixed by the parameter it is given for; the text may use
 any unit of that dimension, or none (then it is read in SI, degrees for angles).
+Text with no unit that would be a pressure between 0 and :data:`BARE_PRESSURE_FLOOR` (1 kPa) is refused
+as a forgotten unit: no rock's stress, strength or modulus is that small, and "--ucs 29.24" or
+"fj_emod=20" meant MPa or GPa. A number (not text) is SI whatever its size.
 """
 
 import math
@@ -29,6 +32,8 @@ UNITS = {
     "count": {"": 1.0},
 }
 
+BARE_PRESSURE_FLOOR = 1e3  # [Pa] a pressure given as text without a unit must be 0 or at least this
+
 _NUMBER = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$")
 
 
@@ -49,6 +54,9 @@ def parse_quantity(value, dimension, name="value"):
         raise ValueError(f"{name}: cannot read {value!r} as a number with a unit")
     number, unit = float(m.group(1)), m.group(2)
     if unit == "":
+        if dimension == "pressure" and 0.0 < abs(number) < BARE_PRESSURE_FLOOR:
+            raise ValueError(f"{name}: {value!r} has no unit, so it would be {number:g} Pa, too small for a rock: "
+                             f"give the unit (e.g. '{value.strip()}MPa')")  # fmt: skip
         return number  # no unit: SI (degrees for angles)
     table = UNITS[dimension]
     if unit not in table:

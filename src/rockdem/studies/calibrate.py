@@ -67,6 +67,14 @@ PARAM_BOUNDS = {"fj_emod": (1e6, 1e13), "fj_coh": (1e3, 1e10), "fj_ten": (1e3, 1
 FRICTION_MAX_FACTOR = 2.0
 
 
+def check_budget(tol, max_sims):
+    """ValueError for a tolerance outside (0, 0.5) or a simulation budget below 1 (checked before any work)."""
+    if not (0 < tol < 0.5):
+        raise ValueError(f"--tol: {tol!r} is outside (0, 0.5)")
+    if max_sims < 1:
+        raise ValueError(f"--max-sims: {max_sims!r} must be >= 1")
+
+
 def check_targets(targets):
     """ValueError for contradictory targets: two that move one parameter (a direct-tension and a Brazilian
     strength both move fj_ten), a tensile strength at or above the UCS (given, or implied by c and phi), a
@@ -181,10 +189,7 @@ class Calibration:
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 raise ValueError(f"calibration: target {k} = {v!r} must be a positive number")
         check_targets(targets)
-        if not (0 < tol < 0.5):
-            raise ValueError(f"--tol: {tol!r} is outside (0, 0.5)")
-        if max_sims < 1:
-            raise ValueError(f"--max-sims: {max_sims!r} must be >= 1")
+        check_budget(tol, max_sims)
         self.targets = dict(targets)
         self.tol = tol
         self.params = dict(params)

@@ -25,6 +25,7 @@ runs it on the local pool or Dask, resumable. This module adds what an envelope 
   against the axial strain at each confinement).
 """
 
+import dataclasses
 import json
 import math
 import re
@@ -45,12 +46,13 @@ def parse_confinements(text, where="--confining", minimum=MIN_CONFINEMENTS):
              if str(t).strip()]  # fmt: skip
     if not items:
         raise ValueError(f"{where}: give the confining stresses, e.g. 0,2,5,10,20MPa")
-    last = str(items[-1])
-    unit = re.sub(r"^\s*[-+0-9.eE]+", "", last).strip() if not _UNIT.match(last) else ""
+    m = re.match(r"^\s*[-+0-9.eE]+\s*(.*?)\s*$", str(items[-1]))  # the last item's unit, where it has a number
+    unit = m.group(1) if m else ""
+    param = dataclasses.replace(TEST["confining"], name=where)  # its messages name the option, once
     values = []
     for it in items:
         given = f"{it}{unit}" if unit and isinstance(it, str) and _UNIT.match(it) else it
-        values.append(TEST["confining"].parse(given, f"{where}: "))
+        values.append(param.parse(given))
     if len(set(values)) != len(values):
         raise ValueError(f"{where}: {text!r} lists a confinement twice")
     if len(values) < minimum:

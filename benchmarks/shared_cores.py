@@ -44,6 +44,7 @@ def shared_cores_benchmark(rounds=2, steps=2000):
     """One row: the fastest block of each mode beside one spinning process, and their ratios."""
     if numba.config.NUMBA_NUM_THREADS < 2:
         return {"skipped": "fewer than 2 Numba threads"}
+    before = numba.get_num_threads()
     state = genesis_system().state_dict()
     _block(state, "no_cap", 50, ThreadCap(enabled=False))  # compile or load the JIT cache, untimed
     snap = machine_load()
@@ -62,8 +63,8 @@ def shared_cores_benchmark(rounds=2, steps=2000):
     finally:
         spin.kill()
         spin.wait()
+        set_threads(before)
     load = machine_load(snap, threads=2)  # over the whole, the spinning process included: busy by design
-    set_threads(None)
     return {"balls": len(state["balls/radius"]), "steps": steps,
             "rounds": rounds, **{f"{m}_ball_steps_per_s": round(v) for m, v in best.items()},
             "cap_over_no_cap": round(best["cap"] / best["no_cap"], 2),

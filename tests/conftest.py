@@ -6,6 +6,7 @@ handed to tests as fixtures (``pair_kit``), and tests/reference.py (imported as
 """
 
 import math
+import os
 import sys
 from pathlib import Path
 from types import SimpleNamespace
@@ -15,6 +16,11 @@ import numpy as np
 import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))  # `import reference` from any test module
+
+# The thread count a test asks for is the one it gets (rockdem.threadcap would cap it on cores shared with other
+# jobs, and a test of 1 against 2 threads would then compare 1 with 1); set before rockdem is imported, and
+# inherited by the commands the tests run. tests/test_threadcap.py gives its Systems caps of their own.
+os.environ.setdefault("ROCKDEM_FIXED_THREADS", "1")
 
 from rockdem import System  # noqa: E402
 

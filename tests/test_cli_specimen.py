@@ -40,7 +40,8 @@ def test_fractures_from_a_config_with_a_csv_next_to_it(tmp_path):
     r = invoke("specimen", d / "rock.toml", "-o", tmp_path / "j.h5", "--json", "--set", "smooth_joint.sj_fric=0.3")
     assert r.exit_code == 0, r.output
     row = json.loads(r.stdout)
-    assert set(row) == KEYS | {"fractures", "smooth_joints", "path"} and row["fractures"] == 1 and row["smooth_joints"] > 10
+    assert set(row) == KEYS | {"fractures", "smooth_joints", "path"}
+    assert row["fractures"] == 1 and row["smooth_joints"] > 10
     spec = load_specimen(tmp_path / "j.h5")
     assert spec.n_smooth == row["smooth_joints"] and set(spec.smooth_joints["params"]["sj_fric"]) == {0.3}
     r = invoke("specimen", d / "rock.toml", "-o", tmp_path / "k.h5")

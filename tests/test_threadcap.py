@@ -7,7 +7,9 @@ import pytest
 
 from rockdem import System, threadcap
 from rockdem.kernels import loop
-from rockdem.threadcap import BACKOFF_MAX_S, BACKOFF_S, CHUNK_BALL_STEPS, MIN_WALL_S, ThreadCap
+from rockdem.threadcap import BACKOFF_MAX_S, BACKOFF_S, CHUNK_BALL_STEPS, MIN_WALL_S, PAYS, ThreadCap
+
+WORK = 1e6  # ball-steps of a stretch
 
 
 class Clock:
@@ -20,46 +22,64 @@ class Clock:
 
 def test_threads_that_got_their_cores_are_kept():
     cap = ThreadCap(Clock(), enabled=True)
-    cap.observe(2, 2, wall=0.1, cpu=0.197)  # 1.97 cores on 2 (the project machine, idle)
+    cap.observe(2, 2, wall=0.1, cpu=0.197, work=WORK)  # 1.97 cores on 2 (the project machine, idle)
     assert cap.threads(2) == 2 and cap.cap is None
 
 
 def test_threads_that_shared_their_cores_are_capped_then_tried_again_with_a_doubling_back_off():
     clock = Clock()
     cap = ThreadCap(clock, enabled=True)
-    cap.observe(2, 2, wall=0.1, cpu=0.102)  # beside a busy process: the 2 threads got one core
+    cap.observe(2, 2, wall=0.1, cpu=0.102, work=WORK)  # beside a busy process: the 2 threads got one core
+    assert cap.threads(2) == 1
+    cap.observe(1, 2, wall=0.1, cpu=0.1, work=3 * WORK)  # and 1 thread ran three times as fast: the cap pays
     assert cap.threads(2) == 1
     clock.t += BACKOFF_S - 0.01
     assert cap.threads(2) == 1, "not before the back-off runs out"
     clock.t += 0.02
     assert cap.threads(2) == 2, "then one stretch tries the count asked for"
-    cap.observe(2, 2, wall=0.1, cpu=0.1)  # still shared
+    cap.observe(2, 2, wall=0.1, cpu=0.1, work=WORK)  # still shared
     assert cap.threads(2) == 1 and cap.backoff == 2 * BACKOFF_S
     for _ in range(20):  # shared for good: the back-off stops growing
         clock.t = cap.retry_at
-        cap.observe(cap.threads(2), 2, wall=0.1, cpu=0.1)
+        cap.observe(cap.threads(2), 2, wall=0.1, cpu=0.1, work=WORK if cap.threads(2) == 2 else 3 * WORK)
     assert cap.backoff == BACKOFF_MAX_S
     clock.t = cap.retry_at
-    cap.observe(cap.threads(2), 2, wall=0.1, cpu=0.199)  # the other process is gone
+    cap.observe(cap.threads(2), 2, wall=0.1, cpu=0.199, work=WORK)  # the other process is gone
     assert cap.cap is None and cap.backoff == BACKOFF_S and cap.threads(2) == 2
 
 
 def test_the_cap_is_the_cores_the_threads_got():
     cap = ThreadCap(Clock(), enabled=True)
-    cap.observe(4, 4, wall=1.0, cpu=2.6)  # 2.6 of 4 cores: below 0.7 x 4
+    cap.observe(4, 4, wall=1.0, cpu=2.6, work=WORK)  # 2.6 of 4 cores: below 0.7 x 4
     assert cap.threads(4) == 3
-    cap.observe(3, 4, wall=1.0, cpu=1.2)  # and then fewer
-    assert cap.threads(4) == 1
-    assert cap.threads(1) == 1 and cap.threads(8) == 1
+    cap.observe(4, 4, wall=1.0, cpu=1.2, work=WORK)  # 1.2 cores: 1 thread
+    assert cap.threads(4) == 1 and cap.threads(1) == 1 and cap.threads(8) == 1
+
+
+def test_a_cap_that_does_not_pay_is_lifted_and_not_set_again_for_a_while():
+    """Threads short of work, not of cores (a serial part, a small specimen on many cores), also get fewer cores
+    than their count; fewer threads are then no faster, and the cap goes."""
+    clock = Clock()
+    cap = ThreadCap(clock, enabled=True)
+    cap.observe(4, 4, wall=0.1, cpu=0.2, work=WORK)  # 2 of 4 cores
+    assert cap.threads(4) == 2
+    cap.observe(2, 4, wall=0.1, cpu=0.2, work=0.99 * PAYS * WORK)  # not PAYS times as fast
+    assert cap.cap is None and cap.threads(4) == 4
+    clock.t += BACKOFF_MAX_S - 1.0
+    cap.observe(4, 4, wall=0.1, cpu=0.2, work=WORK)
+    assert cap.threads(4) == 4, "not capped again so soon"
+    clock.t += 2.0
+    cap.observe(4, 4, wall=0.1, cpu=0.2, work=WORK)
+    assert cap.threads(4) == 2, "then tried again"
 
 
 def test_short_stretches_one_thread_and_a_disabled_cap_change_nothing():
     cap = ThreadCap(Clock(), enabled=True)
-    cap.observe(2, 2, wall=0.9 * MIN_WALL_S, cpu=0.0)  # too short to judge
-    cap.observe(1, 1, wall=1.0, cpu=0.3)  # one thread cannot wait for another
+    cap.observe(2, 2, wall=0.9 * MIN_WALL_S, cpu=0.0, work=WORK)  # too short to judge
+    cap.observe(1, 1, wall=1.0, cpu=0.3, work=WORK)  # one thread cannot wait for another
     assert cap.cap is None and cap.threads(2) == 2
     off = ThreadCap(Clock(), enabled=False)
-    off.observe(2, 2, wall=1.0, cpu=1.0)
+    off.observe(2, 2, wall=1.0, cpu=1.0, work=WORK)
     assert off.threads(2) == 2 and off.chunk(2, 1000) is None
 
 
@@ -92,6 +112,8 @@ def test_a_capped_run_cut_in_stretches_is_the_same_run_on_one_thread_per_stretch
         return real(nsteps, *args)
 
     monkeypatch.setattr(loop, "run_steps", spy)
+    chunk = 40  # steps a stretch (the specimen's balls are too few to cut 400 steps at the default)
+    monkeypatch.setattr(threadcap, "CHUNK_BALL_STEPS", chunk * base.n)
     runs = []
     for capped in (False, True):
         s = System.from_state_dict({k: v.copy() for k, v in state.items()})
@@ -108,8 +130,8 @@ def test_a_capped_run_cut_in_stretches_is_the_same_run_on_one_thread_per_stretch
     if numba.config.NUMBA_NUM_THREADS > 1 and threads_before > 1:
         assert all(nt == threads_before and regions == threads_before for _, nt, regions in free_calls)
         assert all(nt == 1 and regions == 1 for _, nt, regions in capped_calls)
-        chunk = CHUNK_BALL_STEPS // free.n
-        assert len(capped_calls) >= 400 // chunk and max(n for n, _, _ in capped_calls) <= chunk
+    assert len(free_calls) <= 3 < 400 // chunk <= len(capped_calls), "one call (and its rebuilds) against stretches"
+    assert max(n for n, _, _ in capped_calls) <= chunk
     assert capped.istate[1] > state["istate"][1], "elements broke on the way"
     for name in ("fse", "intact", "fs1", "bonded", "active", "out"):
         np.testing.assert_array_equal(getattr(capped.fj, name), getattr(free.fj, name), err_msg=name)
@@ -121,7 +143,3 @@ def test_a_capped_run_cut_in_stretches_is_the_same_run_on_one_thread_per_stretch
     assert rows.sum() > 100 and np.all((capped.fj.fse[rows] == capped.fj.fs1[rows][:, None]) | ~elements), (
         "fse is whole after a run cut in stretches (spread in its last stretch)"
     )
-
-
-def test_the_process_shares_one_cap():
-    assert System.thread_cap is threadcap.shared

@@ -811,9 +811,9 @@ class System:
                 nthreads = cap.threads(asked)
                 todo = nsteps - done if chunk is None else min(nsteps - done, chunk)
                 mode = flush_subnormals()  # this thread's part of the step loop's arithmetic
-                if nthreads != asked:
-                    set_threads(nthreads)  # the parallel regions' own count, not only their shares
                 try:
+                    if nthreads != asked:
+                        set_threads(nthreads)  # the parallel regions' own count, not only their shares
                     first, marked = not marked, True
                     w0, c0, made = time.perf_counter(), time.process_time(), _compiled()
                     k, status, bad, self._crack_int, self._crack_float, self._ball_dt, self._active_seen = (
@@ -823,11 +823,13 @@ class System:
                                        nthreads, first, done + todo == nsteps, self._slow_scratch())
                     )  # fmt: skip
                     if _compiled() == made:  # not a stretch that loaded or compiled the loop (serial, seconds)
-                        cap.observe(nthreads, asked, time.perf_counter() - w0, time.process_time() - c0)
+                        cap.observe(nthreads, asked, time.perf_counter() - w0, time.process_time() - c0, self.n * k)
                 finally:
-                    restore_mode(mode)
-                    if nthreads != asked:
-                        set_threads(asked)
+                    try:
+                        restore_mode(mode)
+                    finally:
+                        if nthreads != asked:
+                            set_threads(asked)
                 done += k
                 if status == loop.BLOWUP:
                     b = self.balls

@@ -42,8 +42,8 @@ _UNIT = re.compile(r"^\s*[-+0-9.eE]+\s*$")
 def parse_confinements(text, where="--confining", minimum=MIN_CONFINEMENTS):
     """The confining stresses [Pa] of ``text`` ("0,2,5,10,20MPa" or a list), checked, in the order given;
     at least ``minimum`` of them (a calibration's envelope adds its UCS point: rockdem.studies.envelope_target)."""
-    items = [t.strip() for t in (text.replace(";", ",").split(",") if isinstance(text, str) else text)
-             if str(t).strip()]  # fmt: skip
+    raw = text.replace(";", ",").split(",") if isinstance(text, str) else list(text)
+    items = [t.strip() if isinstance(t, str) else t for t in raw if str(t).strip()]
     if not items:
         raise ValueError(f"{where}: give the confining stresses, e.g. 0,2,5,10,20MPa")
     m = re.match(r"^\s*[-+0-9.eE]+\s*(.*?)\s*$", str(items[-1]))  # the last item's unit, where it has a number

@@ -96,7 +96,7 @@ def test_the_environment_fixes_the_thread_count(monkeypatch, value, enabled):
     assert ThreadCap().enabled is enabled
 
 
-def test_a_capped_run_cut_in_stretches_is_the_same_run_on_one_thread_per_stretch(monkeypatch):
+def test_a_capped_run_cut_in_stretches_is_the_same_run_on_one_thread_per_stretch(monkeypatch, request):
     """System.run on shared cores: each stretch runs on the capped count (the parallel regions' own count, put back
     after), a long run is cut in stretches, and the state is the one of a run on the cores' own, bit for bit."""
     from helpers import platen_lattice_system
@@ -111,6 +111,11 @@ def test_a_capped_run_cut_in_stretches_is_the_same_run_on_one_thread_per_stretch
         seen.append((nsteps, args[16], numba.get_num_threads()))  # steps, nthreads, the regions' count
         return real(nsteps, *args)
 
+    if numba.config.NUMBA_NUM_THREADS < 2:
+        pytest.skip("one Numba thread: nothing to cap, no run is cut")
+    prev = numba.get_num_threads()
+    numba.set_num_threads(2)  # whatever an earlier test left: the cap acts on more than one thread
+    request.addfinalizer(lambda: numba.set_num_threads(prev))
     monkeypatch.setattr(loop, "run_steps", spy)
     chunk = 40  # steps a stretch (the specimen's balls are too few to cut 400 steps at the default)
     monkeypatch.setattr(threadcap, "CHUNK_BALL_STEPS", chunk * base.n)
@@ -127,9 +132,9 @@ def test_a_capped_run_cut_in_stretches_is_the_same_run_on_one_thread_per_stretch
         assert numba.get_num_threads() == threads_before
         runs.append((s, list(seen)))
     (free, free_calls), (capped, capped_calls) = runs
-    if numba.config.NUMBA_NUM_THREADS > 1 and threads_before > 1:
-        assert all(nt == threads_before and regions == threads_before for _, nt, regions in free_calls)
-        assert all(nt == 1 and regions == 1 for _, nt, regions in capped_calls)
+    assert threads_before == 2
+    assert all(nt == 2 and regions == 2 for _, nt, regions in free_calls)
+    assert all(nt == 1 and regions == 1 for _, nt, regions in capped_calls)
     assert len(free_calls) <= 3 < 400 // chunk <= len(capped_calls), "one call (and its rebuilds) against stretches"
     assert max(n for n, _, _ in capped_calls) <= chunk
     assert capped.istate[1] > state["istate"][1], "elements broke on the way"

@@ -59,11 +59,10 @@ def run_steps(nsteps, balls, walls, fj, lin, sj, wc, sv, sim, istate, ci, cf, ba
     ``mark_first``: the first step marks the intact flat joints (System.run's first call); ``spread_last``: the
     step ``nsteps``, if reached, writes the intact joints' shear into their elements (System.run's last call;
     kernels.forces: what ``mark_intact`` and ``spread_intact`` do, inside the force region; a no-op where no joint
-    is marked intact). ``slow``: the force
-    loop's scratch, at least one uint32 per flat joint (kernels.forces.contact_forces writes it before it reads it,
-    every step, so the caller keeps one array from call to call instead of one made a call: System.run). Returns
-    (steps done, status, bad ball or -1, ci, cf, ball_dt, active_seen), status DONE, REBUILD (neighbour lists are
-    stale) or BLOWUP.
+    is marked intact). ``slow``: the force loop's scratch, at least one uint32 per flat joint
+    (kernels.forces.contact_forces writes it before it reads it, every step, so the caller keeps one array from
+    call to call instead of one made a call: System.run). Returns (steps done, status, bad ball or -1, ci, cf,
+    ball_dt, active_seen), status DONE, REBUILD (neighbour lists are stale) or BLOWUP.
     """
     if slow.shape[0] < fj.a.shape[0]:  # the kernels do not check their bounds
         raise ValueError("run_steps: the scratch `slow` needs one entry per flat joint")

@@ -42,7 +42,7 @@ class ThreadCap:
 
     ``clock``: seconds, monotonic (time.perf_counter; a test gives its own). ``enabled``: False keeps the
     count asked for (default: unless ``ROCKDEM_FIXED_THREADS`` is set to anything but 0 or empty, read here).
-    ``capped_stretches``, ``stretches``: counts of the judged stretches, for a benchmark to report.
+    ``capped_stretches``: the judged stretches run capped, for a benchmark to report.
     """
 
     def __init__(self, clock=time.perf_counter, enabled=None):
@@ -54,7 +54,7 @@ class ThreadCap:
         self.retry_at = 0.0  # [s] when a capped run tries the full count again
         self.quiet_until = -1.0  # [s] no cap before this (one that did not pay)
         self._set_by = None  # [ball-steps/s] the stretch that set the cap, until the first capped one is read
-        self.stretches = self.capped_stretches = 0
+        self.capped_stretches = 0
 
     def threads(self, asked):
         """Threads for the next stretch when ``asked`` are asked for: ``asked`` unless capped and the back-off
@@ -75,7 +75,6 @@ class ThreadCap:
         time over that wall time, every thread's) for ``work`` ball-steps."""
         if not self.enabled or wall < MIN_WALL_S or asked <= 1:
             return
-        self.stretches += 1
         now, rate = self.clock(), work / wall
         if used < asked:  # a capped stretch
             self.capped_stretches += 1

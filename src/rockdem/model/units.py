@@ -37,6 +37,13 @@ BARE_PRESSURE_FLOOR = 1e3  # [Pa] a pressure given as text without a unit must b
 _NUMBER = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$")
 
 
+def unit_of(text):
+    """The unit of ``text`` read as a number with a unit ("" for a bare number, "MPa" for "5 MPa"), or None where
+    it does not start with a number."""
+    m = _NUMBER.match(text)
+    return m.group(2) if m else None
+
+
 def parse_quantity(value, dimension, name="value"):
     """Return ``value`` in SI (degrees for angles) as a float.
 

@@ -28,15 +28,14 @@ runs it on the local pool or Dask, resumable. This module adds what an envelope 
 import dataclasses
 import json
 import math
-import re
 
 from ..analysis.envelope import MIN_CONFINEMENTS, hoek_brown_fit, mohr_coulomb_fit
 from ..io.atomic import atomic_write_text
 from ..labtests.params import TEST
+from ..model.units import unit_of
 from .design import StudyDesign
 from .grid import Grid
 
-_UNIT = re.compile(r"^\s*[-+0-9.eE]+\s*$")
 
 
 def parse_confinements(text, where="--confining", minimum=MIN_CONFINEMENTS):
@@ -46,12 +45,11 @@ def parse_confinements(text, where="--confining", minimum=MIN_CONFINEMENTS):
     items = [t.strip() if isinstance(t, str) else t for t in raw if str(t).strip()]
     if not items:
         raise ValueError(f"{where}: give the confining stresses, e.g. 0,2,5,10,20MPa")
-    m = re.match(r"^\s*[-+0-9.eE]+\s*(.*?)\s*$", str(items[-1]))  # the last item's unit, where it has a number
-    unit = m.group(1) if m else ""
+    unit = unit_of(str(items[-1])) or ""  # the last item's unit, where it has a number, for the bare ones
     param = dataclasses.replace(TEST["confining"], name=where)  # its messages name the option, once
     values = []
     for it in items:
-        given = f"{it}{unit}" if unit and isinstance(it, str) and _UNIT.match(it) else it
+        given = f"{it}{unit}" if unit and isinstance(it, str) and unit_of(it) == "" else it
         values.append(param.parse(given))
     if len(set(values)) != len(values):
         raise ValueError(f"{where}: {text!r} lists a confinement twice")
